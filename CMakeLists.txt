@@ -1,0 +1,41 @@
+cmake_minimum_required(VERSION 3.25)
+project(facefarm VERSION 0.1.0 LANGUAGES CXX)
+
+# One build for the whole tool; Release unless the user asks otherwise, because
+# every render test and benchmark is meaningless in an unoptimised build.
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(FACEFARM_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(FACEFARM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+
+# Dependencies: Debian packages only (see README "Dependencies").
+# OpenSubdiv's and OpenImageIO's CMake configs are broken in Debian 12, hence
+# find_library / pkg-config for those two.
+find_package(PkgConfig REQUIRED)
+find_package(embree 3 REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_package(OpenEXR REQUIRED)
+find_package(TBB REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_library(OSD_CPU osdCPU REQUIRED)
+find_path(OSD_INCLUDE opensubdiv/version.h REQUIRED)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+
+add_subdirectory(anim)
+add_subdirectory(renderer)
+
+if(FACEFARM_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,53 @@
+#pragma once
+// One shot's face: built once from the scene's [face] and [animation] sections, then
+// asked for the triangle meshes at any time. The pose is a pure function of time, so
+// any frame can be produced alone, on any machine, in any order.
+#include <memory>
+#include <string>
+
+#include "anim/animation_spec.h"
+#include "anim/face_spec.h"
+#include "anim/frame_mesh.h"
+
+namespace facefarm::anim {
+
+// What the timeline is doing at a time: goes into each frame's metadata.
+struct TimelineSample {
+  int segment = 0;          // index into AnimationSpec::timeline
+  std::string from_state;   // "neutral", "joy", "0.5*joy+0.5*surprise", ...
+  std::string to_state;
+  double t = 0;             // normalised time within the segment, [0, 1]
+  double alpha = 1;
+};
+
+struct FaceStats {
+  std::size_t cage_vertices = 0, cage_faces = 0;
+  std::size_t render_vertices = 0, render_triangles = 0;
+  int bones = 0;
+  double reference_length_m = 0;  // inter-pupillary distance: 1 face unit, metres
+};
+
+class FacePipeline {
+ public:
+  // Throws InputError for bad face/animation input (missing file, bad landmark, bad
+  // table value) and std::runtime_error for failures of the libraries underneath.
+  FacePipeline(const FaceSpec& face, const AnimationSpec& animation);
+  ~FacePipeline();
+  FacePipeline(const FacePipeline&) = delete;
+  FacePipeline& operator=(const FacePipeline&) = delete;
+
+  double duration_seconds() const;
+  TimelineSample sample(double seconds) const;
+  // Meshes at time `seconds` (clamped to [0, duration]). Not thread-safe: one frame at
+  // a time per pipeline (the subdivider reuses its buffers).
+  FrameGeometry geometry_at(double seconds);
+  FaceStats stats() const;
+  // Hash of the AU and emotion tables after overrides: in every frame's metadata.
+  std::string tables_hash() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace facefarm::anim

@@ -1,0 +1,47 @@
+#pragma once
+// The contract between anim/ and renderer/: the triangle meshes of one frame.
+// Space: world = the face frame in metres (+X subject's left, -Y out of the face,
+// +Z up). Topology is fixed for a shot; only positions and normals change per frame.
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace facefarm::anim {
+
+// Which material a triangle gets; scenes map these names to materials.
+enum class SurfacePart : std::uint8_t {
+  Skin = 0,
+  Lips,
+  Sclera,
+  Iris,
+  Pupil,
+  Cornea,
+  MouthInterior,
+  Teeth,
+  Other,
+  Count
+};
+
+std::string_view surface_part_name(SurfacePart part);
+// Parses "skin", "lips", "sclera", ...; false when the name is unknown.
+bool parse_surface_part(std::string_view name, SurfacePart* out);
+
+struct FrameMesh {
+  std::string name;                 // "head", "eye.l", ...
+  std::vector<float> positions;     // xyz per vertex, metres, world space
+  std::vector<float> normals;       // xyz per vertex, unit length, outward
+  std::vector<float> uvs;           // uv per vertex (may be empty)
+  std::vector<std::uint32_t> triangles;  // 3 vertex indices per triangle, CCW from outside
+  std::vector<SurfacePart> parts;   // one per triangle
+  bool deforming = true;            // false: positions are the same in every frame
+
+  std::size_t vertex_count() const { return positions.size() / 3; }
+  std::size_t triangle_count() const { return triangles.size() / 3; }
+};
+
+struct FrameGeometry {
+  std::vector<FrameMesh> meshes;
+};
+
+}  // namespace facefarm::anim

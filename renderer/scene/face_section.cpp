@@ -1,0 +1,65 @@
+#include "anim/bones.h"
+#include "renderer/scene/sections.h"
+
+namespace facefarm {
+
+// [face]: which head and how it is rigged and subdivided.
+void parse_face_section(TomlReader& r, anim::FaceSpec& f) {
+  f.where = r.location("");
+  f.source = r.choice("source", f.source, {"builtin", "obj", "gltf"});
+  if (f.source != "builtin") {
+    if (!r.has("mesh")) r.fail("mesh", "required when source = \"" + f.source + "\"");
+    f.mesh_path = r.path("mesh", {}, true);
+  }
+  f.units_to_metres = r.number("units_to_metres", f.units_to_metres, 1e-6, 1e3);
+  f.up_axis = r.choice("up_axis", f.up_axis, {"y", "z"});
+  f.forward_axis = r.choice("forward_axis", f.forward_axis, {"+x", "-x", "+y", "-y", "+z", "-z"});
+  f.subdivision_level = static_cast<int>(r.integer("subdivision_level", f.subdivision_level, 0, 4));
+  f.jaw_hinge = r.boolean("jaw_hinge", f.jaw_hinge);
+  f.position = r.vec3("position", f.position);
+  f.debug_weights_bone = r.string("debug_weights_bone", "");
+  if (!f.debug_weights_bone.empty() && !anim::bone_index(f.debug_weights_bone))
+    r.fail("debug_weights_bone", "expected one of the 21 bone names (e.g. \"lip.corner.l\"), got \"" +
+                                     f.debug_weights_bone + "\"");
+  if (r.has("landmarks_file")) f.landmarks_file = r.path("landmarks_file", {}, true);
+
+  // [face.landmarks]: bone = [x, y, z] (file units) or bone = vertex index.
+  if (auto lm = r.table("landmarks")) {
+    for (const auto& key : lm->keys()) {
+      if (!anim::bone_index(key))
+        lm->fail(key, "unknown bone name; expected one of the 21 bones (e.g. \"brow.inner.l\")");
+      const toml::node* n = lm->node(key);
+      if (n->is_integer()) {
+        f.landmark_vertices[key] = static_cast<int>(lm->integer(key, 0, 0, 100000000));
+      } else {
+        f.landmark_positions[key] = lm->vec3(key, {});
+      }
+    }
+    lm->finish();
+  }
+  // [face.parts]: file material name = surface part.
+  if (auto parts = r.table("parts")) {
+    for (const auto& key : parts->keys()) {
+      const std::string part = parts->choice(
+          key, "", {"skin", "lips", "sclera", "iris", "pupil", "cornea", "mouth", "teeth", "other"});
+      f.part_map[key] = part;
+    }
+    parts->finish();
+  }
+  // [face.identity]: shape of the built-in head, 1.0 = the norm.
+  if (auto id = r.table("identity")) {
+    auto& i = f.identity;
+    i.face_width = id->number("face_width", i.face_width, 0.7, 1.3);
+    i.face_height = id->number("face_height", i.face_height, 0.7, 1.3);
+    i.nose_length = id->number("nose_length", i.nose_length, 0.6, 1.5);
+    i.nose_width = id->number("nose_width", i.nose_width, 0.6, 1.5);
+    i.jaw_width = id->number("jaw_width", i.jaw_width, 0.7, 1.3);
+    i.lip_fullness = id->number("lip_fullness", i.lip_fullness, 0.5, 1.8);
+    i.eye_spacing = id->number("eye_spacing", i.eye_spacing, 0.85, 1.15);
+    i.brow_ridge = id->number("brow_ridge", i.brow_ridge, 0.0, 2.0);
+    id->finish();
+  }
+  r.finish();
+}
+
+}  // namespace facefarm

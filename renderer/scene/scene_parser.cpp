@@ -1,0 +1,320 @@
+#include "renderer/scene/scene_parser.h"
+
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "anim/hash.h"
+#include "renderer/scene/sections.h"
+
+namespace facefarm {
+
+// [camera]
+void parse_camera_section(TomlReader& r, CameraSpec& c) {
+  c.position = r.vec3("position", c.position);
+  c.look_at = r.vec3("look_at", c.look_at);
+  c.up = r.vec3("up", c.up);
+  c.focal_length_mm = r.number("focal_length", c.focal_length_mm, 1, 2000, "mm");
+  c.sensor_width_mm = r.number("sensor_width", c.sensor_width_mm, 1, 200, "mm");
+  c.f_stop = r.number("f_stop", c.f_stop, 0, 128);
+  c.focus_distance_m = r.number("focus_distance", c.focus_distance_m, 0, 1e4, "m");
+  c.autofocus_eyes = r.boolean("autofocus_eyes", c.autofocus_eyes);
+  if (length(c.look_at - c.position) < 1e-9)
+    r.fail("look_at", "expected a point different from camera.position");
+  if (length(cross(normalize(c.look_at - c.position), c.up)) < 1e-6)
+    r.fail("up", "expected a vector not parallel to the viewing direction");
+  r.finish();
+}
+
+// [[lights]]
+void parse_light(TomlReader& r, LightSpec& l) {
+  l.name = r.string("name", l.name);
+  l.type = r.choice("type", l.type, {"rect", "disc", "sphere"});
+  l.position = r.vec3("position", l.position);
+  l.look_at = r.vec3("look_at", l.look_at);
+  l.width_m = r.number("width", l.width_m, 1e-4, 100, "m");
+  l.height_m = r.number("height", l.height_m, 1e-4, 100, "m");
+  l.radius_m = r.number("radius", l.radius_m, 1e-4, 100, "m");
+  l.colour = r.colour("colour", l.colour);
+  l.intensity = r.number("intensity", l.intensity, 0, 1e7);
+  l.two_sided = r.boolean("two_sided", l.two_sided);
+  if (l.type != "sphere" && length(l.look_at - l.position) < 1e-9)
+    r.fail("look_at", "expected a point different from the light's position");
+  r.finish();
+}
+
+// [environment]
+void parse_environment_section(TomlReader& r, EnvironmentSpec& e) {
+  e.type = r.choice("type", e.type, {"constant", "map", "none"});
+  e.colour = r.colour("colour", e.colour);
+  if (e.type == "map") {
+    if (!r.has("map")) r.fail("map", "required when type = \"map\" (a lat-long .exr or .hdr)");
+    e.map_path = r.path("map", {}, true);
+  } else if (r.has("map")) {
+    r.fail("map", "only used with type = \"map\"");
+  }
+  e.intensity = r.number("intensity", e.intensity, 0, 1e6);
+  e.rotation_deg = r.number("rotation", e.rotation_deg, -360, 360, "degrees");
+  e.visible_to_camera = r.boolean("visible_to_camera", e.visible_to_camera);
+  r.finish();
+}
+
+// [materials.NAME]
+void parse_material(TomlReader& r, MaterialSpec& m) {
+  m.type = r.choice("type", m.type, {"diffuse", "conductor", "dielectric", "skin"});
+  m.albedo = r.colour("albedo", m.albedo);
+  if (m.albedo[0] > 1 || m.albedo[1] > 1 || m.albedo[2] > 1)
+    r.fail("albedo", "expected reflectances in [0, 1]");
+  m.roughness = r.number("roughness", m.roughness, 0, 1);
+  m.ior = r.number("ior", m.ior, 1.0, 4.0);
+  m.eta = r.colour("eta", m.eta);
+  m.k = r.colour("k", m.k);
+  m.mean_free_path_mm = r.colour("mean_free_path", m.mean_free_path_mm);
+  r.finish();
+}
+
+// [render]
+void parse_render_section(TomlReader& r, RenderSpec& s) {
+  if (r.has("resolution")) {
+    const toml::node* n = r.node("resolution");
+    const auto* a = n->as_array();
+    if (!a || a->size() != 2 || !a->get(0)->is_integer() || !a->get(1)->is_integer())
+      r.fail("resolution", "expected [width, height] in pixels, got " + describe_toml_value(*n));
+    s.width = static_cast<int>(a->get(0)->as_integer()->get());
+    s.height = static_cast<int>(a->get(1)->as_integer()->get());
+    if (s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384)
+      r.fail("resolution", "expected width and height in [1, 16384] pixels");
+  }
+  s.spp = static_cast<int>(r.integer("spp", s.spp, 1, 1 << 20));
+  s.max_depth = static_cast<int>(r.integer("max_depth", s.max_depth, 1, 1024));
+  s.rr_start_depth = static_cast<int>(r.integer("rr_start_depth", s.rr_start_depth, 1, 1024));
+  s.clamp = r.number("clamp", s.clamp, 0, 1e9);
+  s.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<std::int64_t>(s.seed), 0,
+                                                std::numeric_limits<std::int64_t>::max()));
+  s.threads = static_cast<int>(r.integer("threads", s.threads, 0, 1024));
+  s.tile_size = static_cast<int>(r.integer("tile_size", s.tile_size, 4, 256));
+  s.filter = r.choice("filter", s.filter, {"box", "gaussian", "blackman-harris"});
+  s.filter_radius_px = r.number("filter_radius", s.filter_radius_px, 0.5, 4, "pixels");
+  s.mis = r.boolean("mis", s.mis);
+  s.aovs = r.string_list("aovs", s.aovs);
+  for (const auto& a : s.aovs) {
+    static const std::vector<std::string> known = {"albedo", "N", "Z", "P", "material", "samples", "variance"};
+    if (std::find(known.begin(), known.end(), a) == known.end())
+      r.fail("aovs", "unknown AOV \"" + a + "\"; expected any of albedo, N, Z, P, material, samples, variance");
+  }
+  s.adaptive_threshold = r.number("adaptive_threshold", s.adaptive_threshold, 0, 1);
+  r.finish();
+}
+
+// [output]
+void parse_output_section(TomlReader& r, OutputSpec& o) {
+  if (r.has("directory")) o.directory = r.string("directory", "");
+  o.shot = r.string("shot", o.shot);
+  o.name = r.string("name", o.name);
+  for (const auto* key : {"shot", "name"}) {
+    const std::string& v = std::string(key) == "shot" ? o.shot : o.name;
+    if (v.empty() || v.find_first_of("/\\ ") != std::string::npos)
+      r.fail(key, "expected a non-empty name without spaces or slashes");
+  }
+  o.compression = r.choice("compression", o.compression, {"zip", "piz", "dwaa", "none"});
+  o.frames = r.string("frames", o.frames);
+  r.finish();
+}
+
+namespace {
+
+// The materials every scene has, so a bare scene renders a plausible face.
+std::map<std::string, MaterialSpec> default_materials() {
+  std::map<std::string, MaterialSpec> m;
+  auto add = [&](const std::string& name, const std::string& type, Rgb albedo, double rough) {
+    MaterialSpec s;
+    s.name = name;
+    s.type = type;
+    s.albedo = albedo;
+    s.roughness = rough;
+    m[name] = s;
+  };
+  add("skin", "diffuse", {0.62, 0.43, 0.34}, 0.45);
+  add("lips", "diffuse", {0.55, 0.27, 0.25}, 0.4);
+  add("sclera", "diffuse", {0.80, 0.78, 0.74}, 0.3);
+  add("iris", "diffuse", {0.20, 0.12, 0.06}, 0.5);
+  add("pupil", "diffuse", {0.01, 0.01, 0.01}, 0.5);
+  add("cornea", "dielectric", {1, 1, 1}, 0.02);
+  m["cornea"].ior = 1.376;
+  add("mouth", "diffuse", {0.25, 0.06, 0.06}, 0.5);
+  add("teeth", "diffuse", {0.85, 0.82, 0.72}, 0.3);
+  add("other", "diffuse", {0.5, 0.5, 0.5}, 0.5);
+  return m;
+}
+
+// Splits "a.b[2].c" into path elements; integers in brackets index arrays.
+struct PathElement {
+  std::string key;
+  int index = -1;
+};
+std::vector<PathElement> split_key_path(const std::string& path, const std::string& arg) {
+  std::vector<PathElement> out;
+  std::size_t i = 0;
+  while (i < path.size()) {
+    std::size_t j = path.find_first_of(".[", i);
+    std::string key = path.substr(i, j == std::string::npos ? std::string::npos : j - i);
+    if (key.empty()) throw InputError({"--set", 0, 0}, arg, "expected key.path=value (empty key)");
+    out.push_back({key, -1});
+    if (j == std::string::npos) break;
+    if (path[j] == '[') {
+      const std::size_t close = path.find(']', j);
+      if (close == std::string::npos)
+        throw InputError({"--set", 0, 0}, arg, "expected ']' after an array index");
+      try {
+        out.back().index = std::stoi(path.substr(j + 1, close - j - 1));
+      } catch (...) {
+        throw InputError({"--set", 0, 0}, arg, "expected an integer array index");
+      }
+      j = close + 1;
+      if (j < path.size() && path[j] != '.')
+        throw InputError({"--set", 0, 0}, arg, "expected '.' after ']'");
+    }
+    i = j + 1;
+  }
+  return out;
+}
+
+// Applies one --set override to the parsed document, creating tables as needed.
+void apply_override(toml::table& doc, const std::string& arg) {
+  const std::size_t eq = arg.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError({"--set", 0, 0}, arg, "expected key.path=value");
+  const std::string key = arg.substr(0, eq);
+  const std::string text = arg.substr(eq + 1);
+  // Read the value as TOML; a bare word (not valid TOML) is taken as a string.
+  toml::table holder;
+  try {
+    holder = toml::parse("v = " + text);
+  } catch (const toml::parse_error&) {
+    holder.insert_or_assign("v", text);
+  }
+  toml::node* value = holder.get("v");
+  const auto path = split_key_path(key, arg);
+  toml::table* t = &doc;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    const bool last = i + 1 == path.size();
+    const PathElement& e = path[i];
+    if (e.index >= 0) {
+      toml::array* a = t->get_as<toml::array>(e.key);
+      if (!a || e.index >= static_cast<int>(a->size()) || !a->get(e.index)->is_table())
+        throw InputError({"--set", 0, 0}, key,
+                         "no such array element (indices start at 0 and must exist in the scene)");
+      toml::table* elem = a->get(e.index)->as_table();
+      if (last) throw InputError({"--set", 0, 0}, key, "expected a key after the array index");
+      t = elem;
+      continue;
+    }
+    if (last) {
+      value->visit([&](auto&& v) { t->insert_or_assign(e.key, v); });
+      break;
+    }
+    toml::node* next = t->get(e.key);
+    if (!next) {
+      t->insert_or_assign(e.key, toml::table{});
+      next = t->get(e.key);
+    }
+    if (!next->is_table())
+      throw InputError({"--set", 0, 0}, key, "\"" + e.key + "\" is not a table");
+    t = next->as_table();
+  }
+}
+
+SceneSpec build_scene(const toml::table& doc, const std::string& name,
+                      const std::filesystem::path& base_dir) {
+  SceneSpec s;
+  s.materials = default_materials();
+  TomlReader top(doc, "", name, base_dir);
+  if (auto r = top.table("camera")) parse_camera_section(*r, s.camera);
+  if (top.has("lights")) {
+    for (auto& r : top.table_array("lights")) {
+      LightSpec l;
+      l.name = "light" + std::to_string(s.lights.size());
+      parse_light(r, l);
+      s.lights.push_back(l);
+    }
+  } else {
+    // Default: a large soft key light above-left of the camera and a dim fill.
+    LightSpec key;
+    key.name = "key";
+    key.position = {0.45, -0.75, 0.45};
+    key.look_at = {0, 0, 0.02};
+    key.width_m = key.height_m = 0.6;
+    key.intensity = 6.0;
+    LightSpec fill = key;
+    fill.name = "fill";
+    fill.position = {-0.7, -0.6, 0.1};
+    fill.intensity = 1.5;
+    s.lights = {key, fill};
+  }
+  if (auto r = top.table("environment")) parse_environment_section(*r, s.environment);
+  if (auto r = top.table("materials")) {
+    for (const auto& key : r->keys()) {
+      MaterialSpec m = s.materials.count(key) ? s.materials[key] : MaterialSpec{};
+      m.name = key;
+      auto sub = r->table(key);
+      parse_material(*sub, m);
+      s.materials[key] = m;
+    }
+    r->finish();
+  }
+  for (const char* part : {"skin", "lips", "sclera", "iris", "pupil", "cornea", "mouth", "teeth", "other"})
+    s.part_materials[part] = part;
+  if (auto r = top.table("parts")) {
+    for (const auto& key : r->keys()) {
+      if (!s.part_materials.count(key))
+        r->fail(key, "unknown surface part; expected skin, lips, sclera, iris, pupil, cornea, mouth, teeth or other");
+      const std::string mat = r->string(key, "");
+      if (!s.materials.count(mat)) r->fail(key, "no material named \"" + mat + "\" in [materials]");
+      s.part_materials[key] = mat;
+    }
+    r->finish();
+  }
+  if (auto r = top.table("face")) parse_face_section(*r, s.face);
+  if (auto r = top.table("animation")) parse_animation_section(*r, s.animation);
+  else parse_animation_section(*std::make_unique<TomlReader>(toml::table{}, "animation", name, base_dir), s.animation);
+  if (auto r = top.table("render")) parse_render_section(*r, s.render);
+  if (auto r = top.table("output")) parse_output_section(*r, s.output);
+  top.finish();
+
+  std::ostringstream resolved;
+  resolved << doc;
+  s.resolved_toml = resolved.str();
+  s.source_hash = hex64(fnv1a64(s.resolved_toml));
+  return s;
+}
+
+}  // namespace
+
+SceneSpec parse_scene(const std::string& text, const std::string& display_name,
+                      const std::filesystem::path& base_dir,
+                      const std::vector<std::string>& overrides) {
+  toml::table doc;
+  try {
+    doc = toml::parse(text, display_name);
+  } catch (const toml::parse_error& e) {
+    const auto& b = e.source().begin;
+    throw InputError({display_name, static_cast<int>(b.line), static_cast<int>(b.column)}, "",
+                     "TOML syntax error: " + std::string(e.description()));
+  }
+  for (const auto& o : overrides) apply_override(doc, o);
+  SceneSpec s = build_scene(doc, display_name, base_dir);
+  s.source_file = display_name;
+  return s;
+}
+
+SceneSpec load_scene(const std::filesystem::path& file, const std::vector<std::string>& overrides) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in || std::filesystem::is_directory(file))
+    throw InputError({file.string(), 0, 0}, "", "cannot read the scene file (no such file)");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  return parse_scene(buf.str(), file.string(), file.parent_path(), overrides);
+}
+
+}  // namespace facefarm

@@ -1,0 +1,103 @@
+#pragma once
+// The validated scene: everything a render needs, parsed from one TOML file plus
+// --set overrides. World space is the face frame in metres (+X subject's left,
+// -Y out of the face toward the default camera, +Z up).
+#include <array>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "anim/animation_spec.h"
+#include "anim/face_spec.h"
+#include "anim/vec3.h"
+
+namespace facefarm {
+
+using Rgb = std::array<double, 3>;  // linear Rec.709 RGB
+
+struct CameraSpec {
+  Vec3 position{0, -0.60, 0.02};   // metres
+  Vec3 look_at{0, 0, 0.02};        // metres
+  Vec3 up{0, 0, 1};
+  double focal_length_mm = 85.0;   // with sensor_width_mm gives the horizontal fov
+  double sensor_width_mm = 36.0;   // full-frame width
+  double f_stop = 0.0;             // 0 = pinhole; else aperture diameter = f / N
+  double focus_distance_m = 0.0;   // 0 = distance to look_at
+  bool autofocus_eyes = false;     // focus on the midpoint between the eyes
+};
+
+struct LightSpec {
+  std::string name;
+  std::string type = "rect";       // "rect" | "disc" | "sphere"
+  Vec3 position{0, -1, 0.5};       // metres: centre
+  Vec3 look_at{0, 0, 0};           // rect/disc face this point
+  double width_m = 0.5;            // rect: width; disc/sphere: radius in radius_m
+  double height_m = 0.5;
+  double radius_m = 0.1;
+  Rgb colour{1, 1, 1};             // linear RGB, multiplied by intensity
+  double intensity = 10.0;         // emitted radiance scale, W·sr⁻¹·m⁻² per channel
+  bool two_sided = false;
+};
+
+struct EnvironmentSpec {
+  std::string type = "constant";   // "constant" | "map" | "none"
+  Rgb colour{0.05, 0.05, 0.05};    // constant radiance
+  std::filesystem::path map_path;  // lat-long EXR/HDR
+  double intensity = 1.0;
+  double rotation_deg = 0.0;       // about +Z
+  bool visible_to_camera = true;
+};
+
+struct MaterialSpec {
+  std::string name;                // "skin", "lips", "sclera", ... or a user name
+  std::string type = "diffuse";    // "diffuse" | "conductor" | "dielectric" | "skin"
+  Rgb albedo{0.8, 0.8, 0.8};       // diffuse reflectance
+  double roughness = 0.5;          // GGX alpha = roughness²
+  double ior = 1.4;
+  Rgb eta{0.2, 0.9, 1.1};          // conductor complex IOR
+  Rgb k{3.9, 2.4, 2.2};
+  Rgb mean_free_path_mm{1.2, 0.5, 0.25};  // skin: per channel
+};
+
+struct RenderSpec {
+  int width = 640, height = 480;   // pixels
+  int spp = 64;                    // samples per pixel
+  int max_depth = 8;               // path vertices after the camera
+  int rr_start_depth = 3;          // Russian roulette from this depth on
+  double clamp = 0.0;              // 0 = off; else max sample luminance
+  std::uint64_t seed = 1;
+  int threads = 0;                 // 0 = all cores
+  int tile_size = 16;
+  std::string filter = "gaussian"; // "box" | "gaussian" | "blackman-harris"
+  double filter_radius_px = 1.5;
+  bool mis = true;
+  std::vector<std::string> aovs;   // "albedo", "N", "Z", "P", "material", "samples", "variance"
+  double adaptive_threshold = 0.0; // 0 = off
+};
+
+struct OutputSpec {
+  std::filesystem::path directory = "output";   // root, relative to the working dir
+  std::string shot = "default";
+  std::string name = "frame";
+  std::string compression = "zip";  // "zip" | "piz" | "dwaa" | "none"
+  std::string frames;               // default frame range; empty = whole timeline
+};
+
+struct SceneSpec {
+  std::filesystem::path source_file;  // the scene file as given
+  std::string source_hash;            // hash of the resolved scene (after --set)
+  std::string resolved_toml;          // the resolved scene, for manifests/metadata
+  CameraSpec camera;
+  std::vector<LightSpec> lights;
+  EnvironmentSpec environment;
+  std::map<std::string, MaterialSpec> materials;  // by name
+  // Surface part ("skin", ...) -> material name; defaults map each part to itself.
+  std::map<std::string, std::string> part_materials;
+  anim::FaceSpec face;
+  anim::AnimationSpec animation;
+  RenderSpec render;
+  OutputSpec output;
+};
+
+}  // namespace facefarm

@@ -1,0 +1,33 @@
+# One GoogleTest executable per area folder (tests/<area>/*_test.cpp), so a slow or
+# broken area does not hold the others; benchmarks live in tests/bench/.
+include(GoogleTest)
+file(GLOB area_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
+foreach(dir ${area_dirs})
+  get_filename_component(area ${dir} NAME)
+  if(NOT IS_DIRECTORY ${dir} OR area STREQUAL "bench" OR area STREQUAL "data")
+    continue()
+  endif()
+  file(GLOB sources CONFIGURE_DEPENDS ${dir}/*_test.cpp)
+  if(NOT sources)
+    continue()
+  endif()
+  add_executable(test_${area} ${sources})
+  target_link_libraries(test_${area} PRIVATE facefarm_render GTest::gtest GTest::gtest_main)
+  target_compile_definitions(test_${area} PRIVATE
+    FACEFARM_BINARY="$<TARGET_FILE:facefarm>"
+    FACEFARM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"
+    FACEFARM_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+  add_dependencies(test_${area} facefarm)
+  gtest_discover_tests(test_${area} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS ${area})
+endforeach()
+
+if(FACEFARM_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*_bench.cpp)
+  foreach(src ${bench_sources})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE facefarm_render benchmark::benchmark)
+  endforeach()
+endif()
