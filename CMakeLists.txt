@@ -29,7 +29,7 @@ find_package(nlohmann_json REQUIRED)
 find_library(OSD_CPU osdCPU REQUIRED)
 find_path(OSD_INCLUDE opensubdiv/version.h REQUIRED)
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-restrict)
 
 add_subdirectory(anim)
 add_subdirectory(renderer)

@@ -2,6 +2,7 @@
 // fixed smile. Issues 3 and 4 replace the timeline and the face with the real ones.
 #include "anim/face_pipeline.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "anim/bones.h"
