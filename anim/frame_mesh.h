@@ -34,6 +34,9 @@ struct FrameMesh {
   std::vector<float> uvs;           // uv per vertex (may be empty)
   std::vector<std::uint32_t> triangles;  // 3 vertex indices per triangle, CCW from outside
   std::vector<SurfacePart> parts;   // one per triangle
+  // Optional linear RGB per vertex; when present the renderer uses it as the diffuse
+  // albedo (debug views such as the bone-weight display).
+  std::vector<float> vertex_colours;
   bool deforming = true;            // false: positions are the same in every frame
 
   std::size_t vertex_count() const { return positions.size() / 3; }
