@@ -1,0 +1,178 @@
+// The analytic skin field of the built-in head: a smooth union of ellipsoids, capsules
+// and cones for the skull, face, nose, lips, chin, jaw, ears and neck, carved at the
+// orbits. Only the subject's left half is modelled; x is mirrored, so the head is
+// exactly symmetric.
+#include <algorithm>
+#include <cmath>
+
+#include "anim/head_shape.h"
+
+namespace facefarm::anim {
+
+namespace {
+
+double sd_ellipsoid(const Vec3& p, const Vec3& c, const Vec3& r) {
+  const Vec3 q = p - c;
+  const double k0 = length(Vec3{q.x / r.x, q.y / r.y, q.z / r.z});
+  const double k1 = length(Vec3{q.x / (r.x * r.x), q.y / (r.y * r.y), q.z / (r.z * r.z)});
+  if (k1 <= 0) return -std::min(r.x, std::min(r.y, r.z));
+  return k0 * (k0 - 1.0) / k1;
+}
+
+double sd_capsule(const Vec3& p, const Vec3& a, const Vec3& b, double r) {
+  const Vec3 pa = p - a, ba = b - a;
+  const double h = std::clamp(dot(pa, ba) / dot(ba, ba), 0.0, 1.0);
+  return length(pa - ba * h) - r;
+}
+
+// Cone between two spheres (radii r1 at a, r2 at b), rounded ends.
+double sd_round_cone(const Vec3& p, const Vec3& a, const Vec3& b, double r1, double r2) {
+  const Vec3 ba = b - a;
+  const double l2 = dot(ba, ba);
+  const double rr = r1 - r2;
+  const double a2 = l2 - rr * rr;
+  const double il2 = 1.0 / l2;
+  const Vec3 pa = p - a;
+  const double y = dot(pa, ba);
+  const double z = y - l2;
+  const Vec3 xv = pa * l2 - ba * y;
+  const double x2 = dot(xv, xv);
+  const double y2 = y * y * l2;
+  const double z2 = z * z * l2;
+  const double k = (rr > 0 ? 1.0 : -1.0) * rr * rr * x2;
+  if ((z > 0 ? 1.0 : -1.0) * a2 * z2 > k) return std::sqrt(x2 + z2) * il2 - r2;
+  if ((y > 0 ? 1.0 : -1.0) * a2 * y2 < k) return std::sqrt(x2 + y2) * il2 - r1;
+  return (std::sqrt(x2 * a2 * il2) + y * rr) * il2 - r1;
+}
+
+double smin(double a, double b, double k) {
+  const double h = std::max(k - std::abs(a - b), 0.0) / k;
+  return std::min(a, b) - h * h * k * 0.25;
+}
+double smax(double a, double b, double k) { return -smin(-a, -b, k); }
+
+// Rotation about X by `angle` (radians) around centre c: used to tilt the ear.
+Vec3 rotate_x(const Vec3& p, const Vec3& c, double angle) {
+  const Vec3 q = p - c;
+  const double cs = std::cos(angle), sn = std::sin(angle);
+  return c + Vec3{q.x, cs * q.y - sn * q.z, sn * q.y + cs * q.z};
+}
+
+}  // namespace
+
+HeadShape make_head_shape(const IdentitySpec& id) {
+  HeadShape s;
+  s.eye_x *= id.eye_spacing;
+  // Canthi follow the eyes; the fissure length stays 29 mm.
+  s.en_x = s.eye_x - 0.0155;
+  s.ex_x = s.eye_x + 0.0135;
+  s.face_width = id.face_width;
+  s.head_half_width *= 0.5 + 0.5 * id.face_width;
+  s.face_height = id.face_height;
+  s.jaw_width = id.jaw_width;
+  s.brow_ridge = id.brow_ridge;
+  s.nose_length = id.nose_length;
+  s.nose_width = id.nose_width;
+  s.alar_half_width *= id.nose_width;
+  s.lip_fullness = id.lip_fullness;
+  s.mouth_half_width *= id.face_width;
+  // Lower face heights scale about the nasion.
+  auto below_nasion = [&](double z) { return s.nasion_z + (z - s.nasion_z) * id.face_height; };
+  s.stomion_z = below_nasion(s.stomion_z);
+  s.gnathion_z = below_nasion(s.gnathion_z);
+  s.stomion_y -= 0.002 * (id.lip_fullness - 1.0);
+  return s;
+}
+
+Vec3 mouth_seam_point(const HeadShape& s, double u) {
+  const double x = u * s.mouth_half_width;
+  return {x, s.stomion_y + s.arch_depth * u * u, s.stomion_z + 0.0008 * u * u};
+}
+
+double head_field(const HeadShape& s, const Vec3& p_in) {
+  const Vec3 p{std::abs(p_in.x), p_in.y, p_in.z};
+  const double fw = s.face_width, fh = s.face_height;
+  // Heights below the nasion scale with face_height.
+  auto zl = [&](double z) { return s.nasion_z + (z - s.nasion_z) * fh; };
+
+  // Cranium and neck.
+  double d = sd_ellipsoid(p, {0, 0.071, 0.030}, {s.head_half_width, 0.099, 0.092});
+  const double neck = sd_capsule(p, {0, 0.060, -0.060}, {0, 0.066, -0.32}, 0.056);
+  d = smin(d, neck, 0.03);
+
+  // Face skeleton: midface mass, cheekbones and arches, mandible and chin.
+  const double midface = sd_ellipsoid(p, {0, 0.042, zl(-0.032)}, {0.058 * fw, 0.062, 0.066 * fh});
+  d = smin(d, midface, 0.02);
+  const double malar = sd_ellipsoid(p, {0.045 * fw, 0.004, -0.019}, {0.021 * fw, 0.017, 0.014});
+  d = smin(d, malar, 0.022);
+  const double arch = sd_capsule(p, {0.052 * fw, 0.012, -0.013}, {0.064 * fw, 0.052, -0.011}, 0.0075);
+  d = smin(d, arch, 0.02);
+  const double cheek_pad = sd_ellipsoid(p, {0.034 * fw, 0.006, zl(-0.042)}, {0.020 * fw, 0.016, 0.022 * fh});
+  d = smin(d, cheek_pad, 0.02);
+  const double jw = s.jaw_width;
+  const Vec3 gonion{0.048 * jw * fw, 0.050, zl(-0.082)};
+  const Vec3 chin_side{0.017 * fw, -0.013, s.gnathion_z + 0.011};
+  const double mandible = sd_capsule(p, gonion, chin_side, 0.0115);
+  d = smin(d, mandible, 0.03);
+  const double ramus = sd_capsule(p, gonion, {0.052 * jw * fw, 0.060, zl(-0.035)}, 0.0105);
+  d = smin(d, ramus, 0.03);
+  const double chin = sd_ellipsoid(p, {0, -0.0150, s.gnathion_z + 0.013}, {0.019 * fw, 0.0165, 0.0155 * fh});
+  d = smin(d, chin, 0.02);
+
+  const double premaxilla = sd_ellipsoid(p, {0, -0.012, zl(-0.058)}, {0.024 * fw, 0.016, 0.022 * fh});
+  d = smin(d, premaxilla, 0.015);
+
+  // Orbits: carve the socket, then lay the lids over the globe.
+  const Vec3 eye{s.eye_x, 0, 0};
+  const double socket = sd_ellipsoid(p, eye + Vec3{0.0, -0.012, 0.001}, {0.0195, 0.013, 0.0155});
+  d = smax(d, -socket, 0.007);
+  const double lids = length(p - eye) - (s.eye_radius + 0.0019);
+  d = smin(d, lids, 0.004);
+  // Brow ridge over the orbits, meeting at the glabella.
+  const double br = s.brow_ridge;
+  const double brow_r = 0.0065 * (0.6 + 0.4 * br);
+  const double brow_y = 0.003 * (1.0 - br);
+  double brow = sd_capsule(p, {0.0, -0.0205 + brow_y, 0.020}, {0.022, -0.0185 + brow_y, 0.0215}, brow_r);
+  brow = std::min(brow, sd_capsule(p, {0.022, -0.0185 + brow_y, 0.0215}, {0.044, -0.010 + brow_y, 0.0195}, brow_r));
+  brow = std::min(brow, sd_capsule(p, {0.044, -0.010 + brow_y, 0.0195}, {0.055, 0.006, 0.011}, brow_r * 0.8));
+  d = smin(d, brow, 0.010);
+
+  // Nose: dorsum cone from nasion to tip lobule, alar lobes, blended into the cheeks.
+  const double nl = s.nose_length, nw = s.nose_width;
+  const Vec3 tip{0, -0.0420 - 0.004 * (nl - 1.0), zl(-0.0300) - 0.010 * (nl - 1.0) * fh};
+  double nose = sd_round_cone(p, {0, -0.0150, s.nasion_z - 0.004}, tip, 0.0050 * nw, 0.0093 * nw);
+  const double ala = sd_ellipsoid(p, {s.alar_half_width - 0.0063 * nw, -0.0265, tip.z - 0.0070},
+                                  {0.0063 * nw, 0.0095, 0.0070});
+  nose = smin(nose, ala, 0.004);
+  d = smin(d, nose, 0.0075);
+
+  // Philtral columns between subnasale and the Cupid's bow.
+  const double sz = s.stomion_z;
+  const double philtrum = sd_capsule(p, {0.0038, s.stomion_y + 0.0005, sz + 0.0195},
+                                     {0.0048, s.stomion_y - 0.0018, sz + 0.0100}, 0.0016);
+  d = smin(d, philtrum, 0.004);
+
+  // Lips, in a frame bent along the dental arch.
+  const double u = std::min(p.x / s.mouth_half_width, 1.6);
+  const Vec3 pb{p.x, p.y - s.arch_depth * u * u, p.z};
+  const double lf = s.lip_fullness;
+  const double upper = sd_ellipsoid(pb, {0, s.stomion_y + 0.0012, sz + 0.0043},
+                                    {s.mouth_half_width * 1.0, 0.0046 * lf, 0.0050 * lf});
+  const double lower = sd_ellipsoid(pb, {0, s.stomion_y + 0.0015, sz - 0.0050},
+                                    {s.mouth_half_width * 0.92, 0.0050 * lf, 0.0058 * lf});
+  d = smin(d, std::min(upper, lower), 0.004);
+
+  // Ears: a tilted plate with a hollow concha.
+  const Vec3 ear_c{s.head_half_width - 0.004, 0.077, -0.012};
+  const Vec3 pe = rotate_x(p, ear_c, -0.26);
+  double ear = sd_ellipsoid(pe, ear_c, {0.0085, 0.0165, 0.031});
+  const double concha = sd_ellipsoid(pe, ear_c + Vec3{0.0095, -0.002, -0.004}, {0.0055, 0.0085, 0.012});
+  ear = smax(ear, -concha, 0.003);
+  d = smin(d, ear, 0.006);
+
+  // The neck stub ends in a flat cut.
+  d = smax(d, -(p.z + 0.190), 0.004);
+  return d;
+}
+
+}  // namespace facefarm::anim
