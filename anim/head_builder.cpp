@@ -461,9 +461,12 @@ FaceModel build_default_head(const IdentitySpec& identity) {
       const double shrink = r == 1 ? 0.85 : 0.45;
       return centre + (p0 - centre) * shrink + Vec3{0, 0.0015 * r, 0.0035 * r};
     };
+    // Mirroring reverses the loop, so the right side starts at the mirror image of the
+    // left start's predecessor: the zip quads are then exact mirror images.
     int zip = 0;
     for (int k = 0; k < n; ++k) {
-      if (cells[k].first == g.row_nostril1 && cells[k].second == j0) zip = k;
+      if (side > 0 && cells[k].first == g.row_nostril1 && cells[k].second == j0) zip = k;
+      if (side < 0 && cells[k].first == g.row_nostril1 - 1 && cells[k].second == j1) zip = k;
     }
     pocket(loop, 2, zip, place, [](int r) { return r == 1 ? SurfacePart::Skin : SurfacePart::MouthInterior; });
     for (int k = 0; k < n; ++k) sb.crease(loop[k], loop[(k + 1) % n], 0.7f);

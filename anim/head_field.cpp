@@ -19,6 +19,15 @@ double sd_ellipsoid(const Vec3& p, const Vec3& c, const Vec3& r) {
   return k0 * (k0 - 1.0) / k1;
 }
 
+// Superellipsoid-like blob (exponent n > 2 flattens the sides); distance scaled by the
+// smallest radius, good enough for marching with a safety factor.
+double sd_blob(const Vec3& p, const Vec3& c, const Vec3& r, double n) {
+  const Vec3 q = p - c;
+  const double k = std::pow(std::pow(std::abs(q.x / r.x), n) + std::pow(std::abs(q.y / r.y), n) +
+                                std::pow(std::abs(q.z / r.z), n), 1.0 / n);
+  return (k - 1.0) * std::min(r.x, std::min(r.y, r.z));
+}
+
 double sd_capsule(const Vec3& p, const Vec3& a, const Vec3& b, double r) {
   const Vec3 pa = p - a, ba = b - a;
   const double h = std::clamp(dot(pa, ba) / dot(ba, ba), 0.0, 1.0);
@@ -96,8 +105,8 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   auto zl = [&](double z) { return s.nasion_z + (z - s.nasion_z) * fh; };
 
   // Cranium and neck.
-  double d = sd_ellipsoid(p, {0, 0.071, 0.030}, {s.head_half_width, 0.099, 0.092});
-  const double neck = sd_capsule(p, {0, 0.060, -0.060}, {0, 0.066, -0.32}, 0.056);
+  double d = sd_blob(p, {0, 0.071, 0.034}, {s.head_half_width, 0.099, 0.088}, 2.5);
+  const double neck = sd_capsule(p, {0, 0.062, -0.060}, {0, 0.068, -0.32}, 0.052);
   d = smin(d, neck, 0.03);
 
   // Face skeleton: midface mass, cheekbones and arches, mandible and chin.
@@ -107,25 +116,27 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   d = smin(d, malar, 0.022);
   const double arch = sd_capsule(p, {0.052 * fw, 0.012, -0.013}, {0.064 * fw, 0.052, -0.011}, 0.0075);
   d = smin(d, arch, 0.02);
-  const double cheek_pad = sd_ellipsoid(p, {0.034 * fw, 0.006, zl(-0.042)}, {0.020 * fw, 0.016, 0.022 * fh});
+  const double cheek_pad = sd_ellipsoid(p, {0.030 * fw, -0.002, zl(-0.031)}, {0.020 * fw, 0.015, 0.019 * fh});
   d = smin(d, cheek_pad, 0.02);
   const double jw = s.jaw_width;
-  const Vec3 gonion{0.048 * jw * fw, 0.050, zl(-0.082)};
-  const Vec3 chin_side{0.017 * fw, -0.013, s.gnathion_z + 0.011};
-  const double mandible = sd_capsule(p, gonion, chin_side, 0.0115);
+  const Vec3 gonion{0.041 * jw * fw, 0.052, zl(-0.084)};
+  const Vec3 chin_side{0.0, -0.006, s.gnathion_z + 0.011};
+  const double mandible = sd_capsule(p, gonion, chin_side, 0.0095);
   d = smin(d, mandible, 0.03);
-  const double ramus = sd_capsule(p, gonion, {0.052 * jw * fw, 0.060, zl(-0.035)}, 0.0105);
+  const double ramus = sd_capsule(p, gonion, {0.050 * jw * fw, 0.062, zl(-0.035)}, 0.0095);
   d = smin(d, ramus, 0.03);
-  const double chin = sd_ellipsoid(p, {0, -0.0150, s.gnathion_z + 0.013}, {0.019 * fw, 0.0165, 0.0155 * fh});
-  d = smin(d, chin, 0.02);
+  const double chin = sd_ellipsoid(p, {0, -0.0130, s.gnathion_z + 0.0130}, {0.020 * fw, 0.0165, 0.0140 * fh});
+  d = smin(d, chin, 0.03);
 
-  const double premaxilla = sd_ellipsoid(p, {0, -0.012, zl(-0.058)}, {0.024 * fw, 0.016, 0.022 * fh});
+  const double premaxilla = sd_ellipsoid(p, {0, -0.009, zl(-0.060)}, {0.030 * fw, 0.018, 0.022 * fh});
   d = smin(d, premaxilla, 0.015);
+  const double buccal = sd_ellipsoid(p, {0.044 * fw, 0.024, zl(-0.052)}, {0.018 * fw, 0.026, 0.022 * fh});
+  d = smin(d, buccal, 0.03);
 
   // Orbits: carve the socket, then lay the lids over the globe.
   const Vec3 eye{s.eye_x, 0, 0};
-  const double socket = sd_ellipsoid(p, eye + Vec3{0.0, -0.012, 0.001}, {0.0195, 0.013, 0.0155});
-  d = smax(d, -socket, 0.007);
+  const double socket = sd_ellipsoid(p, eye + Vec3{0.0, -0.014, 0.001}, {0.0185, 0.0105, 0.0145});
+  d = smax(d, -socket, 0.009);
   const double lids = length(p - eye) - (s.eye_radius + 0.0019);
   d = smin(d, lids, 0.004);
   // Brow ridge over the orbits, meeting at the glabella.
@@ -141,15 +152,16 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   const double nl = s.nose_length, nw = s.nose_width;
   const Vec3 tip{0, -0.0420 - 0.004 * (nl - 1.0), zl(-0.0300) - 0.010 * (nl - 1.0) * fh};
   double nose = sd_round_cone(p, {0, -0.0150, s.nasion_z - 0.004}, tip, 0.0050 * nw, 0.0093 * nw);
-  const double ala = sd_ellipsoid(p, {s.alar_half_width - 0.0063 * nw, -0.0265, tip.z - 0.0070},
-                                  {0.0063 * nw, 0.0095, 0.0070});
-  nose = smin(nose, ala, 0.004);
+  const double ala = sd_ellipsoid(p, {s.alar_half_width - 0.0068 * nw, -0.0255, tip.z - 0.0075},
+                                  {0.0068 * nw, 0.0095, 0.0072});
   d = smin(d, nose, 0.0075);
+  // The alae sit on the cheek with a tighter blend: the alar-facial groove.
+  d = smin(d, smin(ala, nose + 0.001, 0.004), 0.0035);
 
   // Philtral columns between subnasale and the Cupid's bow.
   const double sz = s.stomion_z;
   const double philtrum = sd_capsule(p, {0.0038, s.stomion_y + 0.0005, sz + 0.0195},
-                                     {0.0048, s.stomion_y - 0.0018, sz + 0.0100}, 0.0016);
+                                     {0.0048, s.stomion_y - 0.0018, sz + 0.0100}, 0.0012);
   d = smin(d, philtrum, 0.004);
 
   // Lips, in a frame bent along the dental arch.

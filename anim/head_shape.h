@@ -31,7 +31,7 @@ struct HeadShape {
   // Nose: al-al 35 mm, n-sn 53 mm, tip protrusion sn-prn ~20 mm.
   double nose_length = 1.0;
   double nose_width = 1.0;
-  double alar_half_width = 0.0175;
+  double alar_half_width = 0.0165;
   // Mouth: ch-ch 50 mm; stomion ~22 mm under subnasale; lips' fullness.
   double mouth_half_width = 0.025;
   double stomion_y = -0.0305;
@@ -39,7 +39,7 @@ struct HeadShape {
   double arch_depth = 0.0125;        // how far the corners sit behind the stomion
   double lip_fullness = 1.0;
   // Chin: gnathion at n-gn = 120 mm under the nasion.
-  double gnathion_z = -0.110;
+  double gnathion_z = -0.1135;
 
   // The point the cage is projected from (rays from it meet the surface once).
   Vec3 ray_origin{0, 0.090, -0.005};
