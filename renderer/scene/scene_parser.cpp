@@ -71,6 +71,7 @@ void parse_material(TomlReader& r, MaterialSpec& m) {
   m.eta = r.colour("eta", m.eta);
   m.k = r.colour("k", m.k);
   m.mean_free_path_mm = r.colour("mean_free_path", m.mean_free_path_mm);
+  m.emission = r.colour("emission", m.emission);
   r.finish();
 }
 

@@ -58,12 +58,14 @@ struct MaterialSpec {
   Rgb eta{0.2, 0.9, 1.1};          // conductor complex IOR
   Rgb k{3.9, 2.4, 2.2};
   Rgb mean_free_path_mm{1.2, 0.5, 0.25};  // skin: per channel
+  Rgb emission{0, 0, 0};           // emitted radiance, W·sr⁻¹·m⁻² (both sides; found by
+                                   // BSDF sampling only, meant for test scenes)
 };
 
 struct RenderSpec {
   int width = 640, height = 480;   // pixels
   int spp = 64;                    // samples per pixel
-  int max_depth = 8;               // path vertices after the camera
+  int max_depth = 8;               // scattering vertices per path (1 = direct light only)
   int rr_start_depth = 3;          // Russian roulette from this depth on
   double clamp = 0.0;              // 0 = off; else max sample luminance
   std::uint64_t seed = 1;

@@ -17,7 +17,9 @@ struct RenderStats {
   std::uint64_t camera_samples = 0;
   std::uint64_t rays = 0;            // all rays traced (camera, bounce, shadow)
   std::uint64_t nonfinite_samples = 0;  // NaN/Inf samples discarded (never accumulated)
-  double seconds = 0;
+  double seconds = 0;                // wall time of render()
+  double focus_distance_m = 0;       // the focus distance used (after autofocus)
+  bool refit = false;                // the last set_geometry() refit instead of rebuilding
 };
 
 // Called from the rendering threads' coordinator with (tiles done, tiles total).
@@ -40,6 +42,9 @@ class FrameRenderer {
   // the AOVs the scene asks for (albedo.R/G/B, N.X/Y/Z, Z, P.X/Y/Z, material, samples,
   // variance). Pixel values are linear scene-referred radiance.
   Image render(int frame, const RenderProgress& progress = {}, RenderStats* stats = nullptr);
+
+  // Overrides render.threads (0 = all cores); the image does not change with it.
+  void set_thread_count(int threads);
 
  private:
   struct Impl;

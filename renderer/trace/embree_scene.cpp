@@ -1,0 +1,242 @@
+#include "renderer/trace/embree_scene.h"
+
+#include <cstring>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace facefarm {
+
+namespace {
+const char* error_name(RTCError code) {
+  switch (code) {
+    case RTC_ERROR_NONE: return "none";
+    case RTC_ERROR_UNKNOWN: return "unknown error";
+    case RTC_ERROR_INVALID_ARGUMENT: return "invalid argument";
+    case RTC_ERROR_INVALID_OPERATION: return "invalid operation";
+    case RTC_ERROR_OUT_OF_MEMORY: return "out of memory";
+    case RTC_ERROR_UNSUPPORTED_CPU: return "unsupported CPU";
+    case RTC_ERROR_CANCELLED: return "cancelled";
+  }
+  return "error";
+}
+}  // namespace
+
+void EmbreeScene::error_callback(void* user, RTCError code, const char* message) {
+  // Called from inside Embree: never throw through it; keep the first message and let
+  // check_errors() raise it on the project's side.
+  auto* self = static_cast<EmbreeScene*>(user);
+  std::lock_guard<std::mutex> lock(self->error_mutex_);
+  if (self->pending_error_.empty())
+    self->pending_error_ = fmt::format("Embree: {}: {}", error_name(code), message ? message : "");
+}
+
+void EmbreeScene::check_errors(const char* what) {
+  std::string message;
+  {
+    std::lock_guard<std::mutex> lock(error_mutex_);
+    message.swap(pending_error_);
+  }
+  if (!message.empty()) throw std::runtime_error(fmt::format("{} ({})", message, what));
+}
+
+EmbreeScene::EmbreeScene() {
+  device_ = rtcNewDevice(nullptr);
+  if (!device_)
+    throw std::runtime_error(fmt::format("Embree: cannot create a device ({})",
+                                         error_name(rtcGetDeviceError(nullptr))));
+  rtcSetDeviceErrorFunction(device_, &EmbreeScene::error_callback, this);
+  scene_ = rtcNewScene(device_);
+  rtcSetSceneFlags(scene_, static_cast<RTCSceneFlags>(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC));
+  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_MEDIUM);
+  rtcCommitScene(scene_);
+  check_errors("creating the scene");
+}
+
+EmbreeScene::~EmbreeScene() {
+  release_meshes();
+  if (scene_) rtcReleaseScene(scene_);
+  if (device_) rtcReleaseDevice(device_);
+}
+
+void EmbreeScene::release_meshes() {
+  for (auto& m : meshes_) {
+    rtcDetachGeometry(scene_, m.id);
+    rtcReleaseGeometry(m.geometry);
+  }
+  meshes_.clear();
+  mesh_of_geometry_.clear();
+}
+
+std::size_t EmbreeScene::triangle_count() const {
+  std::size_t n = 0;
+  for (const auto& m : meshes_) n += m.triangles.size() / 3;
+  return n;
+}
+
+bool EmbreeScene::set_geometry(const anim::FrameGeometry& geometry, const MaterialLookup& material_of) {
+  // Meshes without triangles get no Embree geometry; compare the others in order.
+  std::vector<const anim::FrameMesh*> inputs;
+  for (const auto& in : geometry.meshes)
+    if (in.triangle_count() > 0) inputs.push_back(&in);
+  bool same_topology = !meshes_.empty() && inputs.size() == meshes_.size();
+  for (std::size_t i = 0; same_topology && i < meshes_.size(); ++i) {
+    const auto& in = *inputs[i];
+    same_topology = in.vertex_count() == meshes_[i].vertex_count && in.triangles == meshes_[i].triangles &&
+                    in.parts == meshes_[i].parts && in.vertex_colours.empty() == meshes_[i].colours.empty();
+  }
+  if (!same_topology) {
+    rebuild(geometry, material_of);
+    return false;
+  }
+  // Refit: copy the moved vertices into Embree's buffers; static meshes stay untouched.
+  for (std::size_t i = 0; i < meshes_.size(); ++i) {
+    Mesh& m = meshes_[i];
+    const auto& in = *inputs[i];
+    if (!m.deforming) continue;
+    for (std::size_t v = 0; v < m.vertex_count; ++v)
+      std::memcpy(m.vertices + 4 * v, in.positions.data() + 3 * v, 3 * sizeof(float));
+    m.normals = in.normals;
+    m.colours = in.vertex_colours;
+    rtcUpdateGeometryBuffer(m.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+    rtcCommitGeometry(m.geometry);
+  }
+  rtcCommitScene(scene_);
+  check_errors("refitting the scene");
+  update_bounds();
+  return true;
+}
+
+void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const MaterialLookup& material_of) {
+  release_meshes();
+  for (const auto& in : geometry.meshes) {
+    if (in.triangle_count() == 0) continue;
+    if (in.positions.size() % 3 || in.normals.size() != in.positions.size() ||
+        in.parts.size() != in.triangle_count())
+      throw std::runtime_error(fmt::format("mesh \"{}\": inconsistent buffers ({} positions, {} normals, "
+                                           "{} parts for {} triangles)", in.name, in.positions.size(),
+                                           in.normals.size(), in.parts.size(), in.triangle_count()));
+    for (std::uint32_t idx : in.triangles)
+      if (idx >= in.vertex_count())
+        throw std::runtime_error(fmt::format("mesh \"{}\": vertex index {} out of range", in.name, idx));
+    Mesh m;
+    m.deforming = in.deforming;
+    m.vertex_count = in.vertex_count();
+    m.triangles = in.triangles;
+    m.normals = in.normals;
+    m.colours = in.vertex_colours;
+    m.parts = in.parts;
+    m.geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    // Padded to 16 bytes per vertex: Embree reads vertices with 16-byte loads.
+    m.vertices = static_cast<float*>(rtcSetNewGeometryBuffer(
+        m.geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 4 * sizeof(float), m.vertex_count));
+    auto* index = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
+        m.geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), in.triangle_count()));
+    check_errors("allocating geometry buffers");
+    for (std::size_t v = 0; v < m.vertex_count; ++v) {
+      std::memcpy(m.vertices + 4 * v, in.positions.data() + 3 * v, 3 * sizeof(float));
+      m.vertices[4 * v + 3] = 0;
+    }
+    std::memcpy(index, in.triangles.data(), in.triangles.size() * sizeof(std::uint32_t));
+    m.materials.resize(in.triangle_count());
+    for (std::size_t t = 0; t < in.triangle_count(); ++t) m.materials[t] = material_of(in, in.parts[t]);
+    // Deforming meshes refit their BVH on later updates instead of rebuilding it.
+    rtcSetGeometryBuildQuality(m.geometry, m.deforming ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
+    rtcCommitGeometry(m.geometry);
+    m.id = rtcAttachGeometry(scene_, m.geometry);
+    if (mesh_of_geometry_.size() <= m.id) mesh_of_geometry_.resize(m.id + 1, -1);
+    mesh_of_geometry_[m.id] = static_cast<int>(meshes_.size());
+    meshes_.push_back(std::move(m));
+  }
+  rtcCommitScene(scene_);
+  check_errors("building the scene");
+  update_bounds();
+}
+
+void EmbreeScene::update_bounds() {
+  RTCBounds b;
+  rtcGetSceneBounds(scene_, &b);
+  bounds_min_ = {b.lower_x, b.lower_y, b.lower_z};
+  bounds_max_ = {b.upper_x, b.upper_y, b.upper_z};
+  if (meshes_.empty()) bounds_min_ = bounds_max_ = Vec3f(0.0f);
+}
+
+bool EmbreeScene::intersect(const Ray& ray, SurfaceHit* hit) const {
+  if (meshes_.empty()) return false;
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRayHit rh;
+  rh.ray.org_x = ray.origin.x; rh.ray.org_y = ray.origin.y; rh.ray.org_z = ray.origin.z;
+  rh.ray.dir_x = ray.dir.x; rh.ray.dir_y = ray.dir.y; rh.ray.dir_z = ray.dir.z;
+  rh.ray.tnear = 0.0f;
+  rh.ray.tfar = ray.tmax;
+  rh.ray.time = 0.0f;
+  rh.ray.mask = 0xffffffffu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scene_, &context, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+
+  const Mesh& m = meshes_[mesh_of_geometry_[rh.hit.geomID]];
+  const std::uint32_t prim = rh.hit.primID;
+  const std::uint32_t i0 = m.triangles[3 * prim], i1 = m.triangles[3 * prim + 1], i2 = m.triangles[3 * prim + 2];
+  const float u = rh.hit.u, v = rh.hit.v, w = 1.0f - u - v;
+  auto vertex = [&](std::uint32_t i) { return Vec3f{m.vertices[4 * i], m.vertices[4 * i + 1], m.vertices[4 * i + 2]}; };
+  auto normal = [&](std::uint32_t i) { return Vec3f{m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]}; };
+  const Vec3f p0 = vertex(i0), p1 = vertex(i1), p2 = vertex(i2);
+  hit->t = rh.ray.tfar;
+  // Barycentric position (more accurate than origin + t * dir far from the origin).
+  hit->p = p0 * w + p1 * u + p2 * v;
+  hit->ng = normalize(cross(p1 - p0, p2 - p0));
+  Vec3f ns = normalize(normal(i0) * w + normal(i1) * u + normal(i2) * v);
+  if (!(dot(ns, ns) > 0.5f)) ns = hit->ng;
+  hit->ns = ns;
+  hit->material = m.materials[prim];
+  hit->has_vertex_colour = !m.colours.empty();
+  if (hit->has_vertex_colour) {
+    auto colour = [&](std::uint32_t i) { return Vec3f{m.colours[3 * i], m.colours[3 * i + 1], m.colours[3 * i + 2]}; };
+    hit->vertex_colour = colour(i0) * w + colour(i1) * u + colour(i2) * v;
+  }
+  hit->geometry = rh.hit.geomID;
+  hit->primitive = prim;
+  return true;
+}
+
+bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax) const {
+  if (meshes_.empty()) return false;
+  RTCIntersectContext context;
+  rtcInitIntersectContext(&context);
+  RTCRay r;
+  r.org_x = origin.x; r.org_y = origin.y; r.org_z = origin.z;
+  r.dir_x = dir.x; r.dir_y = dir.y; r.dir_z = dir.z;
+  r.tnear = 0.0f;
+  r.tfar = tmax;
+  r.time = 0.0f;
+  r.mask = 0xffffffffu;
+  r.id = 0;
+  r.flags = 0;
+  rtcOccluded1(scene_, &context, &r);
+  return r.tfar < 0.0f;  // Embree sets tfar = -inf on a hit
+}
+
+bool EmbreeScene::part_centroid(anim::SurfacePart part, Vec3f* centre) const {
+  Vec3f sum;
+  double count = 0;
+  for (const auto& m : meshes_) {
+    for (std::size_t t = 0; t < m.parts.size(); ++t) {
+      if (m.parts[t] != part) continue;
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t i = m.triangles[3 * t + k];
+        sum += Vec3f{m.vertices[4 * i], m.vertices[4 * i + 1], m.vertices[4 * i + 2]};
+      }
+      count += 3;
+    }
+  }
+  if (count == 0) return false;
+  *centre = sum / static_cast<float>(count);
+  return true;
+}
+
+}  // namespace facefarm

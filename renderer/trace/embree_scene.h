@@ -1,0 +1,87 @@
+#pragma once
+// The Embree 3 scene of the frame's triangle meshes: one triangle geometry per FrameMesh
+// (face, eyes, static props). Deforming meshes are refit when only their vertices move;
+// any topology change rebuilds every geometry. Robust intersection is on (no cracks at
+// shared edges, which a deforming face must not show).
+#include <cstdint>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <embree3/rtcore.h>
+
+#include "anim/frame_mesh.h"
+#include "renderer/core/math.h"
+
+namespace facefarm {
+
+// A ray hit resolved to what shading needs; world space, metres.
+struct SurfaceHit {
+  float t = 0;
+  Vec3f p;              // hit position
+  Vec3f ng;             // unit geometric normal, outward (CCW side)
+  Vec3f ns;             // unit shading normal (interpolated vertex normal), outward
+  int material = -1;    // index into the renderer's material table
+  bool has_vertex_colour = false;
+  Rgbf vertex_colour;   // interpolated FrameMesh::vertex_colours
+  unsigned geometry = 0, primitive = 0;
+};
+
+class EmbreeScene {
+ public:
+  // Embree errors reported by the device's callback are collected and raised as
+  // std::runtime_error from the next call that checks (construction, update).
+  EmbreeScene();
+  ~EmbreeScene();
+  EmbreeScene(const EmbreeScene&) = delete;
+  EmbreeScene& operator=(const EmbreeScene&) = delete;
+
+  // material_of(mesh, part) gives the material index of a triangle's part.
+  using MaterialLookup = std::function<int(const anim::FrameMesh&, anim::SurfacePart)>;
+  // Replaces the geometry: vertex update + BVH refit where every mesh keeps its
+  // topology, otherwise a full rebuild. Returns true when it refit.
+  bool set_geometry(const anim::FrameGeometry& geometry, const MaterialLookup& material_of);
+
+  // Closest hit along the ray in (0, ray.tmax); thread-safe.
+  bool intersect(const Ray& ray, SurfaceHit* hit) const;
+  // Any hit in (0, tmax); thread-safe.
+  bool occluded(const Vec3f& origin, const Vec3f& dir, float tmax) const;
+
+  Vec3f bounds_min() const { return bounds_min_; }
+  Vec3f bounds_max() const { return bounds_max_; }
+  bool empty() const { return meshes_.empty(); }
+  std::size_t triangle_count() const;
+  RTCScene handle() const { return scene_; }
+  // Centre of the triangles of a part over all meshes (e.g. the pupils, for autofocus);
+  // false if no triangle has that part.
+  bool part_centroid(anim::SurfacePart part, Vec3f* centre) const;
+
+ private:
+  struct Mesh {
+    RTCGeometry geometry = nullptr;
+    unsigned id = 0;
+    bool deforming = true;
+    std::vector<std::uint32_t> triangles;
+    std::vector<float> normals, colours;
+    std::vector<int> materials;  // per triangle
+    float* vertices = nullptr;   // Embree-owned vertex buffer, xyz + pad per vertex
+    std::size_t vertex_count = 0;
+    std::vector<anim::SurfacePart> parts;
+  };
+  void rebuild(const anim::FrameGeometry& geometry, const MaterialLookup& material_of);
+  void release_meshes();
+  void check_errors(const char* what);
+  void update_bounds();
+
+  RTCDevice device_ = nullptr;
+  RTCScene scene_ = nullptr;
+  std::vector<Mesh> meshes_;
+  std::vector<int> mesh_of_geometry_;  // Embree geometry id -> index in meshes_
+  Vec3f bounds_min_, bounds_max_;
+  mutable std::mutex error_mutex_;
+  std::string pending_error_;
+  static void error_callback(void* user, RTCError code, const char* message);
+};
+
+}  // namespace facefarm

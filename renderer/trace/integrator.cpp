@@ -1,0 +1,184 @@
+#include "renderer/trace/integrator.h"
+
+namespace facefarm {
+
+Integrator::Integrator(const EmbreeScene& scene, const std::vector<AreaLight>& lights,
+                       const Environment& environment, const std::vector<Material>& materials,
+                       PathSettings settings)
+    : scene_(scene), lights_(lights), environment_(environment), materials_(materials), settings_(settings) {
+  // Choose lights by estimated power, mixed with a uniform share so that no light with a
+  // small power estimate is starved. The environment's power follows pbrt:
+  // π r² · 4π · mean radiance, r = the scene's bounding radius.
+  const std::size_t n = lights_.size() + 1;
+  std::vector<float> power(n, 0.0f);
+  double total = 0;
+  for (std::size_t i = 0; i < lights_.size(); ++i) total += power[i] = lights_[i].power();
+  if (environment_.active()) {
+    const float r = std::max(0.1f, 0.5f * length(scene_.bounds_max() - scene_.bounds_min()));
+    total += power[n - 1] = kPi * r * r * 4.0f * kPi * environment_.mean_luminance();
+  }
+  std::size_t active = 0;
+  for (std::size_t i = 0; i < n; ++i) active += (i < lights_.size() ? power[i] > 0 : environment_.active());
+  std::vector<float> weights(n, 0.0f);
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool on = i < lights_.size() ? power[i] > 0 : environment_.active();
+    if (on) weights[i] = static_cast<float>(0.9 * power[i] / total + 0.1 / static_cast<double>(active));
+  }
+  has_emitters_ = active > 0;
+  if (has_emitters_) light_choice_ = Distribution1D(weights);
+}
+
+float Integrator::light_choice_probability(std::size_t i) const {
+  return has_emitters_ ? light_choice_.discrete_probability(i) : 0.0f;
+}
+
+Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std::uint64_t* rays) const {
+  Rgbf radiance, beta(1.0f);
+  float prev_pdf = 0, eta_scale = 1;
+  Vec3f prev_point;
+  const std::size_t env_index = lights_.size();
+
+  for (int depth = 0;; ++depth) {
+    // Closest of the scene geometry and the analytic lights.
+    SurfaceHit hit;
+    const bool has_hit = scene_.intersect(ray, &hit);
+    ++*rays;
+    float t_closest = has_hit ? hit.t : ray.tmax;
+    int light_hit = -1;
+    Rgbf light_radiance;
+    for (std::size_t i = 0; i < lights_.size(); ++i) {
+      Ray r = ray;
+      r.tmax = t_closest;
+      float t;
+      Rgbf le;
+      if (lights_[i].intersect(r, &t, &le)) {
+        t_closest = t;
+        light_hit = static_cast<int>(i);
+        light_radiance = le;
+      }
+    }
+
+    // Emission found by this ray: full weight from the camera, MIS-weighted against NEE
+    // after a bounce, or left to NEE alone when MIS is off.
+    if (light_hit >= 0) {
+      if (depth == 0) {
+        radiance += beta * light_radiance;
+        if (primary) primary->light = true;
+      } else if (settings_.mis) {
+        const float p_light = light_choice_probability(static_cast<std::size_t>(light_hit)) *
+                              lights_[static_cast<std::size_t>(light_hit)].pdf(prev_point, ray.dir, t_closest);
+        radiance += beta * light_radiance * power_heuristic(prev_pdf, p_light);
+      }
+      break;
+    }
+    if (!has_hit) {
+      if (environment_.active()) {
+        if (depth == 0) {
+          if (environment_.visible_to_camera()) radiance += beta * environment_.eval(ray.dir);
+        } else if (settings_.mis) {
+          const float p_light = light_choice_probability(env_index) * environment_.pdf(ray.dir);
+          radiance += beta * environment_.eval(ray.dir) * power_heuristic(prev_pdf, p_light);
+        }
+      }
+      break;
+    }
+
+    // Shading setup. Reflectors are two-sided: face the normals toward the viewer.
+    const Material& material = materials_[static_cast<std::size_t>(std::max(0, hit.material))];
+    Bsdf bsdf = material.bsdf;
+    if (hit.has_vertex_colour) {
+      bsdf.type = BsdfType::Diffuse;
+      bsdf.albedo = vmin(vmax(hit.vertex_colour, Rgbf(0.0f)), Rgbf(1.0f));
+    }
+    const Vec3f wo_world = -ray.dir;
+    Vec3f ng = hit.ng, ns = hit.ns;
+    if (bsdf.type != BsdfType::Dielectric && dot(wo_world, ng) < 0) {
+      ng = -ng;
+      ns = -ns;
+    }
+    if (primary && depth == 0) {
+      primary->surface = true;
+      primary->albedo = bsdf.albedo_estimate();
+      primary->normal = hit.ns;
+      primary->position = hit.p;
+      primary->distance = hit.t;
+      primary->material = hit.material;
+    }
+    if (!is_black(material.emission)) radiance += beta * material.emission;
+
+    const int vertex = depth + 1;
+    if (vertex > settings_.max_depth) break;
+    sampler.set_dimension(kCameraDimensions + depth * kDimensionsPerVertex);
+    const Frame frame(ns);
+    const Vec3f wo = frame.to_local(wo_world);
+    const float wo_ng = dot(wo_world, ng);
+
+    // Next-event estimation: one light chosen by power, one point on it.
+    const float u_light = sampler.get_1d();
+    const Point2f u_point = sampler.get_2d();
+    if (has_emitters_) {
+      float p_choice;
+      const std::size_t li = light_choice_.sample_discrete(u_light, &p_choice);
+      Vec3f wi;
+      Rgbf li_radiance;
+      float pdf = 0, distance = INFINITY;
+      bool ok;
+      if (li == env_index) {
+        ok = environment_.sample(u_point, &wi, &li_radiance, &pdf);
+      } else {
+        LightSample ls;
+        ok = lights_[li].sample(hit.p, u_point, &ls);
+        wi = ls.wi;
+        li_radiance = ls.radiance;
+        pdf = ls.pdf;
+        distance = ls.distance;
+      }
+      if (ok && pdf > 0 && !is_black(li_radiance)) {
+        const Vec3f wi_local = frame.to_local(wi);
+        // Shading and geometric normals must agree on reflection vs transmission.
+        const bool shading_reflect = wi_local.z * wo.z > 0;
+        const bool geometric_reflect = dot(wi, ng) * wo_ng > 0;
+        const Rgbf f = shading_reflect == geometric_reflect ? bsdf.eval(wo, wi_local) : Rgbf{};
+        if (!is_black(f)) {
+          const Vec3f origin = offset_ray_origin(hit.p, ng, wi);
+          const float tmax = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : INFINITY;
+          ++*rays;
+          if (!scene_.occluded(origin, wi, tmax)) {
+            const float p_light = p_choice * pdf;
+            const float w = settings_.mis ? power_heuristic(p_light, bsdf.pdf(wo, wi_local)) : 1.0f;
+            radiance += beta * f * li_radiance * (w / p_light);
+          }
+        }
+      }
+    }
+
+    // Continue the path by sampling the BSDF.
+    const float u_lobe = sampler.get_1d();
+    const Point2f u_dir = sampler.get_2d();
+    BsdfSample bs;
+    if (!bsdf.sample(wo, u_lobe, u_dir, &bs)) break;
+    const Vec3f wi = frame.to_world(bs.wi);
+    if ((bs.wi.z * wo.z > 0) != (dot(wi, ng) * wo_ng > 0)) break;
+    beta *= bs.weight;
+    if (bs.transmission) eta_scale *= sqr(bs.eta);
+    prev_pdf = bs.pdf;
+    prev_point = hit.p;
+    ray = Ray{offset_ray_origin(hit.p, ng, wi), wi, INFINITY};
+    if (is_black(beta)) break;
+
+    // Russian roulette on the throughput (without the radiance scaling of refraction,
+    // so paths inside a dielectric are not killed for being "dim").
+    const float u_rr = sampler.get_1d();
+    if (vertex >= settings_.rr_start_depth) {
+      const float m = max_component(beta) * eta_scale;
+      if (m < 1.0f) {
+        const float q = std::max(0.0f, 1.0f - m);
+        if (u_rr < q) break;
+        beta /= 1.0f - q;
+      }
+    }
+  }
+  return radiance;
+}
+
+}  // namespace facefarm

@@ -1,0 +1,66 @@
+#pragma once
+// Unidirectional path tracer: next-event estimation at every scattering vertex, combined
+// with BSDF sampling by multiple importance sampling (power heuristic), Russian roulette
+// from rr_start_depth on, at most max_depth scattering vertices (1 = direct light only).
+// With MIS off, light sources are reached only by next-event estimation past the camera
+// ray (each strategy alone is unbiased; MIS on/off converge to the same mean).
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "renderer/trace/bsdfs.h"
+#include "renderer/trace/embree_scene.h"
+#include "renderer/trace/environment.h"
+#include "renderer/trace/lights.h"
+#include "renderer/trace/sampler.h"
+
+namespace facefarm {
+
+struct Material {
+  std::string name;
+  Bsdf bsdf;
+  Rgbf emission;  // radiance emitted by the surface, both sides (W·sr⁻¹·m⁻²); no NEE
+};
+
+struct PathSettings {
+  int max_depth = 8;
+  int rr_start_depth = 3;
+  bool mis = true;
+};
+
+// What the camera ray hit first, for the AOVs. World space, metres.
+struct PrimaryHit {
+  bool surface = false;   // hit scene geometry
+  bool light = false;     // hit an area light first
+  Rgbf albedo;
+  Vec3f normal, position;
+  float distance = 0;     // along the camera ray
+  int material = -1;
+};
+
+// Sampler dimensions used per scattering vertex (fixed, so an event always draws the
+// same dimensions): light choice, light point (2), lobe choice, direction (2), roulette.
+constexpr int kDimensionsPerVertex = 7;
+
+class Integrator {
+ public:
+  Integrator(const EmbreeScene& scene, const std::vector<AreaLight>& lights, const Environment& environment,
+             const std::vector<Material>& materials, PathSettings settings);
+
+  // Radiance along the camera ray (linear RGB). *rays counts every ray traced.
+  Rgbf trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std::uint64_t* rays) const;
+
+  // Probability of choosing light i (i == lights.size() is the environment) for NEE.
+  float light_choice_probability(std::size_t i) const;
+
+ private:
+  const EmbreeScene& scene_;
+  const std::vector<AreaLight>& lights_;
+  const Environment& environment_;
+  const std::vector<Material>& materials_;
+  PathSettings settings_;
+  Distribution1D light_choice_;
+  bool has_emitters_ = false;
+};
+
+}  // namespace facefarm
