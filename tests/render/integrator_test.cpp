@@ -1,0 +1,260 @@
+// Analytic integrator tests in the style of pbrt's integrators_test: each scene has a
+// closed-form pixel value, stated with its derivation. Tolerances are statistical: every
+// pixel of these scenes is an independent estimate of (nearly) the same value, so the
+// image mean has standard error σ = spread / √pixels, and a test accepts |mean − exact|
+// < 4σ (a false alarm once in ~16,000 runs; deterministic seeds make it reproducible) plus
+// any stated deterministic bias (tessellation, pixel footprint).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+
+#include "render_test_util.h"
+
+namespace facefarm {
+namespace {
+
+using test::channel_mean;
+using test::channel_standard_error;
+
+// A scene with no lights, no environment, the test geometry in part "other".
+SceneSpec bare_scene(int w, int h, int spp) {
+  SceneSpec s = parse_scene("", "analytic.toml", ".",
+                            {"render.resolution=[" + std::to_string(w) + "," + std::to_string(h) + "]",
+                             "render.spp=" + std::to_string(spp), "render.filter=\"box\"",
+                             "render.filter_radius=0.5"});
+  s.lights.clear();
+  s.environment.type = "none";
+  s.materials["other"].type = "diffuse";
+  s.materials["other"].albedo = {0.5, 0.5, 0.5};
+  return s;
+}
+
+struct Measured {
+  double mean, sigma;
+};
+// Image mean of channel G (all channels are equal in these grey scenes) and its σ.
+Measured measure(const Image& img) { return {channel_mean(img, 1), channel_standard_error(img, 1)}; }
+// One line per check in the test log: measured mean ± σ against the exact value.
+void report(const std::string& what, const Measured& m, double expected) {
+  std::printf("  %-28s mean %.5f ± %.5f (σ)  exact %.5f  (%+.2f σ)\n", what.c_str(), m.mean, m.sigma, expected,
+              m.sigma > 0 ? (m.mean - expected) / m.sigma : 0.0);
+}
+
+Image render(const SceneSpec& s, const anim::FrameGeometry& g, RenderStats* stats = nullptr, int frame = 0) {
+  FrameRenderer r(s);
+  r.set_geometry(g);
+  return r.render(frame, {}, stats);
+}
+
+// White furnace: a sphere of albedo 1 inside a uniform environment L = 0.5 reflects
+// exactly the environment (a convex object sees only the environment), so every pixel,
+// on the sphere or not, has expected value 0.5. Checked with MIS on and off.
+TEST(Integrator, WhiteFurnaceSphereEqualsEnvironment) {
+  for (bool mis : {true, false}) {
+    SceneSpec s = bare_scene(32, 32, 16);
+    s.render.mis = mis;
+    s.environment.type = "constant";
+    s.environment.colour = {0.5, 0.5, 0.5};
+    s.materials["other"].albedo = {1, 1, 1};
+    s.camera.position = {0, -0.6, 0};
+    s.camera.look_at = {0, 0, 0};
+    s.camera.focal_length_mm = 50;  // the sphere fills most of the frame
+    const Image img = render(s, test::single(test::uv_sphere(0.12f, {0, 0, 0}, 64, 32, false)));
+    test::maybe_write_preview(img, mis ? "furnace_mis" : "furnace_nomis");
+    EXPECT_EQ(img.at(16, 16, 3), 1.0f);  // the centre is on the sphere
+    const Measured m = measure(img);
+    report(std::string("furnace mis=") + (mis ? "on" : "off"), m, 0.5);
+    EXPECT_NEAR(m.mean, 0.5, 4 * m.sigma) << "mis=" << mis;
+    EXPECT_NEAR(m.mean, 0.5, 0.005) << "mis=" << mis;  // the 1 % bound
+  }
+}
+
+// Inside-out emitting sphere: a closed diffuse enclosure of albedo ρ = 0.5 whose walls
+// emit Le = 1 everywhere has uniform radiance L = Le + ρL, so L = Le / (1 − ρ) = 2
+// (pbrt's "inside an emissive sphere" test). Max depth 100 truncates ρ^100 ≈ 1e-30.
+TEST(Integrator, InsideEmissiveDiffuseSphere) {
+  SceneSpec s = bare_scene(24, 24, 32);
+  s.render.max_depth = 100;
+  s.materials["other"].emission = {1, 1, 1};
+  s.camera.position = {0, 0, 0};
+  s.camera.look_at = {0, 1, 0};
+  const Image img = render(s, test::single(test::uv_sphere(1.0f, {0, 0, 0}, 48, 24, true)));
+  const Measured m = measure(img);
+  report("emissive enclosure", m, 2.0);
+  EXPECT_NEAR(m.mean, 2.0, 4 * m.sigma);
+  EXPECT_NEAR(m.mean, 2.0, 0.02);
+}
+
+// A sphere light (radius r, radiance Le) at the centre of a closed diffuse sphere of
+// radius R and albedo ρ. From any wall point the light covers form factor s = (r/R)², the
+// rest of the wall 1 − s, so the (uniform) wall radiance obeys L = ρ(Le·s + L(1 − s)):
+// L = ρ Le s / (1 − ρ(1 − s)). R = 1, r = 0.3, ρ = 0.5, Le = 4: L = 0.18/0.545 = 0.33028.
+// The light is a black absorber for wall-to-wall light, as the formula assumes.
+// MIS on and off must both converge to it. Tessellation (96×48) moves wall points inward
+// by ≤ 1 − cos(π/96) ≈ 5e-4 of R: ≤ 0.2 % bias, allowed for.
+TEST(Integrator, SphereLightInsideDiffuseSphereMatchesClosedForm) {
+  const double rho = 0.5, le = 4, r = 0.3, R = 1, sf = (r / R) * (r / R);
+  const double expected = rho * le * sf / (1 - rho * (1 - sf));
+  for (bool mis : {true, false}) {
+    SceneSpec s = bare_scene(24, 24, 32);
+    s.render.mis = mis;
+    s.render.max_depth = 64;
+    LightSpec l;
+    l.type = "sphere";
+    l.position = {0, 0, 0};
+    l.radius_m = r;
+    l.intensity = le;
+    s.lights = {l};
+    s.camera.position = {0, -0.5, 0};
+    s.camera.look_at = {0, -1, 0};  // looking at the wall, away from the light
+    const Image img = render(s, test::single(test::uv_sphere(1.0f, {0, 0, 0}, 96, 48, true)));
+    const Measured m = measure(img);
+    report(std::string("sphere light in sphere mis=") + (mis ? "on" : "off"), m, expected);
+    EXPECT_NEAR(m.mean, expected, 4 * m.sigma + 0.002 * expected) << "mis=" << mis;
+  }
+}
+
+// Direct light on a diffuse floor (albedo ρ = 0.5, the plane z = 0) from one light above
+// the viewed point at height h = 0.5, looking straight down; a long lens (2000 mm) at 45°
+// sees only a ±5 mm patch, where irradiance varies by < 0.05 %. Floor radiance ρE/π with
+//  rect w×w: E = πLe·4F(w/2h, w/2h), F(X,Y) the corner form factor
+//            (1/2π)[X/√(1+X²)·atan(Y/√(1+X²)) + Y/√(1+Y²)·atan(X/√(1+Y²))];
+//  disc radius a: E = πLe a²/(h² + a²);   sphere radius a, centre at h: E = πLe (a/h)².
+double corner_form_factor(double X, double Y) {
+  const double sx = std::sqrt(1 + X * X), sy = std::sqrt(1 + Y * Y);
+  return (X / sx * std::atan(Y / sx) + Y / sy * std::atan(X / sy)) / (2 * M_PI);
+}
+
+anim::FrameMesh floor_quad(float half) {
+  anim::FrameMesh m;
+  m.name = "floor";
+  m.positions = {-half, -half, 0, half, -half, 0, half, half, 0, -half, half, 0};
+  m.normals = {0, 0, 1, 0, 0, 1, 0, 0, 1, 0, 0, 1};
+  m.triangles = {0, 1, 2, 0, 2, 3};
+  m.parts = {anim::SurfacePart::Other, anim::SurfacePart::Other};
+  return m;
+}
+
+SceneSpec floor_scene(int spp) {
+  SceneSpec s = bare_scene(16, 16, spp);
+  s.camera.position = {0, -0.5, 0.5};
+  s.camera.look_at = {0, 0, 0};
+  s.camera.focal_length_mm = 2000;
+  s.render.max_depth = 4;
+  return s;
+}
+
+TEST(Integrator, EveryLightTypeMatchesClosedFormWithAndWithoutMis) {
+  const double rho = 0.5, le = 3, h = 0.5;
+  struct Case {
+    const char* type;
+    double size;
+    double irradiance_over_pi_le;
+  } cases[] = {
+      {"rect", 0.6, 4 * corner_form_factor(0.3 / h, 0.3 / h)},
+      {"disc", 0.3, 0.09 / (h * h + 0.09)},
+      {"sphere", 0.2, (0.2 / h) * (0.2 / h)},
+  };
+  for (const Case& c : cases) {
+    const double expected = rho * le * c.irradiance_over_pi_le;
+    double means[2];
+    for (bool mis : {true, false}) {
+      SceneSpec s = floor_scene(64);
+      s.render.mis = mis;
+      LightSpec l;
+      l.type = c.type;
+      l.position = {0, 0, h};
+      l.look_at = {0, 0, 0};
+      l.width_m = l.height_m = c.size;
+      l.radius_m = c.size;
+      l.intensity = le;
+      s.lights = {l};
+      const Image img = render(s, test::single(floor_quad(2)));
+      const Measured m = measure(img);
+      means[mis] = m.mean;
+      report(std::string(c.type) + " mis=" + (mis ? "on" : "off"), m, expected);
+      EXPECT_NEAR(m.mean, expected, 4 * m.sigma + 5e-4 * expected) << c.type << " mis=" << mis;
+    }
+    RecordProperty(std::string(c.type) + "_mis_on_off", std::to_string(means[1]) + " " + std::to_string(means[0]));
+  }
+}
+
+// Environment-map lighting of the same floor: a lat-long map that varies only with
+// longitude (one bright 1/8 sector of 40, the rest 0.25) irradiates an upward plane with
+// E = ∫∫ L(φ) cos θ sin θ dθ dφ = π·mean_φ(L) (bilinear filtering in φ keeps the mean),
+// so the floor radiance is ρ·mean_φ(L) = 0.5·(40/8 + 0.25·7/8) = 2.609375. The map's
+// importance sampling (MIS on) and BSDF sampling alone (MIS off) must both reach it.
+std::filesystem::path write_sector_map() {
+  const auto path = std::filesystem::temp_directory_path() / "facefarm_sector_map.exr";
+  const int w = 64, h = 32;
+  std::vector<float> px(w * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) px[(y * w + x) * 3 + c] = (x >= 16 && x < 24) ? 40.0f : 0.25f;
+  auto out = OIIO::ImageOutput::create(path.string());
+  OIIO::ImageSpec spec(w, h, 3, OIIO::TypeDesc::FLOAT);
+  EXPECT_TRUE(out && out->open(path.string(), spec));
+  out->write_image(OIIO::TypeDesc::FLOAT, px.data());
+  out->close();
+  return path;
+}
+
+TEST(Integrator, EnvironmentMapLightingMatchesClosedForm) {
+  const auto map = write_sector_map();
+  const double expected = 0.5 * (40.0 / 8 + 0.25 * 7 / 8);
+  for (bool mis : {true, false}) {
+    SceneSpec s = floor_scene(mis ? 64 : 256);
+    s.render.mis = mis;
+    s.environment.type = "map";
+    s.environment.map_path = map;
+    s.environment.visible_to_camera = false;
+    const Image img = render(s, test::single(floor_quad(2)));
+    const Measured m = measure(img);
+    report(std::string("env map mis=") + (mis ? "on" : "off"), m, expected);
+    EXPECT_NEAR(m.mean, expected, 4 * m.sigma) << "mis=" << mis;
+    EXPECT_NEAR(m.mean, expected, 0.02 * expected) << "mis=" << mis;
+  }
+}
+
+// NaN guard: an enclosure whose walls emit NaN makes every camera sample non-finite.
+// None may reach the film (all pixels stay finite, 0, with 0 samples) and the count is
+// exact: width × height × spp.
+TEST(Integrator, NonFiniteSamplesAreCountedNeverAccumulated) {
+  SceneSpec s = bare_scene(8, 6, 3);
+  s.render.aovs = {"samples"};
+  s.materials["other"].emission = {std::nan(""), 1, 1};
+  s.camera.position = {0, 0, 0};
+  s.camera.look_at = {0, 1, 0};
+  RenderStats stats;
+  const Image img = render(s, test::single(test::uv_sphere(1.0f, {0, 0, 0}, 16, 8, true)), &stats);
+  EXPECT_EQ(stats.nonfinite_samples, 8u * 6u * 3u);
+  for (float v : img.data) EXPECT_TRUE(std::isfinite(v));
+  EXPECT_EQ(img.at(3, 3, 0), 0.0f);
+  EXPECT_EQ(img.at(3, 3, img.channel("samples")), 0.0f);
+}
+
+// Seeds: another seed gives other noise (the images differ) with the same mean (the
+// difference of the two means is within 4σ of the difference, σ² = σ₁² + σ₂²).
+TEST(Integrator, DifferentSeedsDifferentNoiseSameMean) {
+  SceneSpec s = bare_scene(24, 24, 8);
+  s.render.max_depth = 100;
+  s.materials["other"].emission = {1, 1, 1};
+  s.camera.position = {0, 0, 0};
+  s.camera.look_at = {0, 1, 0};
+  const auto g = test::single(test::uv_sphere(1.0f, {0, 0, 0}, 32, 16, true));
+  const Image a = render(s, g);
+  s.render.seed = 2;
+  const Image b = render(s, g);
+  EXPECT_NE(std::memcmp(a.data.data(), b.data.data(), a.data.size() * sizeof(float)), 0);
+  const Measured ma = measure(a), mb = measure(b);
+  report("seed 1", ma, 2.0);
+  report("seed 2", mb, 2.0);
+  EXPECT_NEAR(ma.mean, mb.mean, 4 * std::hypot(ma.sigma, mb.sigma));
+  EXPECT_GT(ma.sigma, 0);
+}
+
+}  // namespace
+}  // namespace facefarm
