@@ -1,0 +1,159 @@
+// Light and environment sampling: chi-square of the sampled directions against pdf()
+// (which uses intersect() to find the hit distance, so the two must agree), and
+// closed-form checks of area and power.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include <OpenImageIO/imageio.h>
+
+#include "chi2_util.h"
+#include "renderer/trace/environment.h"
+#include "renderer/trace/lights.h"
+
+namespace facefarm {
+namespace {
+
+void expect_light_sampling_matches_pdf(const AreaLight& light, const Vec3f& ref, const std::string& what) {
+  const std::uint64_t n = 300000;
+  const auto r = test::chi2_sphere_test(
+      [&](std::uint64_t i, Vec3f* d) {
+        LightSample s;
+        if (!light.sample(ref, test::hashed_pair(31, i), &s)) return false;
+        *d = s.wi;
+        return true;
+      },
+      [&](const Vec3f& wi) {
+        float t;
+        Rgbf le;
+        if (!light.intersect(Ray{ref, wi, INFINITY}, &t, &le)) return 0.0;
+        return static_cast<double>(light.pdf(ref, wi, t));
+      },
+      n, 64, 128);
+  EXPECT_GT(r.p_value, 1e-4) << what << ": " << r.describe();
+  // The density integrates to 1 over the directions that see the light (all samples
+  // succeed here), up to the integration error at the light's silhouette (0.3 %).
+  EXPECT_NEAR(r.observed_total, static_cast<double>(n), 1.0) << what;
+  EXPECT_NEAR(r.expected_total, static_cast<double>(n), 0.003 * n) << what;
+}
+
+LightSpec spec(const char* type, Vec3 position, Vec3 look_at) {
+  LightSpec l;
+  l.type = type;
+  l.position = position;
+  l.look_at = look_at;
+  l.width_m = 0.8;
+  l.height_m = 0.4;
+  l.radius_m = 0.3;
+  l.intensity = 2;
+  return l;
+}
+
+TEST(Lights, RectSamplingMatchesPdf) {
+  expect_light_sampling_matches_pdf(AreaLight(spec("rect", {0, 0, 0.3}, {0, 0, 0})), {0.1f, 0.05f, 0}, "rect");
+  expect_light_sampling_matches_pdf(AreaLight(spec("rect", {0.2, -0.3, 0.1}, {0, 0, 0})), {0, 0, 0}, "tilted rect");
+}
+
+TEST(Lights, DiscSamplingMatchesPdf) {
+  expect_light_sampling_matches_pdf(AreaLight(spec("disc", {0, 0, 0.25}, {0.1, 0, 0})), {0, 0, 0}, "disc");
+}
+
+TEST(Lights, SphereSamplingMatchesPdfOutsideAndInside) {
+  expect_light_sampling_matches_pdf(AreaLight(spec("sphere", {0, 0, 0.5}, {0, 0, 0})), {0, 0, 0}, "sphere outside");
+  expect_light_sampling_matches_pdf(AreaLight(spec("sphere", {0, 0, 0.5}, {0, 0, 0})), {0.05f, 0.1f, 0.45f},
+                                    "sphere inside");
+}
+
+// One-sided rect lights emit only toward look_at; two-sided both ways. Area and power
+// (Φ = π·L·A per emitting side, in luminance) are the closed forms.
+TEST(Lights, OneSidedEmissionAreaAndPower) {
+  LightSpec l = spec("rect", {0, 0, 1}, {0, 0, 0});
+  const AreaLight one(l);
+  float t;
+  Rgbf le;
+  EXPECT_TRUE(one.intersect(Ray{{0, 0, 0}, {0, 0, 1}, INFINITY}, &t, &le));
+  EXPECT_NEAR(t, 1.0f, 1e-6f);
+  EXPECT_NEAR(le.y, 2.0f, 1e-6f);
+  EXPECT_FALSE(one.intersect(Ray{{0, 0, 2}, {0, 0, -1}, INFINITY}, &t, &le));
+  EXPECT_FALSE(one.intersect(Ray{{0.5f, 0, 0}, {0, 0, 1}, INFINITY}, &t, &le));  // beyond the 0.4 half-width
+  l.two_sided = true;
+  const AreaLight two(l);
+  EXPECT_TRUE(two.intersect(Ray{{0, 0, 2}, {0, 0, -1}, INFINITY}, &t, &le));
+  EXPECT_NEAR(one.area(), 0.32f, 1e-6f);
+  EXPECT_NEAR(one.power(), kPi * 2 * 0.32f, 1e-5f);
+  EXPECT_NEAR(two.power(), 2 * kPi * 2 * 0.32f, 1e-5f);
+  EXPECT_NEAR(AreaLight(spec("sphere", {0, 0, 0}, {0, 0, 1})).area(), 4 * kPi * 0.09f, 1e-5f);
+  EXPECT_NEAR(AreaLight(spec("disc", {0, 0, 0}, {0, 0, 1})).area(), kPi * 0.09f, 1e-6f);
+}
+
+std::filesystem::path write_test_map(int w, int h) {
+  const auto path = std::filesystem::temp_directory_path() / "facefarm_lights_test_map.exr";
+  std::vector<float> px(static_cast<std::size_t>(w) * h * 3);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      // A sun-like hot spot, a sky gradient, a dark ground and some texture.
+      const float sky = y < h / 2 ? 1.0f + 2.0f * y / h : 0.1f;
+      const float hot = (std::abs(x - w / 3) <= 1 && std::abs(y - h / 4) <= 1) ? 500.0f : 0.0f;
+      const float texture = 0.5f + 0.5f * static_cast<float>((x * 7 + y * 13) % 5) / 4.0f;
+      for (int c = 0; c < 3; ++c) px[(static_cast<std::size_t>(y) * w + x) * 3 + c] = sky * texture + hot + 0.02f * c;
+    }
+  auto out = OIIO::ImageOutput::create(path.string());
+  OIIO::ImageSpec is(w, h, 3, OIIO::TypeDesc::FLOAT);
+  EXPECT_TRUE(out && out->open(path.string(), is));
+  out->write_image(OIIO::TypeDesc::FLOAT, px.data());
+  out->close();
+  return path;
+}
+
+EnvironmentSpec map_spec(const std::filesystem::path& path, double rotation) {
+  EnvironmentSpec e;
+  e.type = "map";
+  e.map_path = path;
+  e.rotation_deg = rotation;
+  return e;
+}
+
+// Environment importance sampling against its pdf, with and without rotation.
+TEST(Environment, MapSamplingMatchesPdf) {
+  const auto path = write_test_map(48, 24);
+  for (double rotation : {0.0, 75.0}) {
+    const Environment env(map_spec(path, rotation));
+    ASSERT_TRUE(env.is_map());
+    const std::uint64_t n = 400000;
+    const auto r = test::chi2_sphere_test(
+        [&](std::uint64_t i, Vec3f* d) {
+          Rgbf le;
+          float pdf;
+          return env.sample(test::hashed_pair(37, i), d, &le, &pdf);
+        },
+        [&](const Vec3f& wi) { return static_cast<double>(env.pdf(wi)); }, n, 64, 128);
+    EXPECT_GT(r.p_value, 1e-4) << "rotation " << rotation << ": " << r.describe();
+    EXPECT_NEAR(r.expected_total, static_cast<double>(n), 0.003 * n);
+  }
+}
+
+// Map orientation: u = 0.5 is +Y, u = 0.75 is +X, row 0 is +Z; rotation turns about +Z.
+TEST(Environment, MapConventionAndRotation) {
+  const auto path = write_test_map(48, 24);
+  const Environment env(map_spec(path, 0));
+  auto near = [](const Vec3f& a, const Vec3f& b) { return length(a - b) < 1e-5f; };
+  EXPECT_TRUE(near(env.uv_to_direction({0.5f, 0.5f}), {0, 1, 0}));
+  EXPECT_TRUE(near(env.uv_to_direction({0.75f, 0.5f}), {1, 0, 0}));
+  EXPECT_NEAR(env.uv_to_direction({0.3f, 0.0f}).z, 1.0f, 1e-6f);
+  const Environment turned(map_spec(path, 90));
+  EXPECT_TRUE(near(turned.uv_to_direction({0.5f, 0.5f}), {1, 0, 0}));
+  for (std::uint64_t i = 0; i < 100; ++i) {
+    const Point2f uv = test::hashed_pair(41, i);
+    const Point2f back = turned.direction_to_uv(turned.uv_to_direction(uv));
+    EXPECT_NEAR(back.x, uv.x, 1e-4f);
+    EXPECT_NEAR(back.y, uv.y, 1e-4f);
+  }
+}
+
+// A missing map is an InputError naming environment.map.
+TEST(Environment, UnreadableMapIsInputError) {
+  EXPECT_THROW(Environment(map_spec("/nonexistent/map.exr", 0)), InputError);
+}
+
+}  // namespace
+}  // namespace facefarm
