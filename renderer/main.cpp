@@ -1,1 +1,108 @@
-int main() { return 0; }
+// facefarm command line: parse into one Options struct, validate, dispatch.
+// Exit codes: 0 success, 2 bad input (one line on stderr, nothing written), 1 failure.
+#include <iostream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include "anim/input_error.h"
+#include <toml++/toml.h>
+
+#include "renderer/farm/render_job.h"
+#include "renderer/farm/scene_info.h"
+#include "renderer/scene/scene_parser.h"
+
+namespace {
+
+struct Options {
+  std::string command;                // "render" | "info"
+  std::string scene;
+  std::vector<std::string> sets;      // --set key=value, in order
+  facefarm::RenderJobOptions job;
+  // Shorthands, turned into --set overrides so they are validated like scene keys.
+  std::string out_dir, resolution;
+  int spp = 0, threads = -1;
+};
+
+// Shorthand flags become scene overrides, applied after the user's --set values.
+std::vector<std::string> scene_overrides(const Options& o) {
+  std::vector<std::string> sets = o.sets;
+  if (!o.out_dir.empty()) {
+    std::ostringstream quoted;  // a TOML string literal, whatever the folder is called
+    quoted << toml::value<std::string>(o.out_dir);
+    sets.push_back("output.directory=" + quoted.str());
+  }
+  if (o.spp > 0) sets.push_back("render.spp=" + std::to_string(o.spp));
+  if (o.threads >= 0) sets.push_back("render.threads=" + std::to_string(o.threads));
+  if (!o.resolution.empty()) {
+    const auto x = o.resolution.find('x');
+    int w = 0, h = 0;
+    if (x == std::string::npos || std::sscanf(o.resolution.c_str(), "%dx%d", &w, &h) != 2)
+      throw facefarm::InputError({}, "--res", "expected WIDTHxHEIGHT in pixels (e.g. 1920x1080), got \"" + o.resolution + "\"");
+    sets.push_back(fmt::format("render.resolution=[{}, {}]", w, h));
+  }
+  return sets;
+}
+
+std::string quoted_command_line(int argc, char** argv) {
+  std::string s;
+  for (int i = 0; i < argc; ++i) s += (i ? " " : "") + std::string(argv[i]);
+  return s;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"facefarm: figure-quality videos of facial emotions, path-traced (see README)"};
+  app.set_version_flag("--version", std::string("facefarm ") + FACEFARM_VERSION);
+  app.require_subcommand(1);
+
+  auto* render = app.add_subcommand("render", "Render a scene's frames to an EXR sequence");
+  auto* info = app.add_subcommand("info", "Validate a scene and print a summary (no rendering)");
+  for (auto* sub : {render, info}) {
+    sub->add_option("scene", o.scene, "Scene file (TOML)")->required();
+    sub->add_option("--frames", o.job.frames, "Frame range: 1-100, 1-100x2, 1,5,10-20");
+    sub->add_option("--chunk", o.job.chunk, "Only chunk K of N of the frame range (K/N)");
+    sub->add_option("--set", o.sets, "Override a scene key: key.path=value (repeatable)")->take_all();
+    sub->add_option("--out", o.out_dir, "Output root folder (output.directory)");
+    sub->add_option("--spp", o.spp, "Samples per pixel (render.spp)")->check(CLI::Range(1, 1 << 20));
+    sub->add_option("--res", o.resolution, "Resolution WxH (render.resolution)");
+    sub->add_option("--threads", o.threads, "Threads, 0 = all cores (render.threads)")->check(CLI::Range(0, 1024));
+  }
+  render->add_flag("--overwrite", o.job.overwrite, "Render frames whose file already exists");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "facefarm: error: " << e.what() << " (see facefarm --help)\n";
+    return 2;
+  }
+  o.command = render->parsed() ? "render" : "info";
+  o.job.command_line = quoted_command_line(argc, argv);
+
+  try {
+    const facefarm::SceneSpec scene = facefarm::load_scene(o.scene, scene_overrides(o));
+    if (o.command == "info") {
+      facefarm::print_scene_info(scene, o.job, std::cout);
+    } else {
+      facefarm::run_render_job(scene, o.job);
+    }
+  } catch (const facefarm::InputError& e) {
+    std::cerr << "facefarm: error: " << e.what() << "\n";
+    return 2;
+  } catch (const std::exception& e) {
+    std::cerr << "facefarm: failed: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}

@@ -1,0 +1,108 @@
+#include "renderer/farm/render_job.h"
+
+#include <chrono>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "anim/face_pipeline.h"
+#include "renderer/core/progress.h"
+#include "renderer/io/exr_writer.h"
+#include "renderer/trace/frame_renderer.h"
+
+namespace facefarm {
+
+int last_timeline_frame(double duration_s, double fps) {
+  return static_cast<int>(std::lround(duration_s * fps));
+}
+
+std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& options,
+                            double duration_s) {
+  std::vector<int> frames;
+  if (!options.frames.empty()) {
+    frames = parse_frame_range(options.frames, "--frames");
+  } else if (!scene.output.frames.empty()) {
+    frames = parse_frame_range(scene.output.frames, "output.frames");
+  } else {
+    const int last = last_timeline_frame(duration_s, scene.animation.fps);
+    for (int f = 0; f <= last; ++f) frames.push_back(f);
+  }
+  if (!options.chunk.empty()) frames = frames_of_chunk(frames, parse_chunk(options.chunk));
+  return frames;
+}
+
+std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& options) {
+  double duration = 0;
+  for (const auto& s : scene.animation.timeline) duration += s.duration_s;
+  return job_frames(scene, options, duration);
+}
+
+std::filesystem::path frame_path(const SceneSpec& scene, int frame) {
+  return scene.output.directory / scene.output.shot /
+         fmt::format("{}.{:04}.exr", scene.output.name, frame);
+}
+
+int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
+  // Everything that can reject the input is built before the first file is touched.
+  const std::vector<int> frames = job_frames(scene, options);
+  anim::FacePipeline face(scene.face, scene.animation);
+  FrameRenderer renderer(scene);
+
+  std::vector<int> todo;
+  ProgressReporter progress(static_cast<int>(frames.size()));
+  for (int f : frames) {
+    if (!options.overwrite && std::filesystem::exists(frame_path(scene, f)))
+      progress.skipped(f, "exists (use --overwrite to render it again)");
+    else
+      todo.push_back(f);
+  }
+  if (todo.empty()) return 0;
+
+  const std::filesystem::path dir = scene.output.directory / scene.output.shot;
+  std::filesystem::create_directories(dir);
+  remove_stale_temporaries(dir, scene.output.name);
+
+  ProgressReporter render_progress(static_cast<int>(todo.size()));
+  for (std::size_t i = 0; i < todo.size(); ++i) {
+    const int f = todo[i];
+    const double t = f / scene.animation.fps;
+    render_progress.begin_frame(static_cast<int>(i + 1), f);
+    const auto start = std::chrono::steady_clock::now();
+
+    renderer.set_geometry(face.geometry_at(t));
+    RenderStats stats;
+    Image image = renderer.render(
+        f, [&](int done, int total) { render_progress.tiles(done, total); }, &stats);
+
+    const anim::TimelineSample s = face.sample(t);
+    ExrOptions exr;
+    exr.compression = scene.output.compression;
+    exr.metadata = {
+        {"facefarm:version", FACEFARM_VERSION},
+        {"facefarm:scene", scene.source_file.string()},
+        {"facefarm:scene_hash", scene.source_hash},
+        {"facefarm:tables_hash", face.tables_hash()},
+        {"facefarm:frame", std::to_string(f)},
+        {"facefarm:time", fmt::format("{:.6f}", t)},
+        {"facefarm:fps", fmt::format("{}", scene.animation.fps)},
+        {"facefarm:segment", std::to_string(s.segment)},
+        {"facefarm:from_state", s.from_state},
+        {"facefarm:to_state", s.to_state},
+        {"facefarm:segment_t", fmt::format("{:.6f}", s.t)},
+        {"facefarm:alpha", fmt::format("{}", s.alpha)},
+        {"facefarm:seed", std::to_string(scene.render.seed)},
+        {"facefarm:spp", std::to_string(scene.render.spp)},
+        {"facefarm:nonfinite_samples", std::to_string(stats.nonfinite_samples)},
+        {"facefarm:render_seconds", fmt::format("{:.3f}", stats.seconds)},
+        {"facefarm:command_line", options.command_line},
+    };
+    write_exr_atomic(frame_path(scene, f), image, exr);
+
+    const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    render_progress.end_frame(secs, frame_path(scene, f).string());
+  }
+  render_progress.finish();
+  return static_cast<int>(todo.size());
+}
+
+}  // namespace facefarm

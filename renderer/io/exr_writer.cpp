@@ -1,0 +1,69 @@
+#include "renderer/io/exr_writer.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <OpenImageIO/imageio.h>
+#include <stdexcept>
+
+namespace facefarm {
+
+namespace OIIO_NS = OIIO;
+
+std::filesystem::path temporary_path_for(const std::filesystem::path& final_path) {
+  // Hidden, pid-tagged, and not ending in ".exr": never mistaken for a finished frame.
+  return final_path.parent_path() /
+         ("." + final_path.filename().string() + ".tmp-" + std::to_string(::getpid()));
+}
+
+void write_exr_atomic(const std::filesystem::path& final_path, const Image& image,
+                      const ExrOptions& options) {
+  const std::filesystem::path tmp = temporary_path_for(final_path);
+  auto fail = [&](const std::string& why) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error("cannot write " + final_path.string() + ": " + why);
+  };
+  auto out = OIIO_NS::ImageOutput::create("openexr");
+  if (!out) fail("OpenImageIO has no OpenEXR writer: " + OIIO_NS::geterror());
+
+  OIIO_NS::ImageSpec spec(image.width, image.height, static_cast<int>(image.channel_count()),
+                          options.half ? OIIO_NS::TypeDesc::HALF : OIIO_NS::TypeDesc::FLOAT);
+  spec.channelnames = image.channels;
+  spec.alpha_channel = image.channel("A");
+  spec.z_channel = image.channel("Z");
+  spec.attribute("compression", options.compression);
+  for (const auto& [key, value] : options.metadata) spec.attribute(key, value);
+
+  if (!out->open(tmp.string(), spec)) fail(out->geterror());
+  if (!out->write_image(OIIO_NS::TypeDesc::FLOAT, image.data.data())) fail(out->geterror());
+  if (!out->close()) fail(out->geterror());
+
+  // Flush to disk before the rename so a power cut cannot leave a renamed empty file.
+  const int fd = ::open(tmp.c_str(), O_RDONLY);
+  if (fd >= 0) {
+    ::fsync(fd);
+    ::close(fd);
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, final_path, ec);
+  if (ec) fail(ec.message());
+}
+
+void remove_stale_temporaries(const std::filesystem::path& dir, const std::string& stem) {
+  std::error_code ec;
+  if (!std::filesystem::is_directory(dir, ec)) return;
+  const std::string prefix = "." + stem + ".";
+  for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind(prefix, 0) != 0 || name.find(".exr.tmp-") == std::string::npos) continue;
+    // Only temporaries of processes that are gone: a live farm task may share the folder.
+    const std::string pid_text = name.substr(name.rfind('-') + 1);
+    const pid_t pid = static_cast<pid_t>(std::atol(pid_text.c_str()));
+    if (pid > 0 && pid != ::getpid() && ::kill(pid, 0) == 0) continue;
+    std::filesystem::remove(entry.path(), ec);
+  }
+}
+
+}  // namespace facefarm

@@ -1,0 +1,32 @@
+#pragma once
+// Writes one frame as an OpenEXR file, atomically: the pixels go to a hidden temporary
+// name in the same folder (not ending in .exr), are flushed, and the file is renamed
+// into place. A killed render therefore never leaves a file that looks finished.
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "renderer/core/image.h"
+
+namespace facefarm {
+
+struct ExrOptions {
+  std::string compression = "zip";  // "zip" | "piz" | "dwaa" | "none"
+  bool half = true;                 // half-float channels (else float32)
+  // String metadata, written as EXR header attributes ("facefarm:frame", ...).
+  std::vector<std::pair<std::string, std::string>> metadata;
+};
+
+// The temporary name used while `final_path` is being written.
+std::filesystem::path temporary_path_for(const std::filesystem::path& final_path);
+
+// Throws std::runtime_error when the file cannot be written (disk full, permissions);
+// the temporary is removed and `final_path` is left as it was.
+void write_exr_atomic(const std::filesystem::path& final_path, const Image& image,
+                      const ExrOptions& options);
+
+// Removes temporaries left in `dir` by killed renders of frames named `stem.*`.
+void remove_stale_temporaries(const std::filesystem::path& dir, const std::string& stem);
+
+}  // namespace facefarm
