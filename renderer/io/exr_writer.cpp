@@ -1,6 +1,7 @@
 #include "renderer/io/exr_writer.h"
 
 #include <fcntl.h>
+#include <cerrno>
 #include <signal.h>
 #include <unistd.h>
 
@@ -61,7 +62,7 @@ void remove_stale_temporaries(const std::filesystem::path& dir, const std::strin
     // Only temporaries of processes that are gone: a live farm task may share the folder.
     const std::string pid_text = name.substr(name.rfind('-') + 1);
     const pid_t pid = static_cast<pid_t>(std::atol(pid_text.c_str()));
-    if (pid > 0 && pid != ::getpid() && ::kill(pid, 0) == 0) continue;
+    if (pid > 0 && (::kill(pid, 0) == 0 || errno == EPERM)) continue;
     std::filesystem::remove(entry.path(), ec);
   }
 }

@@ -1,0 +1,221 @@
+// The facefarm program end to end: exit codes, one-line errors with nothing written,
+// a tiny render, resume as a no-op, --overwrite, --chunk, and kill -9 mid-render.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <OpenImageIO/imageio.h>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ProcessResult {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("facefarm_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+            "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  pid_t spawn(std::vector<std::string> args) {
+    args.insert(args.begin(), FACEFARM_BINARY);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, (dir_ / "stdout").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 2, (dir_ / "stderr").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_t pid = -1;
+    EXPECT_EQ(posix_spawn(&pid, FACEFARM_BINARY, &fa, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&fa);
+    return pid;
+  }
+  ProcessResult wait_for(pid_t pid) {
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ProcessResult r;
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    r.out = slurp(dir_ / "stdout");
+    r.err = slurp(dir_ / "stderr");
+    return r;
+  }
+  ProcessResult run(std::vector<std::string> args) { return wait_for(spawn(std::move(args))); }
+
+  std::vector<std::string> render_args(std::vector<std::string> extra = {}) {
+    std::vector<std::string> a = {"render", std::string(FACEFARM_TEST_DATA) + "/tiny.toml",
+                                  "--out", (dir_ / "out").string()};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  }
+  fs::path frame(int f) const {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame.%04d.exr", f);
+    return dir_ / "out" / "tiny" / name;
+  }
+  fs::path dir_;
+};
+
+int count_lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
+
+// A finished frame: OpenImageIO reads every pixel of it.
+bool frame_is_complete(const fs::path& p) {
+  auto in = OIIO::ImageInput::open(p.string());
+  if (!in) return false;
+  std::vector<float> px(static_cast<std::size_t>(in->spec().image_pixels()) * in->spec().nchannels);
+  return in->read_image(0, 0, 0, -1, OIIO::TypeDesc::FLOAT, px.data());
+}
+
+TEST_F(Cli, VersionAndHelp) {
+  ProcessResult v = run({"--version"});
+  EXPECT_EQ(v.exit_code, 0);
+  EXPECT_EQ(v.out, "facefarm " FACEFARM_VERSION "\n");
+  ProcessResult h = run({"--help"});
+  EXPECT_EQ(h.exit_code, 0);
+  EXPECT_NE(h.out.find("render"), std::string::npos);
+  EXPECT_NE(h.out.find("info"), std::string::npos);
+}
+
+TEST_F(Cli, UsageErrorsExitTwoWithOneLine) {
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {}, {"paint"}, {"render"}, {"render", "x.toml", "--spp", "zero"}}) {
+    ProcessResult r = run(args);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << r.err;
+    EXPECT_EQ(r.err.rfind("facefarm: error: ", 0), 0u) << r.err;
+  }
+}
+
+TEST_F(Cli, BadSceneInputExitsTwoAndWritesNothing) {
+  std::ofstream(dir_ / "bad.toml") << "[render]\nspp = -3\n";
+  ProcessResult r = run({"render", (dir_ / "bad.toml").string(), "--out", (dir_ / "out").string()});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(r.err, "facefarm: error: " + (dir_ / "bad.toml").string() +
+                       ":2:7: render.spp: expected an integer in [1, 1048576], got -3\n");
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+
+  ProcessResult f = run(render_args({"--frames", "3-1"}));
+  EXPECT_EQ(f.exit_code, 2);
+  EXPECT_EQ(f.err, "facefarm: error: --frames: expected a frame range like 1-100, 1-100x2 or 1,5,10-20; "
+                   "\"3-1\" ends before it starts\n");
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+
+  ProcessResult s = run(render_args({"--set", "camera.fov=40"}));
+  EXPECT_EQ(s.exit_code, 2);
+  EXPECT_EQ(count_lines(s.err), 1);
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+
+  ProcessResult m = run({"render", (dir_ / "missing.toml").string()});
+  EXPECT_EQ(m.exit_code, 2);
+  EXPECT_EQ(count_lines(m.err), 1);
+}
+
+TEST_F(Cli, TinyRenderWritesSequenceWithMetadataAndResumes) {
+  ProcessResult r = run(render_args());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // 1 s at 4 fps: frames 0..4.
+  for (int f = 0; f <= 4; ++f) {
+    ASSERT_TRUE(frame_is_complete(frame(f))) << frame(f);
+  }
+  EXPECT_FALSE(fs::exists(frame(5)));
+  auto in = OIIO::ImageInput::open(frame(2).string());
+  ASSERT_TRUE(in);
+  const auto& spec = in->spec();
+  EXPECT_EQ(spec.width, 32);
+  EXPECT_EQ(spec.height, 32);
+  EXPECT_EQ(spec.format, OIIO::TypeDesc::HALF);
+  EXPECT_EQ(spec.get_string_attribute("compression"), "zip");
+  EXPECT_EQ(spec.get_string_attribute("facefarm:frame"), "2");
+  EXPECT_EQ(spec.get_string_attribute("facefarm:time"), "0.500000");
+  EXPECT_EQ(spec.get_string_attribute("facefarm:spp"), "2");
+  EXPECT_EQ(spec.get_string_attribute("facefarm:seed"), "1");
+  EXPECT_EQ(spec.get_string_attribute("facefarm:version"), FACEFARM_VERSION);
+  EXPECT_EQ(spec.get_string_attribute("facefarm:scene_hash").size(), 16u);
+  EXPECT_NE(spec.get_string_attribute("facefarm:command_line").find("render"), std::string::npos);
+  // Not a TTY: one line per frame plus a summary.
+  EXPECT_EQ(count_lines(r.err), 6) << r.err;
+
+  // The second run is a no-op: nothing is rewritten.
+  const auto before = fs::last_write_time(frame(2));
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ProcessResult again = run(render_args());
+  EXPECT_EQ(again.exit_code, 0);
+  EXPECT_EQ(fs::last_write_time(frame(2)), before);
+  EXPECT_NE(again.err.find("frame 2 skipped"), std::string::npos) << again.err;
+
+  // --overwrite renders again.
+  ProcessResult over = run(render_args({"--overwrite", "--frames", "2"}));
+  EXPECT_EQ(over.exit_code, 0);
+  EXPECT_NE(fs::last_write_time(frame(2)), before);
+}
+
+TEST_F(Cli, ChunksCoverTheRangeOnce) {
+  ASSERT_EQ(run(render_args({"--chunk", "1/2"})).exit_code, 0);
+  EXPECT_TRUE(fs::exists(frame(0)));
+  EXPECT_TRUE(fs::exists(frame(1)));
+  EXPECT_FALSE(fs::exists(frame(2)));
+  ASSERT_EQ(run(render_args({"--chunk", "2/2"})).exit_code, 0);
+  for (int f = 0; f <= 4; ++f) EXPECT_TRUE(frame_is_complete(frame(f))) << f;
+}
+
+// kill -9 at arbitrary moments: every *.exr present is complete, and a rerun finishes.
+TEST_F(Cli, KilledRenderLeavesNoPartialFrame) {
+  for (int delay_ms : {150, 400, 900}) {
+    pid_t pid = spawn(render_args({"--spp", "64", "--res", "48x48", "--frames", "0-4"}));
+    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+    kill(pid, SIGKILL);
+    wait_for(pid);
+    if (!fs::exists(dir_ / "out" / "tiny")) continue;  // killed before the first write
+    for (const auto& e : fs::directory_iterator(dir_ / "out" / "tiny")) {
+      if (e.path().extension() == ".exr") {
+        EXPECT_TRUE(frame_is_complete(e.path())) << e.path();
+      }
+    }
+  }
+  ProcessResult r = run(render_args({"--spp", "64", "--res", "48x48", "--frames", "0-4"}));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  int exr = 0, other = 0;
+  for (const auto& e : fs::directory_iterator(dir_ / "out" / "tiny"))
+    (e.path().extension() == ".exr" ? exr : other)++;
+  EXPECT_EQ(exr, 5);
+  EXPECT_EQ(other, 0);  // stale temporaries cleaned up
+  for (int f = 0; f <= 4; ++f) EXPECT_TRUE(frame_is_complete(frame(f)));
+}
+
+TEST_F(Cli, InfoSummarisesWithoutWriting) {
+  ProcessResult r = run({"info", std::string(FACEFARM_TEST_DATA) + "/tiny.toml", "--out", (dir_ / "out").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("5 frame(s), 0..4"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("32x32, 2 spp"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("21 bones"), std::string::npos) << r.out;
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+}  // namespace
