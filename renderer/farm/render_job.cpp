@@ -8,6 +8,7 @@
 #include "anim/face_pipeline.h"
 #include "renderer/core/progress.h"
 #include "renderer/io/exr_writer.h"
+#include "renderer/io/preview.h"
 #include "renderer/trace/frame_renderer.h"
 
 namespace facefarm {
@@ -96,6 +97,12 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
         {"facefarm:render_seconds", fmt::format("{:.3f}", stats.seconds)},
         {"facefarm:command_line", options.command_line},
     };
+    // The preview goes first: the EXR is the mark of a finished frame that resume trusts.
+    if (scene.output.preview) {
+      std::filesystem::path png = frame_path(scene, f);
+      png.replace_extension(".png");
+      write_png_preview(png, image, {scene.output.preview_exposure, false});
+    }
     write_exr_atomic(frame_path(scene, f), image, exr);
 
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

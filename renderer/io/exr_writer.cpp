@@ -58,7 +58,7 @@ void remove_stale_temporaries(const std::filesystem::path& dir, const std::strin
   const std::string prefix = "." + stem + ".";
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind(prefix, 0) != 0 || name.find(".exr.tmp-") == std::string::npos) continue;
+    if (name.rfind(prefix, 0) != 0 || name.find(".tmp-") == std::string::npos) continue;
     // Only temporaries of processes that are gone: a live farm task may share the folder.
     const std::string pid_text = name.substr(name.rfind('-') + 1);
     const pid_t pid = static_cast<pid_t>(std::atol(pid_text.c_str()));

@@ -18,7 +18,7 @@ struct ExrOptions {
   std::vector<std::pair<std::string, std::string>> metadata;
 };
 
-// The temporary name used while `final_path` is being written.
+// The temporary name used while `final_path` (an EXR or any other output) is written.
 std::filesystem::path temporary_path_for(const std::filesystem::path& final_path);
 
 // Throws std::runtime_error when the file cannot be written (disk full, permissions);

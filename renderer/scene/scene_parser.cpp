@@ -119,6 +119,8 @@ void parse_output_section(TomlReader& r, OutputSpec& o) {
   }
   o.compression = r.choice("compression", o.compression, {"zip", "piz", "dwaa", "none"});
   o.frames = r.string("frames", o.frames);
+  o.preview = r.boolean("preview", o.preview);
+  o.preview_exposure = r.number("preview_exposure", o.preview_exposure, -20, 20, "stops");
   r.finish();
 }
 

@@ -82,6 +82,8 @@ struct OutputSpec {
   std::string name = "frame";
   std::string compression = "zip";  // "zip" | "piz" | "dwaa" | "none"
   std::string frames;               // default frame range; empty = whole timeline
+  bool preview = true;              // also write <name>.<frame>.png (8-bit sRGB)
+  double preview_exposure = 0.0;    // stops, for the PNG preview only
 };
 
 struct SceneSpec {

@@ -201,10 +201,11 @@ TEST_F(Cli, KilledRenderLeavesNoPartialFrame) {
   }
   ProcessResult r = run(render_args({"--spp", "64", "--res", "48x48", "--frames", "0-4"}));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  int exr = 0, other = 0;
+  int exr = 0, png = 0, other = 0;
   for (const auto& e : fs::directory_iterator(dir_ / "out" / "tiny"))
-    (e.path().extension() == ".exr" ? exr : other)++;
+    (e.path().extension() == ".exr" ? exr : e.path().extension() == ".png" ? png : other)++;
   EXPECT_EQ(exr, 5);
+  EXPECT_EQ(png, 5);    // a preview per frame
   EXPECT_EQ(other, 0);  // stale temporaries cleaned up
   for (int f = 0; f <= 4; ++f) EXPECT_TRUE(frame_is_complete(frame(f)));
 }

@@ -1,0 +1,55 @@
+#include "renderer/io/preview.h"
+
+#include "renderer/io/exr_writer.h"
+
+#include <OpenImageIO/imageio.h>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace facefarm {
+
+float linear_to_srgb(float v) {
+  v = std::clamp(v, 0.0f, 1.0f);
+  return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+}
+
+Image tone_map_to_display(const Image& image, const ToneMapping& tm) {
+  const int r = image.channel("R"), g = image.channel("G"), b = image.channel("B"),
+            a = image.channel("A");
+  if (r < 0 || g < 0 || b < 0) throw std::runtime_error("preview needs R, G and B channels");
+  Image out(image.width, image.height, {"R", "G", "B", "A"});
+  const float scale = static_cast<float>(std::exp2(tm.exposure_stops));
+  for (int y = 0; y < image.height; ++y) {
+    for (int x = 0; x < image.width; ++x) {
+      float rgb[3] = {image.at(x, y, r) * scale, image.at(x, y, g) * scale, image.at(x, y, b) * scale};
+      if (tm.filmic) {
+        // Compress luminance with a soft shoulder, keeping hue.
+        const float lum = 0.2126f * rgb[0] + 0.7152f * rgb[1] + 0.0722f * rgb[2];
+        const float k = lum > 0 ? (lum / (1 + lum)) / lum : 1;
+        for (float& c : rgb) c *= k;
+      }
+      for (int c = 0; c < 3; ++c) out.at(x, y, c) = linear_to_srgb(rgb[c]);
+      out.at(x, y, 3) = a >= 0 ? std::clamp(image.at(x, y, a), 0.0f, 1.0f) : 1.0f;
+    }
+  }
+  return out;
+}
+
+void write_png_preview(const std::filesystem::path& path, const Image& linear, const ToneMapping& tm) {
+  const Image display = tone_map_to_display(linear, tm);
+  const std::filesystem::path tmp = temporary_path_for(path);
+  auto out = OIIO::ImageOutput::create("png");
+  OIIO::ImageSpec spec(display.width, display.height, 4, OIIO::TypeDesc::UINT8);
+  spec.alpha_channel = 3;
+  if (!out || !out->open(tmp.string(), spec) ||
+      !out->write_image(OIIO::TypeDesc::FLOAT, display.data.data()) || !out->close()) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    throw std::runtime_error("cannot write preview " + path.string() + ": " +
+                             (out ? out->geterror() : OIIO::geterror()));
+  }
+  std::filesystem::rename(tmp, path);
+}
+
+}  // namespace facefarm
