@@ -40,10 +40,11 @@ void write_png_preview(const std::filesystem::path& path, const Image& linear, c
   const Image display = tone_map_to_display(linear, tm);
   const std::filesystem::path tmp = temporary_path_for(path);
   auto out = OIIO::ImageOutput::create("png");
-  OIIO::ImageSpec spec(display.width, display.height, 4, OIIO::TypeDesc::UINT8);
-  spec.alpha_channel = 3;
+  // Opaque RGB: the background is the rendered environment, as a viewer expects.
+  OIIO::ImageSpec spec(display.width, display.height, 3, OIIO::TypeDesc::UINT8);
+  const OIIO::stride_t pixel_stride = 4 * sizeof(float);
   if (!out || !out->open(tmp.string(), spec) ||
-      !out->write_image(OIIO::TypeDesc::FLOAT, display.data.data()) || !out->close()) {
+      !out->write_image(OIIO::TypeDesc::FLOAT, display.data.data(), pixel_stride) || !out->close()) {
     std::error_code ec;
     std::filesystem::remove(tmp, ec);
     throw std::runtime_error("cannot write preview " + path.string() + ": " +
