@@ -71,6 +71,7 @@ void parse_material(TomlReader& r, MaterialSpec& m) {
   m.eta = r.colour("eta", m.eta);
   m.k = r.colour("k", m.k);
   m.mean_free_path_mm = r.colour("mean_free_path", m.mean_free_path_mm);
+  m.emission = r.colour("emission", m.emission);
   r.finish();
 }
 
@@ -119,6 +120,8 @@ void parse_output_section(TomlReader& r, OutputSpec& o) {
   }
   o.compression = r.choice("compression", o.compression, {"zip", "piz", "dwaa", "none"});
   o.frames = r.string("frames", o.frames);
+  o.preview = r.boolean("preview", o.preview);
+  o.preview_exposure = r.number("preview_exposure", o.preview_exposure, -20, 20, "stops");
   r.finish();
 }
 
