@@ -82,11 +82,10 @@ Grid make_grid() {
   std::vector<double> half;
   for (int k = 0; k <= 7; ++k) half.push_back(9.5 * k / 7.0);       // cols 0..7 (7 = en)
   for (int k = 1; k <= 8; ++k) half.push_back(9.5 + 16.5 * k / 8.0);  // cols 8..15 (15 = ex)
-  // 20 more columns between 26 deg and 180 deg (21 gaps growing linearly): nu = 72.
-  const double a = 2.6, b = (154.0 - 21 * a) / 210.0;
-  double th = 26.0;
-  for (int k = 0; k < 21; ++k) {
-    th += a + b * k;
+  // Then steps widening towards the back midline, with a denser band over the ear.
+  for (double th : {28.7, 31.6, 34.8, 38.3, 42.1, 46.2, 50.6, 55.3, 60.2, 65.0, 69.0, 72.5, 75.8,
+                    79.0, 82.2, 85.4, 88.6, 91.8, 95.0, 98.5, 102.5, 107.5, 114.0, 122.0, 131.0,
+                    141.0, 152.0, 165.0, 180.0}) {
     half.push_back(th);
   }
   half.back() = 180.0;

@@ -105,33 +105,43 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   auto zl = [&](double z) { return s.nasion_z + (z - s.nasion_z) * fh; };
 
   // Cranium and neck.
-  double d = sd_blob(p, {0, 0.071, 0.034}, {s.head_half_width, 0.099, 0.088}, 2.5);
-  const double neck = sd_capsule(p, {0, 0.062, -0.060}, {0, 0.068, -0.32}, 0.052);
-  d = smin(d, neck, 0.03);
+  double head = sd_blob(p, {0, 0.071, 0.034}, {s.head_half_width, 0.099, 0.088}, 2.5);
+  const double neck = sd_capsule(p, {0, 0.064, -0.060}, {0, 0.070, -0.32}, 0.051);
+  head = smin(head, neck, 0.03);
 
-  // Face skeleton: midface mass, cheekbones and arches, mandible and chin.
-  const double midface = sd_ellipsoid(p, {0, 0.042, zl(-0.032)}, {0.058 * fw, 0.062, 0.066 * fh});
-  d = smin(d, midface, 0.02);
-  const double malar = sd_ellipsoid(p, {0.045 * fw, 0.004, -0.019}, {0.021 * fw, 0.017, 0.014});
-  d = smin(d, malar, 0.022);
+  // Face skeleton under soft tissue: midface, cheekbones and arches, cheek pads,
+  // mandible and chin, blended generously among themselves, then more tightly into
+  // the skull and neck so the jaw line and the chin-neck angle stay defined.
+  double face = sd_ellipsoid(p, {0, 0.042, zl(-0.032)}, {0.058 * fw, 0.062, 0.066 * fh});
+  const double malar = sd_ellipsoid(p, {0.046 * fw, 0.008, -0.020}, {0.021 * fw, 0.017, 0.014});
+  face = smin(face, malar, 0.022);
   const double arch = sd_capsule(p, {0.052 * fw, 0.012, -0.013}, {0.064 * fw, 0.052, -0.011}, 0.0075);
-  d = smin(d, arch, 0.02);
-  const double cheek_pad = sd_ellipsoid(p, {0.030 * fw, -0.002, zl(-0.031)}, {0.020 * fw, 0.015, 0.019 * fh});
-  d = smin(d, cheek_pad, 0.02);
+  face = smin(face, arch, 0.02);
+  const double cheek_pad = sd_ellipsoid(p, {0.031 * fw, 0.004, zl(-0.033)}, {0.020 * fw, 0.015, 0.019 * fh});
+  face = smin(face, cheek_pad, 0.016);
+  const double premaxilla = sd_ellipsoid(p, {0, -0.009, zl(-0.060)}, {0.030 * fw, 0.018, 0.022 * fh});
+  face = smin(face, premaxilla, 0.015);
+  const double buccal = sd_ellipsoid(p, {0.044 * fw, 0.024, zl(-0.052)}, {0.018 * fw, 0.026, 0.022 * fh});
+  face = smin(face, buccal, 0.03);
   const double jw = s.jaw_width;
   const Vec3 gonion{0.041 * jw * fw, 0.052, zl(-0.084)};
   const Vec3 chin_side{0.0, -0.006, s.gnathion_z + 0.011};
   const double mandible = sd_capsule(p, gonion, chin_side, 0.0095);
-  d = smin(d, mandible, 0.03);
+  face = smin(face, mandible, 0.03);
   const double ramus = sd_capsule(p, gonion, {0.050 * jw * fw, 0.062, zl(-0.035)}, 0.0095);
-  d = smin(d, ramus, 0.03);
+  face = smin(face, ramus, 0.03);
+  // The mandible's lower border: everything above the plane through the menton and the
+  // gonion, edge rounded; the chin pad then rounds the front.
+  {
+    const Vec3 menton{0, -0.020, s.gnathion_z + 0.002};
+    const Vec3 gon{0, gonion.y + 0.004, gonion.z - 0.006};
+    const Vec3 along = gon - menton;
+    const Vec3 n = normalize(Vec3{0, -along.z, along.y});  // up and forward
+    face = smax(face, -dot(n, p - menton), 0.008);
+  }
   const double chin = sd_ellipsoid(p, {0, -0.0130, s.gnathion_z + 0.0130}, {0.020 * fw, 0.0165, 0.0140 * fh});
-  d = smin(d, chin, 0.03);
-
-  const double premaxilla = sd_ellipsoid(p, {0, -0.009, zl(-0.060)}, {0.030 * fw, 0.018, 0.022 * fh});
-  d = smin(d, premaxilla, 0.015);
-  const double buccal = sd_ellipsoid(p, {0.044 * fw, 0.024, zl(-0.052)}, {0.018 * fw, 0.026, 0.022 * fh});
-  d = smin(d, buccal, 0.03);
+  face = smin(face, chin, 0.02);
+  double d = smin(head, face, 0.014);
 
   // Orbits: carve the socket, then lay the lids over the globe.
   const Vec3 eye{s.eye_x, 0, 0};
@@ -142,7 +152,7 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   // Brow ridge over the orbits, meeting at the glabella.
   const double br = s.brow_ridge;
   const double brow_r = 0.0065 * (0.6 + 0.4 * br);
-  const double brow_y = 0.003 * (1.0 - br);
+  const double brow_y = 0.0015 + 0.003 * (1.0 - br);
   double brow = sd_capsule(p, {0.0, -0.0205 + brow_y, 0.020}, {0.022, -0.0185 + brow_y, 0.0215}, brow_r);
   brow = std::min(brow, sd_capsule(p, {0.022, -0.0185 + brow_y, 0.0215}, {0.044, -0.010 + brow_y, 0.0195}, brow_r));
   brow = std::min(brow, sd_capsule(p, {0.044, -0.010 + brow_y, 0.0195}, {0.055, 0.006, 0.011}, brow_r * 0.8));
@@ -174,13 +184,33 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
                                     {s.mouth_half_width * 0.92, 0.0050 * lf, 0.0058 * lf});
   d = smin(d, std::min(upper, lower), 0.004);
 
-  // Ears: a tilted plate with a hollow concha.
-  const Vec3 ear_c{s.head_half_width - 0.004, 0.077, -0.012};
-  const Vec3 pe = rotate_x(p, ear_c, -0.26);
-  double ear = sd_ellipsoid(pe, ear_c, {0.0085, 0.0165, 0.031});
-  const double concha = sd_ellipsoid(pe, ear_c + Vec3{0.0095, -0.002, -0.004}, {0.0055, 0.0085, 0.012});
-  ear = smax(ear, -concha, 0.003);
-  d = smin(d, ear, 0.006);
+  // Ears: an auricle plate standing off the head, a helix rim round its top and back,
+  // a hollow concha and a lobule; tilted back and flared.
+  const Vec3 ear_c{s.head_half_width - 0.003, 0.083, -0.012};
+  Vec3 pe = rotate_x(p, ear_c, -0.26);
+  {
+    // Flare: rotate about the vertical through the ear's front edge.
+    const Vec3 hinge = ear_c + Vec3{0, -0.012, 0};
+    const Vec3 q = pe - hinge;
+    const double a = -0.38, cs = std::cos(a), sn = std::sin(a);
+    pe = hinge + Vec3{cs * q.x - sn * q.y, sn * q.x + cs * q.y, q.z};
+  }
+  const Vec3 e = pe - ear_c;
+  double ear = sd_ellipsoid(pe, ear_c, {0.0055, 0.0165, 0.029});
+  {
+    // Helix: an elliptical ring in the ear plane, on the outer side, open at the front.
+    const double ry = 0.0142, rz = 0.0265;
+    const double qy = e.y / ry, qz = e.z / rz;
+    const double rho = (std::sqrt(qy * qy + qz * qz) - 1.0) * std::min(ry, rz) * 1.3;
+    double helix = std::sqrt(rho * rho + (e.x - 0.0035) * (e.x - 0.0035)) - 0.0032;
+    helix = std::max(helix, -(e.y + 0.2 * e.z + 0.004));  // only behind the tragus line
+    ear = smin(ear, helix, 0.003);
+  }
+  const double lobule = sd_ellipsoid(pe, ear_c + Vec3{0.002, 0.001, -0.023}, {0.0055, 0.0085, 0.0085});
+  ear = smin(ear, lobule, 0.004);
+  const double concha = sd_ellipsoid(pe, ear_c + Vec3{0.0085, -0.002, -0.005}, {0.0055, 0.0078, 0.0105});
+  ear = smax(ear, -concha, 0.0025);
+  d = smin(d, ear, 0.005);
 
   // The neck stub ends in a flat cut.
   d = smax(d, -(p.z + 0.190), 0.004);
