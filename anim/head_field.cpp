@@ -119,10 +119,13 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   face = smin(face, arch, 0.02);
   const double cheek_pad = sd_ellipsoid(p, {0.031 * fw, 0.004, zl(-0.033)}, {0.020 * fw, 0.015, 0.019 * fh});
   face = smin(face, cheek_pad, 0.016);
-  const double premaxilla = sd_ellipsoid(p, {0, -0.009, zl(-0.060)}, {0.030 * fw, 0.018, 0.022 * fh});
+  const double premaxilla = sd_ellipsoid(p, {0, -0.0115, zl(-0.060)}, {0.030 * fw, 0.018, 0.022 * fh});
   face = smin(face, premaxilla, 0.015);
-  const double buccal = sd_ellipsoid(p, {0.044 * fw, 0.024, zl(-0.052)}, {0.018 * fw, 0.026, 0.022 * fh});
+  const double buccal = sd_ellipsoid(p, {0.041 * fw, 0.026, zl(-0.052)}, {0.018 * fw, 0.026, 0.022 * fh});
   face = smin(face, buccal, 0.03);
+  // Anterior mandible under the lower lip and chin: rounds the lower face out laterally.
+  const double mentum = sd_ellipsoid(p, {0, 0.006, zl(-0.093)}, {0.040 * fw, 0.024, 0.022 * fh});
+  face = smin(face, mentum, 0.015);
   const double jw = s.jaw_width;
   const Vec3 gonion{0.041 * jw * fw, 0.052, zl(-0.084)};
   const Vec3 chin_side{0.0, -0.006, s.gnathion_z + 0.011};
@@ -139,9 +142,9 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
     const Vec3 n = normalize(Vec3{0, -along.z, along.y});  // up and forward
     face = smax(face, -dot(n, p - menton), 0.008);
   }
-  const double chin = sd_ellipsoid(p, {0, -0.0130, s.gnathion_z + 0.0130}, {0.020 * fw, 0.0165, 0.0140 * fh});
-  face = smin(face, chin, 0.02);
-  double d = smin(head, face, 0.014);
+  const double chin = sd_ellipsoid(p, {0, -0.0135, s.gnathion_z + 0.0125}, {0.019 * fw, 0.0135, 0.0125 * fh});
+  face = smin(face, chin, 0.025);
+  double d = smin(head, face, 0.02);
 
   // Orbits: carve the socket, then lay the lids over the globe.
   const Vec3 eye{s.eye_x, 0, 0};
@@ -151,7 +154,7 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   d = smin(d, lids, 0.004);
   // Brow ridge over the orbits, meeting at the glabella.
   const double br = s.brow_ridge;
-  const double brow_r = 0.0065 * (0.6 + 0.4 * br);
+  const double brow_r = 0.0058 * (0.6 + 0.4 * br);
   const double brow_y = 0.0015 + 0.003 * (1.0 - br);
   double brow = sd_capsule(p, {0.0, -0.0205 + brow_y, 0.020}, {0.022, -0.0185 + brow_y, 0.0215}, brow_r);
   brow = std::min(brow, sd_capsule(p, {0.022, -0.0185 + brow_y, 0.0215}, {0.044, -0.010 + brow_y, 0.0195}, brow_r));
@@ -170,7 +173,7 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
 
   // Philtral columns between subnasale and the Cupid's bow.
   const double sz = s.stomion_z;
-  const double philtrum = sd_capsule(p, {0.0038, s.stomion_y + 0.0005, sz + 0.0195},
+  const double philtrum = sd_capsule(p, {0.0038, s.stomion_y + 0.0030, sz + 0.0200},
                                      {0.0048, s.stomion_y - 0.0018, sz + 0.0100}, 0.0012);
   d = smin(d, philtrum, 0.004);
 

@@ -34,7 +34,7 @@ struct HeadShape {
   double alar_half_width = 0.0165;
   // Mouth: ch-ch 50 mm; stomion ~22 mm under subnasale; lips' fullness.
   double mouth_half_width = 0.025;
-  double stomion_y = -0.0305;
+  double stomion_y = -0.0335;
   double stomion_z = -0.066;
   double arch_depth = 0.0125;        // how far the corners sit behind the stomion
   double lip_fullness = 1.0;
