@@ -223,7 +223,7 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     // The seam rows overlap by 0.3 mm in the cage so that the limit surfaces meet.
     fix_pair(g.row_seam_up, j, seam - Vec3{0, 0, 0.00015});
     fix_pair(g.row_seam_lo, j, seam + Vec3{0, 0, 0.00015});
-    fix_pair(g.row_lip_up1, j, seam + Vec3{0.0007 * corner, -0.0034 * lf * f, 0.0034 * lf * std::pow(f, 0.7)});
+    fix_pair(g.row_lip_up1, j, seam + Vec3{0.0007 * corner, -0.0030 * lf * f, 0.0033 * lf * std::pow(f, 0.7)});
     aim_pair(g.row_lip_up2, j,
              seam + Vec3{0.0016 * corner, -0.0016 * lf * f, (0.0074 + 0.0011 * bow) * lf * gb});
     fix_pair(g.row_lip_lo1, j, seam + Vec3{0.0007 * corner, -0.0040 * lf * f, -0.0044 * lf * std::pow(f, 0.7)});

@@ -121,7 +121,7 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   face = smin(face, cheek_pad, 0.016);
   const double premaxilla = sd_ellipsoid(p, {0, -0.0115, zl(-0.060)}, {0.030 * fw, 0.018, 0.022 * fh});
   face = smin(face, premaxilla, 0.015);
-  const double buccal = sd_ellipsoid(p, {0.041 * fw, 0.026, zl(-0.052)}, {0.018 * fw, 0.026, 0.022 * fh});
+  const double buccal = sd_ellipsoid(p, {0.040 * fw, 0.030, zl(-0.050)}, {0.020 * fw, 0.032, 0.027 * fh});
   face = smin(face, buccal, 0.03);
   // Anterior mandible under the lower lip and chin: rounds the lower face out laterally.
   const double mentum = sd_ellipsoid(p, {0, 0.006, zl(-0.093)}, {0.040 * fw, 0.024, 0.022 * fh});
@@ -181,11 +181,11 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   const double u = std::min(p.x / s.mouth_half_width, 1.6);
   const Vec3 pb{p.x, p.y - s.arch_depth * u * u, p.z};
   const double lf = s.lip_fullness;
-  const double upper = sd_ellipsoid(pb, {0, s.stomion_y + 0.0012, sz + 0.0043},
-                                    {s.mouth_half_width * 1.0, 0.0046 * lf, 0.0050 * lf});
+  const double upper = sd_ellipsoid(pb, {0, s.stomion_y + 0.0012, sz + 0.0058},
+                                    {s.mouth_half_width * 0.88, 0.0047 * lf, 0.0052 * lf});
   const double lower = sd_ellipsoid(pb, {0, s.stomion_y + 0.0015, sz - 0.0050},
-                                    {s.mouth_half_width * 0.92, 0.0050 * lf, 0.0058 * lf});
-  d = smin(d, std::min(upper, lower), 0.004);
+                                    {s.mouth_half_width * 0.82, 0.0050 * lf, 0.0058 * lf});
+  d = smin(d, std::min(upper, lower), 0.007);
 
   // Ears: an auricle plate standing off the head, a helix rim round its top and back,
   // a hollow concha and a lobule; tilted back and flared.
