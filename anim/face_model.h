@@ -4,6 +4,7 @@
 // (head_builder) or by importing a user's mesh (mesh_io). Units: metres, face frame
 // (+X subject's left, -Y out of the face, +Z up), origin between the eyes' centres.
 #include <array>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -26,6 +27,10 @@ struct CageMesh {
   std::vector<int> face_uv_indices;    // one per face-vertex into uvs/2 (empty = no UVs)
   std::vector<std::pair<int, int>> crease_edges;  // vertex pairs
   std::vector<float> crease_sharpness;            // per crease edge, OpenSubdiv units
+  // Named vertex index sets the builder knows (may be empty): the built-in head gives
+  // "mouth.seam.upper"/"mouth.seam.lower" (the lip rows meeting at the seam, corner to
+  // corner) and "eye.l.margin.upper"/"eye.l.margin.lower" (and eye.r), canthus to canthus.
+  std::map<std::string, std::vector<int>> vertex_sets;
   Motion motion = Motion::Skinned;
   bool subdivide = true;               // false: render the cage's triangles as they are
 

@@ -497,6 +497,18 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     for (int& v : skin.face_indices) v = remap[v];
     for (auto& [a, b] : skin.crease_edges) { a = remap[a]; b = remap[b]; }
     skin.positions.swap(kept);
+    // Named rows for the rig: the lip rows at the seam and the lid margins.
+    auto row_set = [&](int i, int j0, int j1) {
+      std::vector<int> out;
+      for (int j = j0; j <= j1; ++j) out.push_back(remap[g.vertex(i, j)]);
+      return out;
+    };
+    skin.vertex_sets["mouth.seam.upper"] = row_set(g.row_seam_up, -g.col_ch, g.col_ch);
+    skin.vertex_sets["mouth.seam.lower"] = row_set(g.row_seam_lo, -g.col_ch, g.col_ch);
+    skin.vertex_sets["eye.l.margin.upper"] = row_set(g.row_lid_up0, g.col_en, g.col_ex);
+    skin.vertex_sets["eye.l.margin.lower"] = row_set(g.row_lid_lo0, g.col_en, g.col_ex);
+    skin.vertex_sets["eye.r.margin.upper"] = row_set(g.row_lid_up0, -g.col_ex, -g.col_en);
+    skin.vertex_sets["eye.r.margin.lower"] = row_set(g.row_lid_lo0, -g.col_ex, -g.col_en);
     // Landmark grid vertices are remapped below through this table.
     sb.mesh.name = "skin";
     skin.motion = CageMesh::Motion::Skinned;

@@ -279,10 +279,10 @@ void add_eyes_and_teeth(const HeadShape& s, FaceModel* model) {
     }
   };
   const double y_front = s.stomion_y + 0.0075;
-  place_row(upper, y_front, s.stomion_z - 0.0008, true,
+  place_row(upper, y_front, s.stomion_z - 0.0015, true,
             {{0.0086, 0.0105, 0.0065}, {0.0067, 0.0090, 0.0060}, {0.0077, 0.0100, 0.0075},
              {0.0070, 0.0085, 0.0085}, {0.0066, 0.0080, 0.0085}, {0.0100, 0.0075, 0.0100}});
-  place_row(lower, y_front + 0.0022, s.stomion_z + 0.0012, false,
+  place_row(lower, y_front + 0.0022, s.stomion_z + 0.0005, false,
             {{0.0055, 0.0090, 0.0060}, {0.0060, 0.0090, 0.0060}, {0.0068, 0.0100, 0.0070},
              {0.0070, 0.0085, 0.0080}, {0.0070, 0.0080, 0.0085}, {0.0105, 0.0075, 0.0100}});
   model->meshes.push_back(std::move(upper));

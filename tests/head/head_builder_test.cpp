@@ -7,6 +7,7 @@
 #include <cmath>
 #include <map>
 #include <set>
+#include <tuple>
 
 #include "anim/head_builder.h"
 #include "anim/head_limit.h"
@@ -404,6 +405,32 @@ TEST(HeadBuilder, LipsAreSeparateRowsMeetingAtTheSeam) {
   const auto rim = rim_vertices(skin, -0.09, -0.05, 0);
   // Upper and lower rows of 19 vertices each, nearly coincident (lips closed).
   expect_separate_rows(skin, rim, 0.0006, 30);
+}
+
+TEST(HeadBuilder, NamedSeamRowsAreDisjointAndMeet) {
+  const auto& skin = default_head().meshes[0];
+  for (const auto& [upper_name, lower_name, gap] :
+       {std::tuple{"mouth.seam.upper", "mouth.seam.lower", 0.0005},
+        std::tuple{"eye.l.margin.upper", "eye.l.margin.lower", 0.0125},
+        std::tuple{"eye.r.margin.upper", "eye.r.margin.lower", 0.0125}}) {
+    SCOPED_TRACE(upper_name);
+    ASSERT_TRUE(skin.vertex_sets.count(upper_name));
+    ASSERT_TRUE(skin.vertex_sets.count(lower_name));
+    const auto& up = skin.vertex_sets.at(upper_name);
+    const auto& lo = skin.vertex_sets.at(lower_name);
+    ASSERT_EQ(up.size(), lo.size());
+    ASSERT_GE(up.size(), 9u);
+    std::set<int> u(up.begin(), up.end());
+    for (int v : lo) EXPECT_FALSE(u.count(v)) << "vertex " << v << " shared by both rows";
+    // Row k above meets row k below at the corners (< 1 mm) and is never farther apart
+    // than `gap` (lips: closed; lids: the open fissure).
+    EXPECT_LT(length(skin.positions[up.front()] - skin.positions[lo.front()]), 0.001);
+    EXPECT_LT(length(skin.positions[up.back()] - skin.positions[lo.back()]), 0.001);
+    for (std::size_t k = 0; k < up.size(); ++k) {
+      EXPECT_LT(length(skin.positions[up[k]] - skin.positions[lo[k]]), gap) << k;
+      EXPECT_GT(length(skin.positions[up[k]] - skin.positions[lo[k]]), 1e-4) << k;
+    }
+  }
 }
 
 TEST(HeadBuilder, LidMarginsAreSeparateAboveAndBelowTheFissure) {
