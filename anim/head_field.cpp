@@ -105,8 +105,9 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   auto zl = [&](double z) { return s.nasion_z + (z - s.nasion_z) * fh; };
 
   // Cranium and neck.
-  double head = sd_blob(p, {0, 0.071, 0.034}, {s.head_half_width, 0.099, 0.088}, 2.5);
-  const double neck = sd_capsule(p, {0, 0.064, -0.060}, {0, 0.070, -0.32}, 0.051);
+  double head = sd_blob(p, {0, 0.071, 0.035}, {s.head_half_width, 0.099, 0.087}, 2.6);
+  // Elliptic neck, 112 mm wide and 104 mm deep.
+  const double neck = sd_capsule(Vec3{p.x * (0.052 / 0.056), p.y, p.z}, {0, 0.064, -0.060}, {0, 0.070, -0.32}, 0.052);
   head = smin(head, neck, 0.03);
 
   // Face skeleton under soft tissue: midface, cheekbones and arches, cheek pads,
@@ -124,7 +125,7 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   const double buccal = sd_ellipsoid(p, {0.040 * fw, 0.030, zl(-0.050)}, {0.020 * fw, 0.032, 0.027 * fh});
   face = smin(face, buccal, 0.03);
   // Anterior mandible under the lower lip and chin: rounds the lower face out laterally.
-  const double mentum = sd_ellipsoid(p, {0, 0.006, zl(-0.093)}, {0.040 * fw, 0.024, 0.022 * fh});
+  const double mentum = sd_ellipsoid(p, {0, 0.006, zl(-0.093)}, {0.035 * fw, 0.024, 0.022 * fh});
   face = smin(face, mentum, 0.015);
   const double jw = s.jaw_width;
   const Vec3 gonion{0.041 * jw * fw, 0.052, zl(-0.084)};
@@ -149,7 +150,7 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   // Orbits: carve the socket, then lay the lids over the globe.
   const Vec3 eye{s.eye_x, 0, 0};
   const double socket = sd_ellipsoid(p, eye + Vec3{0.0, -0.014, 0.001}, {0.0185, 0.0105, 0.0145});
-  d = smax(d, -socket, 0.009);
+  d = smax(d, -socket, 0.011);
   const double lids = length(p - eye) - (s.eye_radius + 0.0019);
   d = smin(d, lids, 0.004);
   // Brow ridge over the orbits, meeting at the glabella.
@@ -173,8 +174,8 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
 
   // Philtral columns between subnasale and the Cupid's bow.
   const double sz = s.stomion_z;
-  const double philtrum = sd_capsule(p, {0.0038, s.stomion_y + 0.0030, sz + 0.0200},
-                                     {0.0048, s.stomion_y - 0.0018, sz + 0.0100}, 0.0012);
+  const double philtrum = sd_capsule(p, {0.0026, s.stomion_y + 0.0030, sz + 0.0195},
+                                     {0.0050, s.stomion_y - 0.0018, sz + 0.0098}, 0.0011);
   d = smin(d, philtrum, 0.004);
 
   // Lips, in a frame bent along the dental arch.
