@@ -332,11 +332,14 @@ TEST(HeadBuilder, IdentityParametersChangeTheFaceInTheirDirection) {
     return best;
   };
   {
-    auto tip = [&](const FaceModel& m) {
-      return extreme(m, [](const Vec3& p) { return -p.y; }, [](const Vec3& p) { return std::abs(p.x) < 1e-9 && p.z > -0.05 && p.z < 0.0; });
+    // Nasal length n-prn: nasion to pronasale (the frontmost midline point of the nose).
+    auto nasal_length = [&](const FaceModel& m) {
+      const Vec3 prn = extreme(m, [](const Vec3& p) { return -p.y; },
+                               [](const Vec3& p) { return std::abs(p.x) < 1e-9 && p.z > -0.05 && p.z < 0.0; });
+      return length(prn - test::measure_head(m.meshes[0]).nasion);
     };
     const auto m = with([](IdentitySpec& id) { id.nose_length = 1.2; });
-    EXPECT_LT(tip(m).z, tip(b0).z - 0.0015);
+    EXPECT_GT(nasal_length(m), nasal_length(b0) + 0.0012);
   }
   {
     auto jaw_half_width = [&](const FaceModel& m) {
