@@ -436,6 +436,32 @@ TEST(HeadBuilder, NamedSeamRowsAreDisjointAndMeet) {
   }
 }
 
+TEST(HeadBuilder, LidMarginsHugTheGlobeWithoutGaps) {
+  // Limit surfaces: the lid margins over the globe (within 8 mm of the pupil axis) lie
+  // within 0.6 mm of the sclera or cornea and never inside them.
+  const auto& m = default_head();
+  const auto& skin = m.meshes[0];
+  const auto lim = cage_limit_positions(skin);
+  std::vector<Vec3> globe = refine_to_limit(mesh_named(m, "eye.l"), 3).positions;
+  for (const auto& p : refine_to_limit(mesh_named(m, "cornea.l"), 3).positions) globe.push_back(p);
+  int checked = 0;
+  for (const char* set : {"eye.l.margin.upper", "eye.l.margin.lower"}) {
+    for (int v : skin.vertex_sets.at(set)) {
+      const Vec3 p = lim[v];
+      if (std::abs(p.x - m.eye_centre_l.x) > 0.008) continue;
+      const Vec3* nearest = &globe[0];
+      for (const auto& q : globe) {
+        if (length(q - p) < length(*nearest - p)) nearest = &q;
+      }
+      EXPECT_LT(length(*nearest - p), 0.0006) << set << " vertex " << v;
+      EXPECT_GT(length(p - m.eye_centre_l), length(*nearest - m.eye_centre_l) - 0.00005)
+          << set << " vertex " << v << " inside the eye";
+      ++checked;
+    }
+  }
+  EXPECT_GE(checked, 8);
+}
+
 TEST(HeadBuilder, LidMarginsAreSeparateAboveAndBelowTheFissure) {
   const auto& m = default_head();
   const auto& skin = m.meshes[0];
