@@ -224,9 +224,10 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     const double gb = std::max(std::pow(std::max(1 - u * u, 0.0), 0.45), 0.22);
     const double bow = std::exp(-std::pow((u - 0.2) / 0.1, 2)) - 0.6 * std::exp(-std::pow(u / 0.07, 2));
     const double corner = (j == g.col_ch) ? 1.0 : 0.0;
-    // The seam rows overlap by 0.3 mm in the cage so that the limit surfaces meet.
-    fix_pair(g.row_seam_up, j, seam - Vec3{0, 0, 0.00015});
-    fix_pair(g.row_seam_lo, j, seam + Vec3{0, 0, 0.00015});
+    // Closed lips: the seam rows 0.1 mm apart; the sharp seam crease keeps the limit
+    // surfaces there too (touching, not crossing).
+    fix_pair(g.row_seam_up, j, seam + Vec3{0, 0, 0.00005});
+    fix_pair(g.row_seam_lo, j, seam - Vec3{0, 0, 0.00005});
     fix_pair(g.row_lip_up1, j, seam + Vec3{0.0007 * corner, -0.0030 * lf * f, 0.0033 * lf * std::pow(f, 0.7)});
     aim_pair(g.row_lip_up2, j,
              seam + Vec3{0.0016 * corner, -0.0016 * lf * f, (0.0074 + 0.0011 * bow) * lf * gb});

@@ -431,8 +431,21 @@ TEST(HeadBuilder, NamedSeamRowsAreDisjointAndMeet) {
     EXPECT_LT(length(skin.positions[up.back()] - skin.positions[lo.back()]), 0.001);
     for (std::size_t k = 0; k < up.size(); ++k) {
       EXPECT_LT(length(skin.positions[up[k]] - skin.positions[lo[k]]), gap) << k;
-      EXPECT_GT(length(skin.positions[up[k]] - skin.positions[lo[k]]), 1e-4) << k;
+      EXPECT_GT(length(skin.positions[up[k]] - skin.positions[lo[k]]), 5e-5) << k;
     }
+  }
+}
+
+TEST(HeadBuilder, ClosedLipsTouchWithoutCrossing) {
+  // Limit surface at the seam: the upper lip's row stays above the lower lip's, < 0.3 mm.
+  const auto& skin = default_head().meshes[0];
+  const auto lim = cage_limit_positions(skin);
+  const auto& up = skin.vertex_sets.at("mouth.seam.upper");
+  const auto& lo = skin.vertex_sets.at("mouth.seam.lower");
+  for (std::size_t k = 0; k < up.size(); ++k) {
+    const double gap = lim[up[k]].z - lim[lo[k]].z;
+    EXPECT_GT(gap, 0.0) << k;
+    EXPECT_LT(gap, 0.0003) << k;
   }
 }
 
