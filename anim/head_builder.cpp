@@ -10,6 +10,7 @@
 #include "anim/head_builder.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -75,7 +76,36 @@ struct Grid {
   int vertex(int i, int j) const { return i * nu + col(j); }
 };
 
-Grid make_grid() {
+// Elevation (radians) of point (0, y, z) seen from the projection origin.
+double elevation(const HeadShape& s, double y, double z) {
+  return std::atan2(z - s.ray_origin.z, s.ray_origin.y - y);
+}
+
+// Anchor elevations of the lower face: nose tip, nostrils, stomion, gnathion. Rows of the
+// norm grid between the eyes and the neck are remapped piecewise-linearly from the norm
+// head's anchors to this head's, so the nostril and lip rows stay on their features
+// whatever the identity.
+std::array<double, 4> lower_face_anchors(const HeadShape& s) {
+  const Vec3 tip = nose_tip_centre(s);
+  return {elevation(s, tip.y - 0.0093, tip.z), elevation(s, -0.036, tip.z - 0.009),
+          elevation(s, s.stomion_y, s.stomion_z), elevation(s, -0.020, s.gnathion_z)};
+}
+
+double remap_elevation(double phi, const std::array<double, 4>& from, const std::array<double, 4>& to) {
+  // Fixed ends: the lower lid rows and the neck.
+  const std::array<double, 6> a = {-1.9 * kDeg, from[0], from[1], from[2], from[3], -62 * kDeg};
+  const std::array<double, 6> b = {-1.9 * kDeg, to[0], to[1], to[2], to[3], -62 * kDeg};
+  if (phi >= a[0] || phi <= a[5]) return phi;
+  for (int k = 0; k < 5; ++k) {
+    if (phi <= a[k] && phi >= a[k + 1]) {
+      const double t = (phi - a[k]) / (a[k + 1] - a[k]);
+      return b[k] + t * (b[k + 1] - b[k]);
+    }
+  }
+  return phi;
+}
+
+Grid make_grid(const HeadShape& shape) {
   Grid g;
   // Left-half azimuths in degrees: mouth and nose (0..en), eye fissure (en..ex), then
   // widening steps round to the back midline.
@@ -111,8 +141,10 @@ Grid make_grid() {
       {9.8, nullptr}, {11.8, nullptr}, {14.0, &g.row_brow}, {16.5, nullptr}, {19.5, nullptr},
       {23, nullptr}, {27, nullptr}, {31.5, nullptr}, {36.5, nullptr}, {42, nullptr},
       {48, nullptr}, {54, nullptr}, {60, nullptr}, {66, nullptr}};
+  const auto norm_anchors = lower_face_anchors(make_head_shape(IdentitySpec{}));
+  const auto anchors = lower_face_anchors(shape);
   for (std::size_t i = 0; i < rows.size(); ++i) {
-    g.phi.push_back(rows[i].first * kDeg);
+    g.phi.push_back(remap_elevation(rows[i].first * kDeg, norm_anchors, anchors));
     if (rows[i].second) *rows[i].second = static_cast<int>(i);
   }
   g.nv = static_cast<int>(g.phi.size());
@@ -182,7 +214,7 @@ Vec3 lid_margin(const HeadShape& s, double u, bool upper) {
 
 FaceModel build_default_head(const IdentitySpec& identity) {
   const HeadShape s = make_head_shape(identity);
-  const Grid g = make_grid();
+  const Grid g = make_grid(s);
   const Vec3 C = s.ray_origin;
   const Vec3 eye_l{s.eye_x, 0, 0};
   SkinBuilder sb;
@@ -460,10 +492,14 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     Vec3 centre{};
     for (int v : loop) centre += sb.mesh.positions[v];
     centre = centre / n;
-    auto place = [&, loop, centre](int k, int r) {
+    // The canal runs from the rim towards the inside of the tip lobule, so it stays in
+    // the nose for any nose the identity gives.
+    const Vec3 tip = nose_tip_centre(s);
+    const Vec3 inward = normalize(Vec3{side * 0.6 * std::abs(centre.x), tip.y, tip.z} - centre);
+    auto place = [&, loop, centre, inward](int k, int r) {
       const Vec3 p0 = sb.mesh.positions[loop[k]];
-      const double shrink = r == 1 ? 0.85 : 0.45;
-      return centre + (p0 - centre) * shrink + Vec3{0, 0.0015 * r, 0.0035 * r};
+      const double shrink = r == 1 ? 0.8 : 0.4;
+      return centre + (p0 - centre) * shrink + inward * (0.0025 * r);
     };
     // Mirroring reverses the loop, so the right side starts at the mirror image of the
     // left start's predecessor: the zip quads are then exact mirror images.

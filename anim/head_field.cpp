@@ -98,6 +98,12 @@ Vec3 mouth_seam_point(const HeadShape& s, double u) {
   return {x, s.stomion_y + s.arch_depth * u * u, s.stomion_z + 0.0008 * u * u};
 }
 
+Vec3 nose_tip_centre(const HeadShape& s) {
+  const double nl = s.nose_length, fh = s.face_height;
+  const double z = s.nasion_z + (-0.0300 - s.nasion_z) * fh - 0.010 * (nl - 1.0) * fh;
+  return {0, -0.0420 - 0.004 * (nl - 1.0), z};
+}
+
 double head_field(const HeadShape& s, const Vec3& p_in) {
   const Vec3 p{std::abs(p_in.x), p_in.y, p_in.z};
   const double fw = s.face_width, fh = s.face_height;
@@ -164,7 +170,7 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
 
   // Nose: dorsum cone from nasion to tip lobule, alar lobes, blended into the cheeks.
   const double nl = s.nose_length, nw = s.nose_width;
-  const Vec3 tip{0, -0.0420 - 0.004 * (nl - 1.0), zl(-0.0300) - 0.010 * (nl - 1.0) * fh};
+  const Vec3 tip = nose_tip_centre(s);
   double nose = sd_round_cone(p, {0, -0.0150, s.nasion_z - 0.004}, tip, 0.0050 * nw, 0.0093 * nw);
   const double ala = sd_ellipsoid(p, {s.alar_half_width - 0.0068 * nw, -0.0255, tip.z - 0.0075},
                                   {0.0068 * nw, 0.0095, 0.0072});

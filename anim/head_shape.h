@@ -53,4 +53,7 @@ double head_field(const HeadShape& shape, const Vec3& p);
 // Mouth seam (lips closed) at lateral parameter u in [-1, 1] (u = x / half width).
 Vec3 mouth_seam_point(const HeadShape& shape, double u);
 
+// Centre of the nasal tip lobule (a sphere of radius ~9 mm in the field).
+Vec3 nose_tip_centre(const HeadShape& shape);
+
 }  // namespace facefarm::anim
