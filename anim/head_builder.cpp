@@ -492,14 +492,14 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     Vec3 centre{};
     for (int v : loop) centre += sb.mesh.positions[v];
     centre = centre / n;
-    // The canal runs from the rim towards the inside of the tip lobule, so it stays in
-    // the nose for any nose the identity gives.
+    // The canal runs up from the rim towards the dorsum's axis just above the tip lobule,
+    // so it stays inside the nose for any nose the identity gives.
     const Vec3 tip = nose_tip_centre(s);
-    const Vec3 inward = normalize(Vec3{side * 0.6 * std::abs(centre.x), tip.y, tip.z} - centre);
+    const Vec3 inward = normalize(Vec3{centre.x, tip.y + 0.004, tip.z + 0.007} - centre);
     auto place = [&, loop, centre, inward](int k, int r) {
       const Vec3 p0 = sb.mesh.positions[loop[k]];
       const double shrink = r == 1 ? 0.8 : 0.4;
-      return centre + (p0 - centre) * shrink + inward * (0.0025 * r);
+      return centre + (p0 - centre) * shrink + inward * (0.0022 * r);
     };
     // Mirroring reverses the loop, so the right side starts at the mirror image of the
     // left start's predecessor: the zip quads are then exact mirror images.

@@ -174,6 +174,9 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   double nose = sd_round_cone(p, {0, -0.0150, s.nasion_z - 0.004}, tip, 0.0050 * nw, 0.0093 * nw);
   const double ala = sd_ellipsoid(p, {s.alar_half_width - 0.0068 * nw, -0.0255, tip.z - 0.0075},
                                   {0.0068 * nw, 0.0095, 0.0072});
+  // Lower nose between the alae and the lobule (the nostrils' vestibules live in it).
+  const double nasal_base = sd_ellipsoid(p, {0, -0.0330, tip.z - 0.0035}, {0.0100 * nw, 0.0100, 0.0068});
+  nose = smin(nose, nasal_base, 0.004);
   d = smin(d, nose, 0.0075);
   // The alae sit on the cheek with a tighter blend: the alar-facial groove.
   d = smin(d, smin(ala, nose + 0.001, 0.004), 0.0035);

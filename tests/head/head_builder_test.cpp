@@ -11,6 +11,7 @@
 
 #include "anim/head_builder.h"
 #include "anim/head_limit.h"
+#include "anim/head_shape.h"
 #include "tests/head/head_measure.h"
 
 namespace facefarm::anim {
@@ -495,6 +496,50 @@ TEST(HeadBuilder, LidMarginsAreSeparateAboveAndBelowTheFissure) {
   for (int v : rim) {
     const double r = length(skin.positions[v] - m.eye_centre_l);
     EXPECT_GT(r, R) << "rim vertex " << v << " inside the eyeball";
+  }
+}
+
+
+TEST(HeadBuilder, ExtremeIdentitiesStayClosedSymmetricAndInside) {
+  // Corners of the scene parser's identity bounds (renderer/scene/face_section.cpp).
+  IdentitySpec small{0.7, 0.7, 1.5, 0.6, 0.7, 1.8, 1.15, 2.0};
+  IdentitySpec large{1.3, 1.3, 0.6, 1.5, 1.3, 0.5, 0.85, 0.0};
+  // Interiors may graze the outer surface by this much (the norm: 0.3 mm; at the extreme
+  // corners the narrowest noses let the nostril canals come within ~1.2 mm outside).
+  for (const auto& [id, interior_tolerance] :
+       {std::pair{IdentitySpec{}, 0.0003}, std::pair{small, 0.0015}, std::pair{large, 0.0015}}) {
+    const FaceModel m = build_default_head(id);
+    const auto& skin = m.meshes[0];
+    // Closed and consistently oriented.
+    std::map<std::pair<int, int>, int> directed;
+    for (const auto& f : faces_of(skin)) {
+      for (std::size_t k = 0; k < f.size(); ++k) ++directed[{f[k], f[(k + 1) % f.size()]}];
+    }
+    for (const auto& [e, n] : directed) {
+      ASSERT_EQ(n, 1);
+      ASSERT_EQ(directed.count({e.second, e.first}), 1u);
+    }
+    const auto p = partners(skin, skin, 1e-6);
+    EXPECT_EQ(std::count(p.begin(), p.end(), -1), 0);
+    // The mouth bag and nostril canals stay inside the head.
+    const HeadShape shape = make_head_shape(id);
+    std::size_t off = 0;
+    for (std::size_t f = 0; f < skin.face_sizes.size(); ++f) {
+      if (skin.face_parts[f] == SurfacePart::MouthInterior) {
+        for (int k = 0; k < skin.face_sizes[f]; ++k) {
+          const Vec3& v = skin.positions[skin.face_indices[off + k]];
+          EXPECT_LT(head_field(shape, v), interior_tolerance) << "mouth/nostril interior vertex outside the skin";
+        }
+      }
+      off += skin.face_sizes[f];
+    }
+    // Landmarks still on the limit surface (nearest level-3 limit vertex within 1 mm).
+    const RefinedMesh fine = refine_to_limit(skin, 3);
+    for (int b = 0; b < kBoneCount; ++b) {
+      double best = 1e9;
+      for (const auto& q : fine.positions) best = std::min(best, length(q - m.landmarks[b]));
+      EXPECT_LT(best, 0.001) << kBoneNames[b];
+    }
   }
 }
 
