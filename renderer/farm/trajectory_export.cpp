@@ -145,12 +145,16 @@ TrajectoryExportResult export_job_trajectories(const anim::Timeline& tl, const s
     r.warning = "trajectory plots skipped: " + script + " not found";
     return r;
   }
+  // matplotlib comes from Debian (python3-matplotlib), i.e. with /usr/bin/python3,
+  // which may not be the first python3 on PATH (pyenv, venvs).
+  std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  if (const char* env = std::getenv("FACEFARM_PYTHON")) python = env;
   const auto prefix = dir / "trajectory";
-  const std::string cmd = fmt::format("python3 {} {} --segments {} --out {} --title {} > /dev/null 2>&1",
-                                      shell_quote(script), shell_quote(csv.string()), shell_quote(seg.string()),
+  const std::string cmd = fmt::format("{} {} {} --segments {} --out {} --title {} > /dev/null 2>&1",
+                                      shell_quote(python), shell_quote(script), shell_quote(csv.string()), shell_quote(seg.string()),
                                       shell_quote(prefix.string()), shell_quote(title));
   if (std::system(cmd.c_str()) != 0) {
-    r.warning = "trajectory plots skipped: `python3 " + script +
+    r.warning = "trajectory plots skipped: `" + python + " " + script +
                 "` failed (is python3-matplotlib installed?); the CSVs are written";
     return r;
   }

@@ -101,6 +101,11 @@ Exported export_emotion(const std::string& emotion) {
   return e;
 }
 
+std::string fmt_family_name(std::size_t i) { return "fig4_" + std::to_string(i) + ".csv"; }
+
+// p(s) at normalised time t for the given timing (the value q̂ / u).
+double hermite_at(double t, const anim::TrajectoryParams& p) { return anim::q_hat(t, p.t_d, p.t_s, 1.0); }
+
 bool moving(const Coord& c) { return std::abs(c.u) > 1e-12; }
 
 // Time of the first sample where column `col` leaves 0, and of the first where it has
@@ -252,6 +257,38 @@ TEST(TrajectoryExport, SelectionAndErrors) {
   EXPECT_EQ(err({{}, 9}, 0), "--group: expected a group number 1..8 (Fig. 5), got 9");
   EXPECT_EQ(err({{"jaw"}, 2}, 0), "--group: give either --bones or --group, not both");
   EXPECT_EQ(err({}, 1), "--samples: expected 0 (one per frame) or >= 2 samples, got 1");
+}
+
+// Fig. 4 of the paper: one coordinate (joy, cheek2.l x) for different t_d, t_s, u set
+// by segment overrides; each reaches its u at normalised time 1 - t_s and leaves 0 at t_d.
+TEST(TrajectoryExport, FigureFourFamily) {
+  const std::vector<anim::TrajectoryParams> family = {
+      {0.0, 0.0, 0.05}, {0.2, 0.1, 0.05}, {0.1, 0.4, 0.05}, {0.3, 0.3, 0.03}};
+  const char* keep = std::getenv("FACEFARM_TRAJECTORY_DIR");
+  for (std::size_t i = 0; i < family.size(); ++i) {
+    const auto& f = family[i];
+    anim::AnimationSpec a;
+    anim::SegmentSpec s;
+    s.target.push_back({"joy", "", 1.0});
+    anim::TimingOverrideSpec o;
+    o.scope = "bone";
+    o.name = "cheek2.l";
+    o.coordinate = "x";
+    o.t_d = f.t_d;
+    o.t_s = f.t_s;
+    o.u = f.u;
+    s.overrides.push_back(o);
+    a.timeline.push_back(s);
+    const anim::Timeline tl(a);
+    std::ostringstream out;
+    write_trajectory_csv(tl, {{"cheek2.l"}, 0}, out, 1001);
+    if (keep) write_trajectory_csv(tl, {{"cheek2.l"}, 0}, std::filesystem::path(keep) / fmt_family_name(i), 1001);
+    const Csv csv = parse_csv(out.str());
+    const auto [onset, saturated] = onset_and_saturation(csv, "cheek2.l.x", f.u);
+    EXPECT_NEAR(onset, f.t_d + 1e-3, 1e-9) << i;  // first 1 ms sample after t_d
+    EXPECT_NEAR(saturated, 1.0 - f.t_s, 1e-9) << i;
+    EXPECT_NEAR(std::stod(csv.rows[500][1]), f.u * hermite_at(0.5, f), 1e-9) << i;
+  }
 }
 
 }  // namespace
