@@ -152,7 +152,7 @@ def plot_panels(args, header, data, segments):
         ax.grid(alpha=0.25)
     axes[0].set_ylabel("offset from rest [face units]")
     handles, labels = axes[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 8), fontsize=8, frameon=False)
+    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 10), fontsize=8, frameon=False)
     if args.title:
         fig.suptitle(args.title + "   (solid = subject's left, dashed = right, dotted = midline)", fontsize=10)
     fig.tight_layout(rect=(0, 0.1, 1, 0.95))
@@ -180,7 +180,7 @@ def plot_annotated(args, header, data, segments):
     ax.axvspan(1 - t_s, 1, color="tab:red", alpha=0.12, label=f"saturation $t_s$ = {t_s:g}")
     ax.plot([p[0] for p in pts], [p[1] for p in pts], color="k", lw=1.6, label=col)
     ax.axhline(x0 + alpha * u, color="0.5", lw=0.8, ls="--")
-    ax.text(0.01, x0 + alpha * u, f" start + \u03b1u = {x0 + alpha * u:.3g}", va="bottom", fontsize=8, color="0.3")
+    ax.text(0.01, x0 + alpha * u, f" start + \u03b1u = {x0 + alpha * u:.3g}", va="top", fontsize=8, color="0.3")
     ax.set_xlim(0, 1)
     ax.set_xlabel("normalised segment time t")
     ax.set_ylabel("offset [face units]")

@@ -88,6 +88,7 @@ Exported export_emotion(const std::string& emotion) {
                         : std::filesystem::temp_directory_path() / "facefarm_timing_claims";
   write_trajectory_csv(tl, {}, dir / (emotion + ".csv"));
   write_segment_table_csv(tl, {}, dir / (emotion + "_segments.csv"));
+  if (keep) write_trajectory_csv(tl, {}, dir / (emotion + "_fine.csv"), 1001);  // smooth curves for figures
   std::ifstream in(dir / (emotion + ".csv"));
   std::stringstream frames;
   frames << in.rdbuf();
