@@ -2,6 +2,8 @@
 // blends, AU targets, holds, purity in time, group driving, hashing and errors.
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <functional>
 
 #include "anim/timeline.h"
@@ -279,6 +281,32 @@ duration = 1
   EXPECT_DOUBLE_EQ(tl.emotions().find("joy")->coord[bone("cheek2.r")][0].t_d, 0.04);  // group 3 only
   EXPECT_EQ(tl.pose_at(3.5).offset[bone("lip.corner.l")].x, 0.0);  // R12 leaves the left side at rest
   EXPECT_DOUBLE_EQ(tl.pose_at(3.5).offset[bone("lip.corner.r")].x, -0.6 * 0.12);
+}
+
+// The scene keys action_units_table / emotions_table replace the built-in tables.
+TEST(Timeline, UserTablesReplaceTheBuiltIns) {
+  const auto dir = std::filesystem::temp_directory_path() / "facefarm_user_tables";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream(dir / "aus.toml") << "[AU10]\nname = \"Upper Lip Raiser\"\n"
+                                       "\"lip.upper.l\" = [0, 0, 0.05]\n\"lip.upper.r\" = [0, 0, 0.05]\n";
+    std::ofstream(dir / "emotions.toml") << "[contempt]\naction_units = [\"R10C\"]\nt_d = 0.1\nt_s = 0.3\n";
+  }
+  AnimationSpec a = spec_of({to("contempt")});
+  a.action_units_table = dir / "aus.toml";
+  a.emotions_table = dir / "emotions.toml";
+  const Timeline tl(a);
+  EXPECT_EQ(tl.action_units().units().size(), 1u);
+  EXPECT_EQ(tl.emotions().emotions().size(), 2u);  // contempt + the implicit neutral
+  EXPECT_DOUBLE_EQ(tl.pose_at(1.0).offset[bone("lip.upper.r")].z, 0.6 * 0.05);
+  EXPECT_EQ(tl.pose_at(1.0).offset[bone("lip.upper.l")].z, 0.0);
+  EXPECT_EQ(tl.pose_at(0.1).offset[bone("lip.upper.r")].z, 0.0);  // t_d = 0.1
+  EXPECT_DOUBLE_EQ(tl.pose_at(0.7).offset[bone("lip.upper.r")].z, 0.03);  // 1 - t_s = 0.7
+  EXPECT_NE(tl.tables_hash(), Timeline(spec_of({to("joy")})).tables_hash());
+  // A built-in emotion is not in the user's table.
+  AnimationSpec b = a;
+  b.timeline = {to("joy")};
+  EXPECT_NE(error_of([&] { Timeline t(b); }).find("unknown emotion \"joy\""), std::string::npos);
 }
 
 }  // namespace

@@ -260,6 +260,22 @@ TEST(TrajectoryExport, SelectionAndErrors) {
   EXPECT_EQ(err({}, 1), "--samples: expected 0 (one per frame) or >= 2 samples, got 1");
 }
 
+// A job's output folder gets the CSVs and (with python3-matplotlib) the plots.
+TEST(TrajectoryExport, JobFolderGetsCsvAndPlots) {
+  const SceneSpec scene = load_scene(std::filesystem::path(FACEFARM_SOURCE_DIR) / "scenes/emotions/joy.toml");
+  const anim::Timeline tl(scene.animation);
+  const auto dir = std::filesystem::temp_directory_path() / "facefarm_job_trajectories";
+  std::filesystem::remove_all(dir);
+  const TrajectoryExportResult r = export_job_trajectories(tl, dir, "joy");
+  EXPECT_TRUE(std::filesystem::exists(dir / "trajectory.csv"));
+  EXPECT_TRUE(std::filesystem::exists(dir / "trajectory_segments.csv"));
+  EXPECT_FALSE(std::filesystem::exists(dir / "trajectory.csv.tmp"));
+  if (!r.warning.empty()) GTEST_SKIP() << r.warning;
+  ASSERT_EQ(r.files.size(), 4u);
+  EXPECT_GT(std::filesystem::file_size(dir / "trajectory.png"), 10000u);
+  EXPECT_GT(std::filesystem::file_size(dir / "trajectory.pdf"), 5000u);
+}
+
 // Fig. 4 of the paper: one coordinate (joy, cheek2.l x) for different t_d, t_s, u set
 // by segment overrides; each reaches its u at normalised time 1 - t_s and leaves 0 at t_d.
 TEST(TrajectoryExport, FigureFourFamily) {
