@@ -128,8 +128,12 @@ TEST(Timeline, BlendsMixTargetsAndTimings) {
       const auto& c = tl.segments()[0].coord[b][k].p;
       EXPECT_NEAR(c.u, 0.7 * j.coord[b][k].u + 0.3 * s.coord[b][k].u, 1e-15);
       const double wj = 0.7 * std::abs(j.coord[b][k].u), ws = 0.3 * std::abs(s.coord[b][k].u);
-      if (wj + ws > 0)
+      if (wj + ws > 0) {
         EXPECT_NEAR(c.t_d, (wj * j.coord[b][k].t_d + ws * s.coord[b][k].t_d) / (wj + ws), 1e-15);
+        EXPECT_NEAR(c.t_s, (wj * j.coord[b][k].t_s + ws * s.coord[b][k].t_s) / (wj + ws), 1e-15);
+      } else {
+        EXPECT_NEAR(c.t_d, 0.7 * j.coord[b][k].t_d + 0.3 * s.coord[b][k].t_d, 1e-15);  // plain weights
+      }
     }
   // Brows move only in surprise: they take surprise's timing exactly.
   EXPECT_DOUBLE_EQ(tl.segments()[0].coord[bone("brow.inner.l")][2].p.t_d,

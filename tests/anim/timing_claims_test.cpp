@@ -187,10 +187,11 @@ TEST(TimingClaims, DisgustIsAsymmetricTheOthersSymmetric) {
         const Coord& cr = e.table.at(r + c);
         if (!moving(cl)) continue;
         EXPECT_DOUBLE_EQ(cl.u, std::string(c) == ".x" ? -cr.u : cr.u);  // displacements mirror
-        if (emotion == "disgust" && std::string(c) != ".y")
+        if (emotion == "disgust" && std::string(c) != ".y") {
           EXPECT_GT(cr.t_s, cl.t_s) << l << c;  // the right side saturates earlier
-        else if (emotion != "disgust")
+        } else if (emotion != "disgust") {
           EXPECT_DOUBLE_EQ(cr.t_s, cl.t_s) << emotion << " " << l << c;
+        }
         ++pairs;
       }
     }
