@@ -310,6 +310,18 @@ void EmotionTable::apply_override(const TimingOverrideSpec& o) {
   }
 }
 
+void EmotionTable::drive_group(const std::string& emotion, int group, double t_d, double t_s,
+                               const SourceLocation& where) {
+  TimingOverrideSpec o;
+  o.emotion = emotion;
+  o.scope = "group";
+  o.name = std::to_string(group);
+  o.t_d = t_d;
+  o.t_s = t_s;
+  o.where = where;
+  apply_override(o);
+}
+
 std::string EmotionTable::canonical_text() const {
   std::string out;
   for (const auto& [name, e] : emotions_) {

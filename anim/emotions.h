@@ -66,6 +66,10 @@ class EmotionTable {
   // selects (scope all / group / bone, coordinate x / y / z / all). Driving a group =
   // one (t_d, t_s) for all its bones, each keeping its own u. Validates the result.
   void apply_override(const TimingOverrideSpec& o);
+  // The paper's group driving (Fig. 5): every bone of group 1..8 gets one (t_d, t_s)
+  // for all three coordinates, keeping its own u. Same as a group override.
+  void drive_group(const std::string& emotion, int group, double t_d, double t_s,
+                   const SourceLocation& where = {});
 
   // A canonical dump of every value (for tables_hash and tests).
   std::string canonical_text() const;

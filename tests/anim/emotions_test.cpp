@@ -186,6 +186,32 @@ TEST(Emotions, OverridesPerEmotionGroupBoneCoordinate) {
   EXPECT_DOUBLE_EQ(t.find("fear")->coord[bone("lip.corner.l")][1].t_s, 0.25);  // y too: coordinate = all
 }
 
+// drive_group = the same (t_d, t_s) set on each member bone separately.
+TEST(Emotions, DriveGroupEqualsDrivingEachMember) {
+  for (int g = 1; g <= kGroupCount; ++g) {
+    EmotionTable by_group = builtin(), by_member = builtin();
+    by_group.drive_group("surprise", g, 0.25, 0.35);
+    for (int b : group_bones(g - 1)) {
+      TimingOverrideSpec o;
+      o.emotion = "surprise";
+      o.scope = "bone";
+      o.name = std::string(kBoneNames[b]);
+      o.t_d = 0.25;
+      o.t_s = 0.35;
+      by_member.apply_override(o);
+    }
+    EXPECT_EQ(by_group.canonical_text(), by_member.canonical_text()) << g;
+    EXPECT_NE(by_group.canonical_text(), builtin().canonical_text()) << g;
+    for (int b : group_bones(g - 1))
+      for (int k = 0; k < 3; ++k)
+        EXPECT_EQ(by_group.find("surprise")->coord[b][k].u, builtin().find("surprise")->coord[b][k].u);
+  }
+  EmotionTable t = builtin();
+  EXPECT_EQ(error_of([&] { t.drive_group("joy", 2, 0.6, 0.5); }),
+            "joy.lowerlid.l.x: t_d + t_s must be < 1 (movement time t_c = 1 - t_d - t_s > 0), got t_d = 0.6 and "
+            "t_s = 0.5");
+}
+
 TEST(Emotions, OverrideErrorsNameEmotionBoneAndCoordinate) {
   EmotionTable t = builtin();
   TimingOverrideSpec o;
