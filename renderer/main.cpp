@@ -13,18 +13,23 @@
 
 #include "renderer/farm/render_job.h"
 #include "renderer/farm/scene_info.h"
+#include "renderer/farm/trajectory_export.h"
 #include "renderer/scene/scene_parser.h"
 
 namespace {
 
 struct Options {
-  std::string command;                // "render" | "info"
+  std::string command;                // "render" | "info" | "trajectory"
   std::string scene;
   std::vector<std::string> sets;      // --set key=value, in order
   facefarm::RenderJobOptions job;
   // Shorthands, turned into --set overrides so they are validated like scene keys.
   std::string out_dir, resolution;
   int spp = 0, threads = -1;
+  // trajectory: which bones, where, how many samples (0 = one per frame).
+  facefarm::TrajectorySelection trajectory_bones;
+  std::string csv;
+  int samples = 0;
 };
 
 // Shorthand flags become scene overrides, applied after the user's --set values.
@@ -74,6 +79,16 @@ int main(int argc, char** argv) {
     sub->add_option("--threads", o.threads, "Threads, 0 = all cores (render.threads)")->check(CLI::Range(0, 1024));
   }
   render->add_flag("--overwrite", o.job.overwrite, "Render frames whose file already exists");
+  render->add_flag("!--no-trajectories", o.job.export_trajectories,
+                   "Do not write trajectory.csv and its plots next to the frames");
+
+  auto* trajectory = app.add_subcommand("trajectory", "Export bone trajectories (CSV, face units) of a scene's timeline");
+  trajectory->add_option("scene", o.scene, "Scene file (TOML)")->required();
+  trajectory->add_option("--set", o.sets, "Override a scene key: key.path=value (repeatable)")->take_all();
+  auto* bones = trajectory->add_option("--bones", o.trajectory_bones.bones, "Bone names (comma-separated)")->delimiter(',');
+  trajectory->add_option("--group", o.trajectory_bones.group, "A bone group of the paper's Fig. 5 (1-8)")->excludes(bones);
+  trajectory->add_option("--csv", o.csv, "Output CSV file")->required();
+  trajectory->add_option("--samples", o.samples, "Evenly spaced samples (>= 2); default one per frame");
 
   try {
     app.parse(argc, argv);
@@ -87,13 +102,17 @@ int main(int argc, char** argv) {
     std::cerr << "facefarm: error: " << e.what() << " (see facefarm --help)\n";
     return 2;
   }
-  o.command = render->parsed() ? "render" : "info";
+  o.command = render->parsed() ? "render" : info->parsed() ? "info" : "trajectory";
   o.job.command_line = quoted_command_line(argc, argv);
 
   try {
     const facefarm::SceneSpec scene = facefarm::load_scene(o.scene, scene_overrides(o));
     if (o.command == "info") {
       facefarm::print_scene_info(scene, o.job, std::cout);
+    } else if (o.command == "trajectory") {
+      const facefarm::anim::Timeline timeline(scene.animation);
+      facefarm::resolve_trajectory_bones(o.trajectory_bones);  // validates before writing
+      facefarm::write_trajectory_csv(timeline, o.trajectory_bones, std::filesystem::path(o.csv), o.samples);
     } else {
       facefarm::run_render_job(scene, o.job);
     }

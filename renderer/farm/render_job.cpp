@@ -6,7 +6,9 @@
 #include <fmt/format.h>
 
 #include "anim/face_pipeline.h"
+#include "anim/timeline.h"
 #include "renderer/core/progress.h"
+#include "renderer/farm/trajectory_export.h"
 #include "renderer/io/exr_writer.h"
 #include "renderer/io/preview.h"
 #include "renderer/trace/frame_renderer.h"
@@ -109,6 +111,12 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
     render_progress.end_frame(secs, frame_path(scene, f).string());
   }
   render_progress.finish();
+  // The bone trajectories of the whole shot, as CSV and figures, beside its frames;
+  // of a chunked farm job only the first chunk writes them, so tasks never race.
+  if (options.export_trajectories && (options.chunk.empty() || parse_chunk(options.chunk).index == 1)) {
+    const auto result = export_job_trajectories(anim::Timeline(scene.animation), dir, scene.output.shot);
+    if (!result.warning.empty()) std::fprintf(stderr, "facefarm: warning: %s\n", result.warning.c_str());
+  }
   return static_cast<int>(todo.size());
 }
 

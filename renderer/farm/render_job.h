@@ -15,6 +15,7 @@ struct RenderJobOptions {
   std::string chunk;          // "" = all, else "K/N"
   bool overwrite = false;     // re-render frames whose file exists
   std::string command_line;   // recorded in metadata
+  bool export_trajectories = true;  // trajectory CSVs and plots next to the frames
 };
 
 // The frames a job covers (after --frames and --chunk).

@@ -161,6 +161,9 @@ TEST_F(Cli, TinyRenderWritesSequenceWithMetadataAndResumes) {
   EXPECT_NE(spec.get_string_attribute("facefarm:command_line").find("render"), std::string::npos);
   // Not a TTY: one line per frame plus a summary.
   EXPECT_EQ(count_lines(r.err), 6) << r.err;
+  // The shot's bone trajectories and their plot lie next to the frames.
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "tiny" / "trajectory.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "tiny" / "trajectory.png"));
 
   // The second run is a no-op: nothing is rewritten.
   const auto before = fs::last_write_time(frame(2));
@@ -202,12 +205,36 @@ TEST_F(Cli, KilledRenderLeavesNoPartialFrame) {
   ProcessResult r = run(render_args({"--spp", "64", "--res", "48x48", "--frames", "0-4"}));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   int exr = 0, png = 0, other = 0;
-  for (const auto& e : fs::directory_iterator(dir_ / "out" / "tiny"))
+  for (const auto& e : fs::directory_iterator(dir_ / "out" / "tiny")) {
+    if (e.path().filename().string().rfind("trajectory", 0) == 0) continue;
     (e.path().extension() == ".exr" ? exr : e.path().extension() == ".png" ? png : other)++;
+  }
   EXPECT_EQ(exr, 5);
   EXPECT_EQ(png, 5);    // a preview per frame
   EXPECT_EQ(other, 0);  // stale temporaries cleaned up
   for (int f = 0; f <= 4; ++f) EXPECT_TRUE(frame_is_complete(frame(f)));
+}
+
+TEST_F(Cli, TrajectoryExportsCsvForABoneGroup) {
+  const auto csv = dir_ / "t.csv";
+  ProcessResult r = run({"trajectory", std::string(FACEFARM_TEST_DATA) + "/tiny.toml", "--group", "3",
+                         "--csv", csv.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(csv);
+  std::string header, first;
+  std::getline(in, header);
+  std::getline(in, first);
+  EXPECT_EQ(header, "time_s,lip.corner.l.x,lip.corner.l.y,lip.corner.l.z,cheek2.l.x,cheek2.l.y,cheek2.l.z");
+  EXPECT_EQ(first, "0,0,0,0,0,0,0");  // neutral at t = 0
+  int rows = 1;
+  for (std::string line; std::getline(in, line);) ++rows;
+  EXPECT_EQ(rows, 5);  // 1 s at 4 fps: frames 0..4
+
+  ProcessResult bad = run({"trajectory", std::string(FACEFARM_TEST_DATA) + "/tiny.toml", "--bones", "nose",
+                           "--csv", (dir_ / "bad.csv").string()});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(count_lines(bad.err), 1);
+  EXPECT_FALSE(fs::exists(dir_ / "bad.csv"));
 }
 
 TEST_F(Cli, InfoSummarisesWithoutWriting) {
