@@ -15,7 +15,10 @@
 namespace facefarm::anim {
 
 struct CageMesh {
-  enum class Motion { Skinned, Rigid, Jaw };  // Rigid: never moves; Jaw: follows the jaw bone
+  // Rigid: never moves; Jaw: follows the jaw bone as a whole; JawBlend: one piece that
+  // spans the mouth (tongue and gums of an imported head) follows the jaw by a ramp in
+  // height across the lip line (lower part with the jaw, upper part still).
+  enum class Motion { Skinned, Rigid, Jaw, JawBlend };
 
   std::string name;                    // "skin", "eye.l", "teeth.upper", ...
   std::vector<Vec3> positions;         // metres

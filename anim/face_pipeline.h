@@ -4,12 +4,17 @@
 // any frame can be produced alone, on any machine, in any order.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "anim/animation_spec.h"
 #include "anim/face_spec.h"
 #include "anim/frame_mesh.h"
 
 namespace facefarm::anim {
+
+struct BonePose;  // anim/timeline.h
+struct FaceModel;  // anim/face_model.h
+struct CageMesh;
 
 // What the timeline is doing at a time: goes into each frame's metadata.
 struct TimelineSample {
@@ -42,6 +47,15 @@ class FacePipeline {
   // a time per pipeline (the subdivider reuses its buffers).
   FrameGeometry geometry_at(double seconds);
   FaceStats stats() const;
+  // The same for a given pose instead of the timeline's (tests, hand-made poses).
+  FrameGeometry geometry_for_pose(const BonePose& pose);
+  // The deformed control cages at a time (metres, world), before subdivision: what
+  // `facefarm mesh --level 0` writes.
+  std::vector<CageMesh> cage_at(double seconds);
+  std::vector<CageMesh> cage_for_pose(const BonePose& pose);
+  // The undeformed face (cages in the face frame, landmarks, eye centres).
+  const FaceModel& model() const;
+  int subdivision_level() const;
   // Hash of the AU and emotion tables after overrides: in every frame's metadata.
   std::string tables_hash() const;
 
