@@ -504,6 +504,7 @@ FaceModel import_face(const FaceSpec& spec) {
 
   // Parts per face from the material map.
   std::vector<SurfacePart> group_part(raw.group_names.size(), SurfacePart::Skin);
+  std::vector<char> group_dropped(raw.group_names.size(), 0);  // mapped to "none"
   if (!spec.part_map.empty()) {
     for (std::size_t g = 0; g < raw.group_names.size(); ++g) {
       const auto it = spec.part_map.find(raw.group_names[g]);
@@ -513,6 +514,10 @@ FaceModel import_face(const FaceSpec& spec) {
         throw InputError({raw.file.string(), raw.group_lines[g], 0}, "face.parts",
                          "material \"" + raw.group_names[g] + "\" has no entry in [face.parts] (the file's materials: " +
                              known + ")");
+      }
+      if (it->second == "none") {
+        group_dropped[g] = 1;
+        continue;
       }
       if (!parse_surface_part(it->second, &group_part[g]))
         throw InputError(spec.where, "face.parts." + it->first, "unknown surface part \"" + it->second + "\"");
@@ -544,8 +549,9 @@ FaceModel import_face(const FaceSpec& spec) {
     while (parent[a] != a) a = parent[a] = parent[parent[a]];
     return a;
   };
+  auto dropped = [&](int f) { return group_dropped[raw.face_groups[f]] != 0; };
   for (int f = 0; f < nf; ++f)
-    for (int k = face_start[f] + 1; k < face_start[f + 1]; ++k) {
+    for (int k = face_start[f] + 1; k < face_start[f + 1] && !dropped(f); ++k) {
       const int a = find(raw.face_indices[face_start[f]]), b = find(raw.face_indices[k]);
       if (a != b) parent[a] = b;
     }
@@ -560,6 +566,7 @@ FaceModel import_face(const FaceSpec& spec) {
   };
   std::map<int, Component> comps;
   for (int f = 0; f < nf; ++f) {
+    if (dropped(f)) continue;
     Component& c = comps[find(raw.face_indices[face_start[f]])];
     const SurfacePart p = group_part[raw.face_groups[f]];
     c.skin |= p == SurfacePart::Skin || p == SurfacePart::Lips;
@@ -623,7 +630,7 @@ FaceModel import_face(const FaceSpec& spec) {
   const CageMesh::Motion motions[kCageCount] = {CageMesh::Motion::Skinned, CageMesh::Motion::Rigid,
                                                 CageMesh::Motion::Rigid,   CageMesh::Motion::Jaw,
                                                 CageMesh::Motion::JawBlend, CageMesh::Motion::Skinned};
-  std::vector<int> face_cage(nf, kSkin);
+  std::vector<int> face_cage(nf, -1);
   for (const auto& [root, c] : comps) {
     const Vec3 centroid = c.sum / c.count - origin;
     int cage = kOther;
@@ -644,6 +651,7 @@ FaceModel import_face(const FaceSpec& spec) {
   std::vector<int> owner_v(nv, -1), owner_uv(raw.uvs.size() / 2, -1);
   for (int f = 0; f < nf; ++f) {
     const int c = face_cage[f];
+    if (c < 0) continue;  // dropped
     CageMesh& cm = cages[c];
     cm.face_sizes.push_back(raw.face_sizes[f]);
     cm.face_parts.push_back(group_part[raw.face_groups[f]]);

@@ -52,63 +52,150 @@ BoneRadii default_bone_radii() {
   throw std::runtime_error("bone_radii.toml is not compiled into facefarm_anim");
 }
 
-double mouth_seam_height(const FaceModel& model, double x) {
-  const Vec3 cl = model.landmarks[*bone_index("lip.corner.l")];
-  const Vec3 cr = model.landmarks[*bone_index("lip.corner.r")];
-  const double mid_x = 0.5 * (cl.x + cr.x);
-  const double mid_z = 0.5 * (model.landmarks[*bone_index("lip.upper")].z + model.landmarks[*bone_index("lip.bottom")].z);
-  const Vec3& corner = x >= mid_x ? cl : cr;
+double MouthSeam::height(double x) const {
+  const Vec3& corner = x >= mid_x ? corner_l : corner_r;
   const double span = corner.x - mid_x;
   const double s = std::abs(span) > 1e-9 ? std::clamp((x - mid_x) / span, 0.0, 1.0) : 0.0;
   return mid_z + s * (corner.z - mid_z);
 }
 
-std::vector<SeamSide> classify_seam_sides(const FaceModel& model, const CageMesh& mesh) {
-  // The mouth band spans the lateral range between the corners (where the lips part);
-  // each eye band spans the eye's opening, ~0.25 face units either side of its centre.
-  // Outside the bands paths may pass, so weights stay continuous around the corners.
+MouthSeam find_mouth_seam(const FaceModel& model, const CageMesh* skin) {
+  MouthSeam seam;
+  seam.corner_l = model.landmarks[*bone_index("lip.corner.l")];
+  seam.corner_r = model.landmarks[*bone_index("lip.corner.r")];
+  seam.mid_x = 0.5 * (seam.corner_l.x + seam.corner_r.x);
+  const double top = model.landmarks[*bone_index("lip.upper")].z;
+  const double bottom = model.landmarks[*bone_index("lip.bottom")].z;
+  seam.mid_z = 0.5 * (top + bottom);
+  if (!skin || !(top > bottom)) return seam;
+  // The lips part where the midline profile has its notch. Cut the skin's faces with
+  // the midline plane x = mid_x (segments in the (z, y) plane), sample the frontmost
+  // point of the cut at fine heights between the two lip landmarks, find the forward
+  // bulges of the upper and the lower lip, and take the deepest sample between them
+  // (where nothing is in front, the cut sees the inside of the mouth: the opening).
+  struct Segment {
+    double z0, y0, z1, y1;
+  };
+  std::vector<Segment> cut;
+  std::size_t start = 0;
+  for (int size : skin->face_sizes) {
+    double pts[2][2];
+    int found = 0;
+    for (int k = 0; k < size && found < 2; ++k) {
+      const Vec3& a = skin->positions[skin->face_indices[start + k]];
+      const Vec3& b = skin->positions[skin->face_indices[start + (k + 1) % size]];
+      if ((a.x >= seam.mid_x) == (b.x >= seam.mid_x)) continue;
+      const double t = (seam.mid_x - a.x) / (b.x - a.x);
+      pts[found][0] = a.z + t * (b.z - a.z);
+      pts[found][1] = a.y + t * (b.y - a.y);
+      ++found;
+    }
+    start += size;
+    if (found == 2) cut.push_back({pts[0][0], pts[0][1], pts[1][0], pts[1][1]});
+  }
+  const int samples = 400;
+  std::vector<double> front(samples, std::numeric_limits<double>::infinity());
+  for (int i = 0; i < samples; ++i) {
+    const double z = bottom + (i + 0.5) / samples * (top - bottom);
+    for (const Segment& c : cut) {
+      if ((c.z0 - z) * (c.z1 - z) > 0 || c.z0 == c.z1) continue;
+      front[i] = std::min(front[i], c.y0 + (z - c.z0) / (c.z1 - c.z0) * (c.y1 - c.y0));
+    }
+  }
+  int lower_bulge = 0, upper_bulge = samples - 1;
+  for (int i = 0; i < samples / 2; ++i)
+    if (front[i] < front[lower_bulge]) lower_bulge = i;
+  for (int i = samples / 2; i < samples; ++i)
+    if (front[i] < front[upper_bulge]) upper_bulge = i;
+  int best_start = -1, best_len = 0;
+  double deepest = -std::numeric_limits<double>::infinity();
+  for (int i = lower_bulge + 1; i < upper_bulge; ++i) {
+    if (front[i] < deepest) continue;
+    int j = i;
+    while (j + 1 < upper_bulge && front[j + 1] == front[i]) ++j;
+    if (front[i] > deepest || j - i + 1 > best_len) deepest = front[i], best_start = i, best_len = j - i + 1;
+    i = j;
+  }
+  if (best_start >= 0) seam.mid_z = bottom + (best_start + 0.5 * best_len) / samples * (top - bottom);
+  return seam;
+}
+
+double mouth_seam_height(const FaceModel& model, double x) { return find_mouth_seam(model, nullptr).height(x); }
+
+std::vector<SeamSide> classify_seam_sides(const FaceModel& model, const CageMesh& mesh, const MeshGraph& graph) {
+  // Sides are assigned only inside the mouth band (between the corners) and each eye's
+  // band (~0.25 face units either side of its centre); outside the bands paths may
+  // pass, so weights stay continuous around the corners.
   const Vec3 cl = model.landmarks[*bone_index("lip.corner.l")];
   const Vec3 cr = model.landmarks[*bone_index("lip.corner.r")];
   const double ref = model.reference_length_m;
-  struct Eye {
-    double x, lid_z;
-  } eyes[2] = {{model.eye_centre_l.x, 0.5 * (model.landmarks[*bone_index("upperlid.l")].z +
-                                             model.landmarks[*bone_index("lowerlid.l")].z)},
-               {model.eye_centre_r.x, 0.5 * (model.landmarks[*bone_index("upperlid.r")].z +
-                                             model.landmarks[*bone_index("lowerlid.r")].z)}};
-  const double eye_half_width = 0.25 * ref;
-  const double eye_half_height = 0.45 * ref;  // lids only: the brow and cheek are not split
-  std::vector<SeamSide> out(mesh.positions.size(), SeamSide::None);
-  for (std::size_t v = 0; v < mesh.positions.size(); ++v) {
-    const Vec3& p = mesh.positions[v];
-    if (p.x <= cl.x && p.x >= cr.x && p.y < 0.6 * ref) {
-      out[v] = p.z >= mouth_seam_height(model, p.x) ? SeamSide::UpperLip : SeamSide::LowerLip;
-      continue;
+  const std::size_t n = mesh.positions.size();
+  const std::vector<char> open(n, 0);
+  auto nearest_of = [&](std::initializer_list<const char*> bones) {
+    std::vector<double> best(n, std::numeric_limits<double>::infinity());
+    for (const char* b : bones) {
+      const auto d = geodesic_distances(mesh, graph, model.landmarks[*bone_index(b)], open, 1.5 * ref);
+      for (std::size_t v = 0; v < n; ++v) best[v] = std::min(best[v], d[v]);
     }
-    for (const Eye& e : eyes)
-      if (std::abs(p.x - e.x) <= eye_half_width && std::abs(p.z - e.lid_z) <= eye_half_height && p.y < 0.5 * ref)
-        out[v] = p.z >= e.lid_z ? SeamSide::UpperLid : SeamSide::LowerLid;
+    return best;
+  };
+  std::vector<SeamSide> out(n, SeamSide::None);
+  {
+    // The mouth: above or below the lip line found in the mesh (the inside of the mouth
+    // joins the two lips, so surface distance alone would split the mouth bag
+    // unevenly); only vertices in front of the ears.
+    const MouthSeam seam = find_mouth_seam(model, &mesh);
+    for (std::size_t v = 0; v < n; ++v) {
+      const Vec3& p = mesh.positions[v];
+      if (p.x > cl.x || p.x < cr.x || p.y > 0.6 * ref) continue;
+      out[v] = p.z >= seam.height(p.x) ? SeamSide::UpperLip : SeamSide::LowerLip;
+    }
+  }
+  // The lids: nearer (over the surface) to the upper-lid landmark than to the lower
+  // one means upper. The lids are separate rows around the eyeball, so the opening
+  // makes the path between them long and the split follows the real lid margins.
+  const double eye_half_width = 0.25 * ref;
+  for (int side = 0; side < 2; ++side) {
+    const char* up = side == 0 ? "upperlid.l" : "upperlid.r";
+    const char* lo = side == 0 ? "lowerlid.l" : "lowerlid.r";
+    const double eye_x = side == 0 ? model.eye_centre_l.x : model.eye_centre_r.x;
+    const auto du = nearest_of({up});
+    const auto dl = nearest_of({lo});
+    for (std::size_t v = 0; v < n; ++v) {
+      const Vec3& p = mesh.positions[v];
+      if (std::abs(p.x - eye_x) > eye_half_width || out[v] != SeamSide::None) continue;
+      if (std::max(du[v], dl[v]) > 0.6 * ref) continue;  // the lids only, not brow or cheek
+      out[v] = du[v] <= dl[v] ? SeamSide::UpperLid : SeamSide::LowerLid;
+    }
   }
   return out;
 }
 
 MeshGraph::MeshGraph(const CageMesh& mesh) {
-  // Edges plus polygon diagonals: an 8-neighbour stencil on quad grids, whose shortest
-  // paths overestimate the true geodesic by at most 1/cos(22.5 deg) - 1 = 8.2 %
-  // (4-neighbour edges alone: up to 41 %).
+  // Edges plus polygon diagonals (8 neighbours on a quad grid), and the triangles of
+  // every polygon's consecutive corners (a quad gives all four of its triangles) for
+  // the unfolding update in geodesic_distances.
   const int nv = static_cast<int>(mesh.positions.size());
   std::vector<std::vector<int>> adj(nv);
+  std::vector<std::vector<std::pair<int, int>>> tris(nv);
   std::size_t start = 0;
   for (int size : mesh.face_sizes) {
+    const int* f = &mesh.face_indices[start];
     for (int a = 0; a < size; ++a)
       for (int b = a + 1; b < size; ++b) {
-        const int va = mesh.face_indices[start + a], vb = mesh.face_indices[start + b];
-        adj[va].push_back(vb);
-        adj[vb].push_back(va);
+        adj[f[a]].push_back(f[b]);
+        adj[f[b]].push_back(f[a]);
       }
+    for (int k = 0; k < (size == 3 ? 1 : size); ++k) {
+      const int x = f[k], y = f[(k + 1) % size], z = f[(k + 2) % size];
+      tris[x].push_back({y, z});
+      tris[y].push_back({z, x});
+      tris[z].push_back({x, y});
+    }
     start += size;
   }
   offsets.assign(nv + 1, 0);
+  triangle_offsets.assign(nv + 1, 0);
   for (int v = 0; v < nv; ++v) {
     auto& n = adj[v];
     std::sort(n.begin(), n.end());
@@ -118,14 +205,39 @@ MeshGraph::MeshGraph(const CageMesh& mesh) {
       neighbours.push_back(u);
       lengths.push_back(length(mesh.positions[u] - mesh.positions[v]));
     }
+    triangle_offsets[v + 1] = triangle_offsets[v] + static_cast<int>(tris[v].size());
+    triangle_others.insert(triangle_others.end(), tris[v].begin(), tris[v].end());
   }
 }
+
+namespace {
+
+// Distance at x from a planar wavefront that reached y at dy and z at dz, unfolding
+// the triangle (x, y, z) into the plane (the "virtual source" update of fast
+// marching); +inf when the straight ray from the source to x misses the edge yz.
+double unfolded_distance(const Vec3& x, const Vec3& y, const Vec3& z, double dy, double dz) {
+  const double a = length(z - y), b = length(x - y), c = length(x - z);
+  if (!(a > 0)) return std::numeric_limits<double>::infinity();
+  const double xx = (b * b - c * c + a * a) / (2 * a);
+  const double xy = -std::sqrt(std::max(0.0, b * b - xx * xx));
+  const double sx = (dy * dy - dz * dz + a * a) / (2 * a);
+  const double sy2 = dy * dy - sx * sx;
+  if (sy2 < 0) return std::numeric_limits<double>::infinity();
+  const double sy = std::sqrt(sy2);
+  const double t = sy / (sy - xy);
+  const double cross = sx + t * (xx - sx);
+  if (cross < 0 || cross > a) return std::numeric_limits<double>::infinity();
+  return std::hypot(xx - sx, xy - sy);
+}
+
+}  // namespace
 
 std::vector<double> geodesic_distances(const CageMesh& mesh, const MeshGraph& graph, const Vec3& source,
                                        const std::vector<char>& blocked, double max_distance) {
   const int nv = static_cast<int>(mesh.positions.size());
   constexpr double kInf = std::numeric_limits<double>::infinity();
   std::vector<double> dist(nv, kInf);
+  std::vector<char> done(nv, 0);
   int nearest = -1;
   double best = kInf;
   for (int v = 0; v < nv; ++v) {
@@ -136,28 +248,30 @@ std::vector<double> geodesic_distances(const CageMesh& mesh, const MeshGraph& gr
   if (nearest < 0) return dist;
   using Item = std::pair<double, int>;
   std::priority_queue<Item, std::vector<Item>, std::greater<>> queue;
+  auto relax = [&](int u, double nd) {
+    if (blocked[u] || done[u] || nd >= dist[u] || nd > max_distance) return;
+    dist[u] = nd;
+    queue.emplace(nd, u);
+  };
   // Seed the nearest vertex and its neighbours at their straight-line distance, so the
   // landmark need not sit on a vertex.
-  auto seed = [&](int v) {
-    if (blocked[v]) return;
-    const double d = length(mesh.positions[v] - source);
-    if (d < dist[v]) {
-      dist[v] = d;
-      queue.emplace(d, v);
-    }
-  };
-  seed(nearest);
-  for (int k = graph.offsets[nearest]; k < graph.offsets[nearest + 1]; ++k) seed(graph.neighbours[k]);
+  relax(nearest, length(mesh.positions[nearest] - source));
+  for (int k = graph.offsets[nearest]; k < graph.offsets[nearest + 1]; ++k)
+    relax(graph.neighbours[k], length(mesh.positions[graph.neighbours[k]] - source));
+  // Dijkstra over edges and diagonals, improved by unfolding each triangle whose two
+  // other corners are known: paths may then cross faces instead of zig-zagging.
   while (!queue.empty()) {
     const auto [d, v] = queue.top();
     queue.pop();
-    if (d > dist[v]) continue;
-    for (int k = graph.offsets[v]; k < graph.offsets[v + 1]; ++k) {
-      const int u = graph.neighbours[k];
-      const double nd = d + graph.lengths[k];
-      if (blocked[u] || nd >= dist[u] || nd > max_distance) continue;
-      dist[u] = nd;
-      queue.emplace(nd, u);
+    if (done[v] || d > dist[v]) continue;
+    done[v] = 1;
+    for (int k = graph.offsets[v]; k < graph.offsets[v + 1]; ++k) relax(graph.neighbours[k], d + graph.lengths[k]);
+    for (int k = graph.triangle_offsets[v]; k < graph.triangle_offsets[v + 1]; ++k) {
+      const auto [a, b] = graph.triangle_others[k];
+      if (done[b] && !done[a])
+        relax(a, unfolded_distance(mesh.positions[a], mesh.positions[v], mesh.positions[b], d, dist[b]));
+      if (done[a] && !done[b])
+        relax(b, unfolded_distance(mesh.positions[b], mesh.positions[v], mesh.positions[a], d, dist[a]));
     }
   }
   return dist;
@@ -202,7 +316,7 @@ Rig::Rig(const FaceModel& model, const BoneRadii& radii) {
   const CageMesh& skin = model.meshes[0];
   const int nv = static_cast<int>(skin.positions.size());
   const MeshGraph graph(skin);
-  sides_ = classify_seam_sides(model, skin);
+  sides_ = classify_seam_sides(model, skin, graph);
   std::vector<float>& w = weights_[0];
   w.assign(static_cast<std::size_t>(nv) * kBoneCount, 0.f);
   std::vector<char> blocked(nv);

@@ -25,31 +25,46 @@ BoneRadii parse_bone_radii(std::string_view text, const std::string& file);
 // The built-in table (anim/data/bone_radii.toml, compiled in).
 BoneRadii default_bone_radii();
 
-// Height (Z, metres, face frame) of the lip line at lateral position x: a straight
-// line from each mouth corner to the midpoint between lip.upper and lip.bottom.
+// The lip line: straight from each mouth corner landmark to the point on the midline
+// where the lips part. With a skin cage, that point is the deepest notch of the
+// midline profile between lip.upper and lip.bottom; without, their midpoint.
+struct MouthSeam {
+  Vec3 corner_l, corner_r;
+  double mid_x = 0, mid_z = 0;  // metres, face frame
+  double height(double x) const;  // Z of the lip line at lateral position x
+};
+MouthSeam find_mouth_seam(const FaceModel& model, const CageMesh* skin);
+// find_mouth_seam(model, nullptr).height(x): from the landmarks alone.
 double mouth_seam_height(const FaceModel& model, double x);
 
-// Which side of a seam a skin vertex lies on, for the barriers (see rig.cpp).
-enum class SeamSide : std::uint8_t { None = 0, UpperLip, LowerLip, UpperLid, LowerLid };
-// Per vertex of `mesh`: the mouth band between the corners split by the lip line, and
-// each eye's band split by the lid line; None outside the bands.
-std::vector<SeamSide> classify_seam_sides(const FaceModel& model, const CageMesh& mesh);
-
 // Undirected graph of a cage for shortest paths: the edges of every face plus the
-// diagonals of its polygons (quads get both diagonals), lengths in metres.
+// diagonals of its polygons (quads get both diagonals), lengths in metres, and the
+// triangles around each vertex.
 struct MeshGraph {
   std::vector<int> offsets;     // CSR: neighbours of v are [offsets[v], offsets[v+1])
   std::vector<int> neighbours;
   std::vector<double> lengths;
+  std::vector<int> triangle_offsets;                  // CSR over triangles containing v
+  std::vector<std::pair<int, int>> triangle_others;  // the other two corners
   explicit MeshGraph(const CageMesh& mesh);
 };
 
-// Shortest-path distances (metres) from the surface point `source` over `graph`,
-// seeded at the vertices of the faces around the vertex nearest to it (at their
-// straight-line distance). Vertices with blocked[v] != 0 are never entered; distances
+// Geodesic distances (metres) from the surface point `source`: Dijkstra over `graph`
+// with a fast-marching style update that unfolds each triangle (so paths can cross
+// faces), seeded at the vertex nearest to `source` and its neighbours (at their
+// straight-line distance). Accuracy: on a 24x24-per-side quad sphere the worst
+// relative error is 0.85 % (edges + diagonals alone: 10 %); see tests/rig/rig_test.cpp. Vertices with blocked[v] != 0 are never entered; distances
 // beyond max_distance are left at +infinity.
 std::vector<double> geodesic_distances(const CageMesh& mesh, const MeshGraph& graph, const Vec3& source,
                                        const std::vector<char>& blocked, double max_distance);
+
+// Which side of a seam a skin vertex lies on, for the barriers (see rig.cpp).
+enum class SeamSide : std::uint8_t { None = 0, UpperLip, LowerLip, UpperLid, LowerLid };
+struct MeshGraph;
+// Per vertex of `mesh`: in the mouth band (between the corners) upper or lower lip by
+// which lip's landmarks are geodesically nearer; in each eye's band likewise for the
+// lids; None elsewhere.
+std::vector<SeamSide> classify_seam_sides(const FaceModel& model, const CageMesh& mesh, const MeshGraph& graph);
 
 class Rig {
  public:

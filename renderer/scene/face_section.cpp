@@ -37,11 +37,11 @@ void parse_face_section(TomlReader& r, anim::FaceSpec& f) {
     }
     lm->finish();
   }
-  // [face.parts]: file material name = surface part.
+  // [face.parts]: file material name = surface part ("none": leave those faces out).
   if (auto parts = r.table("parts")) {
     for (const auto& key : parts->keys()) {
       const std::string part = parts->choice(
-          key, "", {"skin", "lips", "sclera", "iris", "pupil", "cornea", "mouth", "teeth", "other"});
+          key, "", {"skin", "lips", "sclera", "iris", "pupil", "cornea", "mouth", "teeth", "other", "none"});
       f.part_map[key] = part;
     }
     parts->finish();

@@ -1,0 +1,72 @@
+#pragma once
+// Shared fixtures of the rig tests: the ICT-FaceKit scene's face spec (skips when the
+// shared asset is absent), a cube cage, a hand-made expression pose.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "anim/face_model.h"
+#include "anim/face_spec.h"
+#include "anim/timeline.h"
+#include "renderer/scene/scene_parser.h"
+
+namespace facefarm::test {
+
+inline std::filesystem::path ict_obj() {
+  return std::filesystem::path(FACEFARM_SHARED_DIR "/assets/ict-facekit/") / "generic_neutral_mesh.obj";
+}
+inline bool have_ict() { return std::filesystem::exists(ict_obj()); }
+#define FACEFARM_REQUIRE_ICT()                                                                      \
+  if (!facefarm::test::have_ict())                                                                  \
+  GTEST_SKIP() << "ICT-FaceKit head not found at " << facefarm::test::ict_obj()                     \
+               << " (it lives in ../shared/assets beside the repository; see DEPENDENCIES.md)"
+
+// The [face] section of scenes/ict.toml, parsed the way the CLI parses it.
+inline anim::FaceSpec ict_face_spec(int level = 2) {
+  const std::filesystem::path scene = std::filesystem::path(FACEFARM_SOURCE_DIR) / "scenes" / "ict.toml";
+  std::ifstream in(scene);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  anim::FaceSpec f = parse_scene(text, scene.string(), scene.parent_path(), {}).face;
+  f.subdivision_level = level;
+  return f;
+}
+
+inline anim::FaceSpec builtin_face_spec(int level = 2) {
+  anim::FaceSpec f;
+  f.subdivision_level = level;
+  return f;
+}
+
+// A cube [-1, 1]^3 of 6 quads, CCW from outside, two parts (top = lips, rest skin).
+inline anim::CageMesh cube_cage() {
+  anim::CageMesh c;
+  c.name = "cube";
+  for (int i = 0; i < 8; ++i) c.positions.push_back({i & 1 ? 1.0 : -1.0, i & 2 ? 1.0 : -1.0, i & 4 ? 1.0 : -1.0});
+  const int quads[6][4] = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
+  for (int f = 0; f < 6; ++f) {
+    c.face_sizes.push_back(4);
+    c.face_indices.insert(c.face_indices.end(), quads[f], quads[f] + 4);
+    c.face_parts.push_back(f == 1 ? anim::SurfacePart::Lips : anim::SurfacePart::Skin);
+  }
+  return c;
+}
+
+// A joy-like pose by hand (face units): lip corners up and out, cheeks up, jaw a
+// little down; used until the real timeline is merged.
+inline anim::BonePose hand_pose() {
+  anim::BonePose p;
+  auto set = [&](const char* bone, Vec3 d) { p.offset[*anim::bone_index(bone)] = d; };
+  set("lip.corner.l", {0.06, 0.02, 0.08});
+  set("lip.corner.r", {-0.06, 0.02, 0.08});
+  set("cheek1.l", {0.0, -0.02, 0.06});
+  set("cheek1.r", {0.0, -0.02, 0.06});
+  set("brow.inner.l", {0.0, 0.0, 0.07});
+  set("brow.inner.r", {0.0, 0.0, 0.07});
+  set("lip.bottom", {0.0, 0.0, -0.05});
+  set("jaw", {0.0, 0.0, -0.10});
+  return p;
+}
+
+}  // namespace facefarm::test
