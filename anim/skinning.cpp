@@ -1,5 +1,6 @@
 #include "anim/skinning.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace facefarm::anim {
@@ -8,15 +9,23 @@ JawTransform jaw_transform(const FaceModel& model, const BonePose& pose, const S
   const int jaw = *bone_index("jaw");
   const Vec3 delta = pose.offset[jaw] * model.reference_length_m;
   JawTransform t;
+  t.identity = delta == Vec3{};
   if (!options.jaw_hinge) {
     t.translation = delta;
     return t;
   }
-  // Hinge: the angle that carries the chin landmark's (y, z) to the displaced chin's
-  // about the condyle; the lateral part of the offset stays a translation.
+  // Hinge: the smallest rotation about the condyle axis that lowers (raises) the chin
+  // landmark by the offset's Z, as the paper's jaw bone does; the arc then decides the
+  // chin's depth (the offset's Y is not used) and the lateral X stays a translation.
   t.pivot = options.condyle_set ? options.condyle : Vec3{0, 1.0, -0.4} * model.reference_length_m;
-  const Vec3 a = model.landmarks[jaw] - t.pivot, b = a + delta;
-  const double angle = std::atan2(a.y * b.z - a.z * b.y, a.y * b.y + a.z * b.z);
+  const Vec3 a = model.landmarks[jaw] - t.pivot;
+  const double r = std::hypot(a.y, a.z);
+  // Rotated z = a.y sin(angle) + a.z cos(angle) = r cos(angle - psi).
+  const double psi = std::atan2(a.y, a.z);
+  const double c = std::acos(std::clamp((a.z + delta.z) / std::max(r, 1e-12), -1.0, 1.0));
+  auto wrap = [](double x) { return std::remainder(x, 2 * M_PI); };
+  const double a1 = wrap(psi + c), a2 = wrap(psi - c);
+  const double angle = std::abs(a1) < std::abs(a2) ? a1 : a2;
   t.cos_a = std::cos(angle);
   t.sin_a = std::sin(angle);
   t.translation = {delta.x, 0, 0};

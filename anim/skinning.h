@@ -1,9 +1,10 @@
 #pragma once
 // Linear skinning with the paper's pure-translation bones: cage' = cage + sum_i w_i * D_i,
 // where D_i = the bone's offset (face units) * the face's reference length (metres).
-// Optional extension (FaceSpec::jaw_hinge, off by default): the jaw bone's offset is
-// turned into a rotation about the condyle axis (parallel to X), so the chin swings on
-// an arc and the lower teeth rotate with it instead of sliding.
+// Optional extension (FaceSpec::jaw_hinge, off by default): the jaw bone's vertical
+// offset is turned into a rotation about the condyle axis (parallel to X) that lowers
+// the chin by the same amount, so the chin swings on an arc and the lower teeth rotate
+// with it instead of sliding.
 #include <vector>
 
 #include "anim/face_model.h"
@@ -24,7 +25,9 @@ struct SkinningOptions {
 struct JawTransform {
   double cos_a = 1, sin_a = 0;  // rotation about +X
   Vec3 pivot, translation;
+  bool identity = false;        // zero jaw offset: exactly no motion
   Vec3 apply(const Vec3& p) const {
+    if (identity) return p;
     const Vec3 q = p - pivot;
     return Vec3{q.x, cos_a * q.y - sin_a * q.z, sin_a * q.y + cos_a * q.z} + pivot + translation;
   }
