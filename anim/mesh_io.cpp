@@ -583,9 +583,9 @@ FaceModel import_face(const FaceSpec& spec) {
 
   // Eye centres: sphere fits of the eye pieces on each side (before re-centring).
   FaceModel model;
-  // Sclera vertices lie on the eyeball sphere; the iris bulges, so it is used only when
-  // a file has no sclera part.
-  std::vector<Vec3> eye_pts[2], sclera_pts[2];
+  // Sclera vertices lie on the eyeball sphere; the cornea and the iris bulge, so the
+  // iris is used only without a sclera part and the cornea only without either.
+  std::vector<Vec3> eye_pts[2], sclera_pts[2], iris_pts[2];
   for (const auto& [root, c] : comps) {
     if (!c.eye || c.skin) continue;
     const int side = c.sum.x / c.count > 0 ? 0 : 1;
@@ -594,11 +594,14 @@ FaceModel import_face(const FaceSpec& spec) {
       for (int k = face_start[f]; k < face_start[f + 1]; ++k) {
         eye_pts[side].push_back(frame_pos[raw.face_indices[k]]);
         if (p == SurfacePart::Sclera) sclera_pts[side].push_back(frame_pos[raw.face_indices[k]]);
+        if (p == SurfacePart::Iris || p == SurfacePart::Pupil) iris_pts[side].push_back(frame_pos[raw.face_indices[k]]);
       }
     }
   }
-  for (int s = 0; s < 2; ++s)
+  for (int s = 0; s < 2; ++s) {
     if (sclera_pts[s].size() >= 8) eye_pts[s] = sclera_pts[s];
+    else if (iris_pts[s].size() >= 8) eye_pts[s] = iris_pts[s];
+  }
   const int upl = *bone_index("upperlid.l"), lol = *bone_index("lowerlid.l");
   const int upr = *bone_index("upperlid.r"), lor = *bone_index("lowerlid.r");
   if (eye_pts[0].size() >= 8 && eye_pts[1].size() >= 8) {
@@ -673,6 +676,31 @@ FaceModel import_face(const FaceSpec& spec) {
         }
         cm.face_uv_indices.push_back(local_uv[t]);
       }
+    }
+  }
+  // Some heads (ICT-FaceKit, after Unreal's digital humans) model the eye as a clear
+  // outer shell over an inner ball that carries the iris only as a texture. When a part
+  // mapped to "iris" wraps its eyeball, split it by the angle from the eye's forward
+  // axis (-Y): pupil within 0.15 rad (3.6 mm wide on a 12 mm eyeball), iris within
+  // 0.50 rad (11.5 mm), sclera beyond; so it renders without the texture.
+  {
+    CageMesh& eyes = cages[kEyes];
+    std::vector<double> angle(eyes.face_count());
+    std::size_t start = 0;
+    double widest[2] = {0, 0};
+    for (std::size_t f = 0; f < eyes.face_count(); ++f) {
+      Vec3 c;
+      for (int k = 0; k < eyes.face_sizes[f]; ++k) c += eyes.positions[eyes.face_indices[start + k]];
+      c = c / eyes.face_sizes[f];
+      const int side = c.x > 0 ? 0 : 1;
+      const Vec3 d = normalize(c - (side == 0 ? model.eye_centre_l : model.eye_centre_r));
+      angle[f] = std::acos(std::clamp(-d.y, -1.0, 1.0));
+      if (eyes.face_parts[f] == SurfacePart::Iris) widest[side] = std::max(widest[side], angle[f]);
+      start += eyes.face_sizes[f];
+    }
+    for (std::size_t f = 0; f < eyes.face_count(); ++f) {
+      if (eyes.face_parts[f] != SurfacePart::Iris || std::max(widest[0], widest[1]) < 1.2) continue;
+      eyes.face_parts[f] = angle[f] < 0.15 ? SurfacePart::Pupil : angle[f] < 0.50 ? SurfacePart::Iris : SurfacePart::Sclera;
     }
   }
   if (cages[kSkin].face_sizes.empty())

@@ -134,7 +134,9 @@ TEST(MeshIo, MissingLandmarkNamesTheBone) {
 
 TEST(MeshIo, IctHeadImportsWithPartsLandmarksAndEyes) {
   FACEFARM_REQUIRE_ICT();
-  const fa::FaceModel m = fa::import_face(facefarm::test::ict_face_spec());
+  fa::FaceSpec spec = facefarm::test::ict_face_spec();
+  spec.part_map["M_EyeLashes"] = "other";  // the scene leaves them out; test that path too
+  const fa::FaceModel m = fa::import_face(spec);
   std::map<std::string, const fa::CageMesh*> by_name;
   for (const auto& c : m.meshes) by_name[c.name] = &c;
   ASSERT_EQ(m.meshes[0].name, "skin");
@@ -152,6 +154,11 @@ TEST(MeshIo, IctHeadImportsWithPartsLandmarksAndEyes) {
   EXPECT_EQ(by_name["teeth.lower"]->positions.size(), 21451u - 19247);
   EXPECT_EQ(by_name["mouth"]->positions.size(), 2977u);
   EXPECT_EQ(by_name["other"]->positions.size(), 2u * 684);  // eyelashes; overlays are "none"
+  EXPECT_FALSE(by_name["other"]->subdivide);
+  // The wrapping iris ball is split by angle into pupil, iris and sclera.
+  const auto& ep = by_name["eyes"]->face_parts;
+  for (auto part : {fa::SurfacePart::Pupil, fa::SurfacePart::Iris, fa::SurfacePart::Sclera, fa::SurfacePart::Cornea})
+    EXPECT_GT(std::count(ep.begin(), ep.end(), part), 10) << fa::surface_part_name(part);
   // Eyeball centres by sphere fit: symmetric, about 6.4 cm apart (adult IPD 5.5-7.5 cm).
   EXPECT_NEAR(m.eye_centre_l.x, -m.eye_centre_r.x, 1e-4);
   EXPECT_GT(m.reference_length_m, 0.058);
