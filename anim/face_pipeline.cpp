@@ -58,7 +58,13 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
   // Once per shot: the face, its rig, the subdivision topology and stencils.
   I.model = face.source == "builtin" ? build_default_head(face.identity) : import_face(face);
   if (I.model.meshes.empty()) throw std::runtime_error("the face has no meshes");
-  I.rig = std::make_unique<Rig>(I.model, default_bone_radii());
+  BoneRadii radii = default_bone_radii();
+  for (const auto& [name, r] : face.bone_radii) {
+    const auto b = bone_index(name);
+    if (!b) throw InputError(face.where, "face.bone_radii." + name, "unknown bone name");
+    radii.radius[*b] = r;
+  }
+  I.rig = std::make_unique<Rig>(I.model, radii);
   I.skinning.jaw_hinge = face.jaw_hinge;
   I.rigid_meshes.resize(I.model.meshes.size());
   for (std::size_t m = 0; m < I.model.meshes.size(); ++m) {

@@ -33,8 +33,11 @@ struct FaceSpec {
   std::map<std::string, Vec3> landmark_positions;
   std::map<std::string, int> landmark_vertices;
   std::filesystem::path landmarks_file;  // optional TOML sidecar with the same keys
-  // File material/group name -> surface part name ("skin", "lips", "sclera", ...).
+  // File material/group name -> surface part name ("skin", "lips", "sclera", ...), or
+  // "none" to leave those faces out. Empty: every face is skin.
   std::map<std::string, std::string> part_map;
+  // Bone name -> influence radius, face units; overrides anim/data/bone_radii.toml.
+  std::map<std::string, double> bone_radii;
   IdentitySpec identity;
   int subdivision_level = 2;        // 0..4; preview 1, final 2-3
   bool jaw_hinge = false;           // extension: rotate the jaw about the condyles

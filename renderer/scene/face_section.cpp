@@ -46,6 +46,15 @@ void parse_face_section(TomlReader& r, anim::FaceSpec& f) {
     }
     parts->finish();
   }
+  // [face.bone_radii]: bone = influence radius (face units), over the built-in table.
+  if (auto radii = r.table("bone_radii")) {
+    for (const auto& key : radii->keys()) {
+      if (!anim::bone_index(key))
+        radii->fail(key, "unknown bone name; expected one of the 21 bones (e.g. \"jaw\")");
+      f.bone_radii[key] = radii->number(key, 0.5, 0.02, 3.0, "face units");
+    }
+    radii->finish();
+  }
   // [face.identity]: shape of the built-in head, 1.0 = the norm.
   if (auto id = r.table("identity")) {
     auto& i = f.identity;

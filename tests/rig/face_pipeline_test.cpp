@@ -97,3 +97,28 @@ TEST(MeshExport, ObjRoundTripsCageAndSubdividedMesh) {
   EXPECT_NEAR(sub.positions[0].x, g.meshes[0].positions[0], 1e-6);
   EXPECT_FALSE(std::filesystem::exists(dir / "level1.obj.tmp"));
 }
+
+TEST(FacePipeline, SceneBoneRadiiOverrideTheTable) {
+  const auto parse = [](const std::string& face) {
+    return facefarm::parse_scene("[face]\n" + face, "radii.toml", ".", {}).face;
+  };
+  const fa::FaceSpec spec = parse("[face.bone_radii]\njaw = 0.5\n");
+  EXPECT_DOUBLE_EQ(spec.bone_radii.at("jaw"), 0.5);
+  EXPECT_THROW(parse("[face.bone_radii]\nchin = 0.5\n"), facefarm::InputError);
+  EXPECT_THROW(parse("[face.bone_radii]\njaw = 9\n"), facefarm::InputError);
+  // A smaller jaw radius reaches fewer skin vertices.
+  auto reached = [](const fa::FaceSpec& s) {
+    fa::FacePipeline p(s, {});
+    fa::BonePose pose;
+    pose.offset[*fa::bone_index("jaw")] = {0, 0, -0.1};
+    const auto cage = p.cage_for_pose(pose);
+    int moved = 0;
+    for (std::size_t v = 0; v < cage[0].positions.size(); ++v)
+      moved += cage[0].positions[v].z != p.model().meshes[0].positions[v].z;
+    return moved;
+  };
+  fa::FaceSpec small = spec;
+  fa::FaceSpec big = spec;
+  big.bone_radii["jaw"] = 1.5;
+  EXPECT_LT(reached(small), reached(big));
+}

@@ -30,8 +30,9 @@ void expect_identity(const fa::FaceModel& model) {
 }
 
 // For every bone the pose moves: the skin vertex nearest its landmark moves by
-// exactly sum_i w_i D_i, and (its own weight dominating there) within 45 degrees of
-// the bone's own direction.
+// exactly sum_i w_i D_i, with a positive component along the bone's own direction, and
+// within 45 degrees of it where that bone's share w_b |D_b| is at least half the motion
+// (a bone that barely moves next to one that moves a lot is carried by its neighbour).
 void expect_moves_along_bones(const fa::FaceModel& model, const fa::BonePose& pose) {
   const fa::Rig rig(model, fa::default_bone_radii());
   std::vector<Vec3> out;
@@ -52,7 +53,10 @@ void expect_moves_along_bones(const fa::FaceModel& model, const fa::BonePose& po
       expected += pose.offset[i] * (model.reference_length_m * rig.weight(0, nearest, i));
     EXPECT_NEAR(facefarm::length(moved - expected), 0.0, 1e-12) << fa::kBoneNames[b];
     const Vec3 dir = facefarm::normalize(pose.offset[b]);
-    EXPECT_GT(facefarm::dot(facefarm::normalize(moved), dir), std::cos(M_PI / 4)) << fa::kBoneNames[b];
+    EXPECT_GT(facefarm::dot(moved, dir), 0.0) << fa::kBoneNames[b];
+    const double own = rig.weight(0, nearest, b) * facefarm::length(pose.offset[b]) * model.reference_length_m;
+    if (own >= 0.5 * facefarm::length(moved))
+      EXPECT_GT(facefarm::dot(facefarm::normalize(moved), dir), std::cos(M_PI / 4)) << fa::kBoneNames[b];
     ++checked;
   }
   EXPECT_GT(checked, 0);
