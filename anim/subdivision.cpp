@@ -4,6 +4,9 @@
 #include <stdexcept>
 #include <unordered_map>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <opensubdiv/far/primvarRefiner.h>
 #include <opensubdiv/far/stencilTable.h>
 #include <opensubdiv/far/stencilTableFactory.h>
@@ -212,10 +215,15 @@ void Subdivider::evaluate(const std::vector<Vec3>& cage_positions, FrameMesh& ou
     I.src.resize(cage_positions.size());
     for (std::size_t v = 0; v < cage_positions.size(); ++v)
       I.src[v] = {float(cage_positions[v].x), float(cage_positions[v].y), float(cage_positions[v].z)};
-    I.stencils->UpdateValues(I.src.data(), I.fine.data());
+    // Stencils are independent per refined vertex: evaluate them in parallel ranges.
+    tbb::parallel_for(tbb::blocked_range<int>(0, I.stencils->GetNumStencils(), 4096), [&](const tbb::blocked_range<int>& r) {
+      I.stencils->UpdateValues(I.src.data(), I.fine.data(), r.begin(), r.end());
+    });
     Far::PrimvarRefiner(*I.refiner).Limit(I.fine, I.limit, I.tan1, I.tan2);
     normals.resize(I.refined_vertices);
-    for (std::size_t v = 0; v < I.refined_vertices; ++v) normals[v] = cross(to_vec(I.tan1[v]), to_vec(I.tan2[v]));
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, I.refined_vertices, 8192), [&](const auto& r) {
+      for (std::size_t v = r.begin(); v < r.end(); ++v) normals[v] = cross(to_vec(I.tan1[v]), to_vec(I.tan2[v]));
+    });
   } else {
     pos.resize(cage_positions.size());
     for (std::size_t v = 0; v < cage_positions.size(); ++v)
@@ -241,17 +249,19 @@ void Subdivider::evaluate(const std::vector<Vec3>& cage_positions, FrameMesh& ou
     for (std::size_t v = 0; v < normals.size(); ++v)
       if (fallback[v] || !I.refined) normals[v] = acc[v];
   }
-  for (std::size_t o = 0; o < n_out; ++o) {
-    const int v = I.surface_vertex[o];
-    out.positions[3 * o] = pos[v].x;
-    out.positions[3 * o + 1] = pos[v].y;
-    out.positions[3 * o + 2] = pos[v].z;
-    Vec3 n = normalize(normals[v]);
-    if (length(n) == 0) n = {0, -1, 0};
-    out.normals[3 * o] = float(n.x);
-    out.normals[3 * o + 1] = float(n.y);
-    out.normals[3 * o + 2] = float(n.z);
-  }
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_out, 8192), [&](const auto& r) {
+    for (std::size_t o = r.begin(); o < r.end(); ++o) {
+      const int v = I.surface_vertex[o];
+      out.positions[3 * o] = pos[v].x;
+      out.positions[3 * o + 1] = pos[v].y;
+      out.positions[3 * o + 2] = pos[v].z;
+      Vec3 n = normalize(normals[v]);
+      if (length(n) == 0) n = {0, -1, 0};
+      out.normals[3 * o] = float(n.x);
+      out.normals[3 * o + 1] = float(n.y);
+      out.normals[3 * o + 2] = float(n.z);
+    }
+  });
 }
 
 std::vector<float> Subdivider::refine_scalar(const std::vector<float>& per_cage_vertex) const {

@@ -47,6 +47,29 @@ TEST(Subdivision, CubeLimitCornerIsAtHalf) {
   }
 }
 
+TEST(Subdivision, CreasedCubeKeepsItsCorners) {
+  // Every edge infinitely sharp (for the levels used): a vertex with three sharp edges
+  // is a corner and stays put, so (1, 1, 1) is on the limit surface; the uncreased
+  // cube's corner goes to (0.5, 0.5, 0.5) instead (test above).
+  fa::CageMesh cube = facefarm::test::cube_cage();
+  for (std::size_t f = 0; f < cube.face_count(); ++f)
+    for (int k = 0; k < 4; ++k) {
+      const int a = cube.face_indices[4 * f + k], b = cube.face_indices[4 * f + (k + 1) % 4];
+      if (a < b) {
+        cube.crease_edges.push_back({a, b});
+        cube.crease_sharpness.push_back(10.f);
+      }
+    }
+  ASSERT_EQ(cube.crease_edges.size(), 12u);
+  fa::Subdivider s(cube, 2);
+  fa::FrameMesh m = s.topology();
+  s.evaluate(cube.positions, m);
+  double best = 1e9;
+  for (std::size_t v = 0; v < m.vertex_count(); ++v)
+    best = std::min(best, std::hypot(m.positions[3 * v] - 1.0, m.positions[3 * v + 1] - 1.0, m.positions[3 * v + 2] - 1.0));
+  EXPECT_LT(best, 1e-6);
+}
+
 TEST(Subdivision, CubeLimitNormalsPointOutwardAndAreUnit) {
   const fa::CageMesh cube = facefarm::test::cube_cage();
   fa::Subdivider s(cube, 2);
