@@ -4,11 +4,13 @@
 #include <charconv>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <map>
 #include <numeric>
 #include <sstream>
 #include <unordered_map>
 
+#include <fmt/format.h>
 #include <toml++/toml.h>
 
 #include "anim/rig.h"
@@ -705,6 +707,17 @@ FaceModel import_face(const FaceSpec& spec) {
   }
   if (cages[kSkin].face_sizes.empty())
     throw InputError(spec.where, "face.parts", "no face of the mesh is mapped to \"skin\" or \"lips\"");
+  // A landmark must lie on the skin: a typo'd index or a position in the wrong units
+  // would otherwise rig a bone to nothing.
+  for (int b = 0; b < kBoneCount; ++b) {
+    double best = std::numeric_limits<double>::infinity();
+    for (const Vec3& p : cages[kSkin].positions) best = std::min(best, length(p - landmarks[b]));
+    if (best > 0.15 * model.reference_length_m)
+      throw InputError(lm.where[b], "landmarks." + std::string(kBoneNames[b]),
+                       fmt::format("the landmark is {:.1f} mm from the nearest skin vertex; expected a point on the "
+                                   "skin (vertex indices are 0-based; positions are in the file's units and axes)",
+                                   best * 1000));
+  }
   for (auto& c : cages)
     if (!c.face_sizes.empty()) model.meshes.push_back(std::move(c));
   return model;

@@ -188,3 +188,19 @@ TEST(MeshIo, UnmappedMaterialIsAnErrorWithTheUsemtlLine) {
     EXPECT_NE(e.what_expected().find("M_Teeth"), std::string::npos);
   }
 }
+
+TEST(MeshIo, LandmarkOffTheSkinIsAnErrorNamingTheBone) {
+  FACEFARM_REQUIRE_ICT();
+  fa::FaceSpec s = facefarm::test::ict_face_spec();
+  s.landmark_positions["jaw"] = {0, -7.5671, 30.0};  // 20 cm in front of the chin (cm)
+  try {
+    fa::import_face(s);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "landmarks.jaw");
+    EXPECT_NE(e.what_expected().find("mm from the nearest skin vertex"), std::string::npos) << e.what_expected();
+  }
+  s = facefarm::test::ict_face_spec();
+  s.landmark_vertices["jaw"] = 26719;  // one past the last vertex
+  EXPECT_THROW(fa::import_face(s), InputError);
+}
