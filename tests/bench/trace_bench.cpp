@@ -1,0 +1,101 @@
+// Path tracer throughput on the default head scene, next to the practical limit: the
+// same number of random incoherent rays shot at the same geometry straight through
+// Embree (bare rtcIntersect1 closest-hit queries, one ray at a time as the tracer does,
+// no shading, no shadow-ray shortcut). Counters: rays/s.
+// Run: build/tests/trace_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include <benchmark/benchmark.h>
+
+#include <atomic>
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include "anim/face_pipeline.h"
+#include "renderer/core/rng.h"
+#include "renderer/core/sampling.h"
+#include "renderer/scene/scene_parser.h"
+#include "renderer/trace/embree_scene.h"
+#include "renderer/trace/frame_renderer.h"
+
+namespace facefarm {
+namespace {
+
+// The default scene (head, key + fill softboxes, constant environment) at 160×120, 8 spp.
+struct HeadScene {
+  SceneSpec scene;
+  anim::FrameGeometry geometry;
+  HeadScene() {
+    scene = parse_scene("", "bench.toml", ".", {"render.resolution=[160,120]", "render.spp=8"});
+    anim::FacePipeline pipeline(scene.face, scene.animation);
+    geometry = pipeline.geometry_at(0.0);
+  }
+};
+HeadScene& head() {
+  static HeadScene h;
+  return h;
+}
+
+void BM_PathTracer(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  FrameRenderer renderer(head().scene);
+  renderer.set_geometry(head().geometry);
+  renderer.set_thread_count(threads);
+  std::uint64_t rays = 0;
+  for (auto _ : state) {
+    RenderStats stats;
+    benchmark::DoNotOptimize(renderer.render(0, {}, &stats));
+    rays += stats.rays;
+  }
+  state.counters["rays_per_second"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+}
+BENCHMARK(BM_PathTracer)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Incoherent rays: origins uniform in the head's bounding box grown by 50 %, directions
+// uniform on the sphere; the same count per iteration as one path-traced frame (~1.5 M).
+void BM_EmbreeIncoherentRays(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  EmbreeScene scene;
+  scene.set_geometry(head().geometry, [](const anim::FrameMesh&, anim::SurfacePart) { return 0; });
+  const Vec3f lo = scene.bounds_min(), hi = scene.bounds_max();
+  const Vec3f centre = (lo + hi) * 0.5f, half = (hi - lo) * 0.75f;
+  const std::int64_t count = 1 << 21;
+  std::vector<Ray> rays(static_cast<std::size_t>(count));
+  for (std::int64_t i = 0; i < count; ++i) {
+    const std::uint64_t a = hash_values(1, static_cast<std::uint64_t>(i)), b = mix64(a);
+    auto u = [](std::uint64_t h, int k) { return u32_to_unit_float(static_cast<std::uint32_t>(h >> (32 * k))); };
+    rays[i].origin = centre + Vec3f{(2 * u(a, 0) - 1) * half.x, (2 * u(a, 1) - 1) * half.y, (2 * u(b, 0) - 1) * half.z};
+    rays[i].dir = square_to_uniform_sphere({u(b, 1), u(mix64(b), 0)});
+    rays[i].tmax = INFINITY;
+  }
+  tbb::task_arena arena(threads);
+  std::atomic<std::uint64_t> hits{0};
+  for (auto _ : state) {
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, count, 4096), [&](const auto& r) {
+        std::uint64_t h = 0;
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        for (std::int64_t i = r.begin(); i != r.end(); ++i) {
+          RTCRayHit rh;
+          rh.ray.org_x = rays[i].origin.x; rh.ray.org_y = rays[i].origin.y; rh.ray.org_z = rays[i].origin.z;
+          rh.ray.dir_x = rays[i].dir.x; rh.ray.dir_y = rays[i].dir.y; rh.ray.dir_z = rays[i].dir.z;
+          rh.ray.tnear = 0; rh.ray.tfar = INFINITY; rh.ray.time = 0; rh.ray.mask = ~0u; rh.ray.id = 0; rh.ray.flags = 0;
+          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+          rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+          rtcIntersect1(scene.handle(), &context, &rh);
+          h += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+        }
+        hits += h;
+      });
+    });
+  }
+  state.counters["rays_per_second"] =
+      benchmark::Counter(static_cast<double>(count) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["hit_fraction"] = static_cast<double>(hits.load()) / (static_cast<double>(count) * state.iterations());
+}
+BENCHMARK(BM_EmbreeIncoherentRays)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+}  // namespace facefarm
+
+BENCHMARK_MAIN();
