@@ -31,19 +31,27 @@ Environment::Environment(const EnvironmentSpec& spec) {
     throw InputError({spec.map_path.string(), 0, 0}, "environment.map",
                      "a readable lat-long .exr or .hdr image (" + in->geterror() + ")");
   texels_.resize(static_cast<std::size_t>(width_) * height_);
-  // Importance: luminance × sin θ (the lat-long area element), per texel.
+  for (int y = 0; y < height_; ++y)
+    for (int x = 0; x < width_; ++x) {
+      const float* p = &pixels[(static_cast<std::size_t>(y) * width_ + x) * nch];
+      Rgbf c = nch >= 3 ? Rgbf{p[0], p[1], p[2]} : Rgbf(p[0]);
+      if (!is_finite(c)) c = {};
+      texels_[static_cast<std::size_t>(y) * width_ + x] = vmax(c, Rgbf(0.0f)) * scale;
+    }
+  // Importance: luminance × sin θ (the lat-long area element) per texel, where the
+  // luminance is the maximum over the texel's 3 × 3 neighbourhood: bilinear lookup
+  // spreads a bright texel (a sun) half a texel into its neighbours, and a density that
+  // followed the texels alone would sample that spill rarely — fireflies.
   std::vector<float> weights(texels_.size());
   double total = 0, solid_angle_total = 0;
   for (int y = 0; y < height_; ++y) {
     const float sin_theta = std::sin(kPi * (static_cast<float>(y) + 0.5f) / static_cast<float>(height_));
     for (int x = 0; x < width_; ++x) {
-      const float* p = &pixels[(static_cast<std::size_t>(y) * width_ + x) * nch];
-      Rgbf c = nch >= 3 ? Rgbf{p[0], p[1], p[2]} : Rgbf(p[0]);
-      if (!is_finite(c)) c = {};
-      c = vmax(c, Rgbf(0.0f)) * scale;
-      texels_[static_cast<std::size_t>(y) * width_ + x] = c;
-      weights[static_cast<std::size_t>(y) * width_ + x] = luminance(c) * sin_theta;
-      total += luminance(c) * sin_theta;
+      float peak = 0;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) peak = std::max(peak, luminance(texel(x + dx, y + dy)));
+      weights[static_cast<std::size_t>(y) * width_ + x] = peak * sin_theta;
+      total += luminance(texel(x, y)) * sin_theta;
       solid_angle_total += sin_theta;
     }
   }

@@ -1,7 +1,7 @@
 #pragma once
 // Distant illumination: none, a constant radiance, or a lat-long HDR map (EXR/HDR via
-// OpenImageIO) importance-sampled by luminance × sin θ. Map convention (+Z up): row 0 is
-// straight up (+Z); the map's horizontal centre (u = 0.5) is the +Y direction — what
+// OpenImageIO) importance-sampled by (3×3-dilated) luminance × sin θ. Map convention
+// (+Z up): row 0 is straight up (+Z); the map's horizontal centre (u = 0.5) is the +Y direction — what
 // the default camera sees behind the head — and u grows toward +X (to the image's right
 // from the default camera). `rotation` turns the map about +Z (degrees, +X toward +Y).
 #include <vector>

@@ -6,6 +6,7 @@ namespace facefarm {
 
 namespace {
 constexpr int kFilterTableSize = 256;
+constexpr int kInverseSize = 4096;
 }
 
 PixelFilter::PixelFilter(const std::string& type, float radius_px) : type_(type), radius_(radius_px) {
@@ -20,7 +21,20 @@ PixelFilter::PixelFilter(const std::string& type, float radius_px) : type_(type)
     }
     w[i] = sum / 8.0f;
   }
-  table_ = Distribution1D(w);
+  // The piecewise-constant density's CDF is piecewise linear; invert it at equally
+  // spaced probabilities.
+  std::vector<double> cdf(kFilterTableSize + 1, 0.0);
+  for (int i = 0; i < kFilterTableSize; ++i) cdf[i + 1] = cdf[i] + w[i];
+  for (double& c : cdf) c /= cdf.back();
+  inverse_cdf_.resize(kInverseSize + 1);
+  int bin = 0;
+  for (int k = 0; k <= kInverseSize; ++k) {
+    const double u = static_cast<double>(k) / kInverseSize;
+    while (bin < kFilterTableSize - 1 && cdf[bin + 1] < u) ++bin;
+    const double width = cdf[bin + 1] - cdf[bin];
+    const double t = width > 0 ? std::clamp((u - cdf[bin]) / width, 0.0, 1.0) : 0.0;
+    inverse_cdf_[k] = static_cast<float>((bin + t) / kFilterTableSize);
+  }
 }
 
 float PixelFilter::profile(float x) const {
@@ -40,8 +54,14 @@ float PixelFilter::profile(float x) const {
 
 Point2f PixelFilter::sample(Point2f u) const {
   if (type_ == "box") return {(2.0f * u.x - 1.0f) * radius_, (2.0f * u.y - 1.0f) * radius_};
-  float pdf;
-  return {(2.0f * table_.sample(u.x, &pdf) - 1.0f) * radius_, (2.0f * table_.sample(u.y, &pdf) - 1.0f) * radius_};
+  auto invert = [&](float v) {
+    const float x = v * kInverseSize;
+    const int i = std::min(static_cast<int>(x), kInverseSize - 1);
+    const float t = x - static_cast<float>(i);
+    const float q = inverse_cdf_[i] * (1.0f - t) + inverse_cdf_[i + 1] * t;
+    return (2.0f * q - 1.0f) * radius_;
+  };
+  return {invert(u.x), invert(u.y)};
 }
 
 AovLayout::AovLayout(const std::vector<std::string>& aovs) : channels{"R", "G", "B", "A"} {

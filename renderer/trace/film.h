@@ -26,7 +26,9 @@ class PixelFilter {
  private:
   std::string type_;
   float radius_;
-  Distribution1D table_;  // on [0,1) mapped to [-radius, radius]
+  // Inverse CDF of the tabulated profile on [0, 1] (mapped to [-radius, radius]),
+  // sampled at kInverseSize + 1 points and interpolated linearly: O(1) per sample.
+  std::vector<float> inverse_cdf_;
 };
 
 // AOV names the scene may request, in channel order.

@@ -128,7 +128,9 @@ TEST(Environment, MapSamplingMatchesPdf) {
         },
         [&](const Vec3f& wi) { return static_cast<double>(env.pdf(wi)); }, n, 64, 128);
     EXPECT_GT(r.p_value, 1e-4) << "rotation " << rotation << ": " << r.describe();
-    EXPECT_NEAR(r.expected_total, static_cast<double>(n), 0.003 * n);
+    // ∫ pdf = 1 exactly; the map density has an integrable 1/sin θ peak at the poles
+    // that the cell integration resolves to about half a percent.
+    EXPECT_NEAR(r.expected_total, static_cast<double>(n), 0.006 * n);
   }
 }
 
