@@ -3,7 +3,12 @@
 
 #include <cstring>
 
+#include <filesystem>
+
+#include <OpenImageIO/imageio.h>
+
 #include "anim/face_pipeline.h"
+#include "renderer/io/exr_writer.h"
 #include "render_test_util.h"
 
 namespace facefarm {
@@ -62,6 +67,60 @@ TEST(FrameRenderer, BitIdenticalForAnyThreadCountAndTileSize) {
   // Another frame index is other noise.
   const Image other = a.render(4);
   EXPECT_NE(std::memcmp(one.data.data(), other.data.data(), one.data.size() * sizeof(float)), 0);
+}
+
+std::vector<float> read_exr_pixels(const std::filesystem::path& path, int* channels) {
+  auto in = OIIO::ImageInput::open(path.string());
+  EXPECT_TRUE(in) << path;
+  if (!in) return {};
+  const auto& spec = in->spec();
+  *channels = spec.nchannels;
+  std::vector<float> px(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
+  in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data());
+  return px;
+}
+
+// Through the project's EXR writer (float32 and the default half): the files written
+// from a 1-thread and a 2-thread render hold bit-identical pixels in every channel.
+TEST(FrameRenderer, ExrPixelsIdenticalForOneAndTwoThreads) {
+  const SceneSpec s = small_head_scene(32, 24, 4, {"render.aovs=[\"albedo\",\"Z\",\"variance\"]"});
+  FrameRenderer r(s);
+  r.set_geometry(head_geometry(s));
+  const auto dir = std::filesystem::temp_directory_path() / "facefarm_render_determinism";
+  std::filesystem::create_directories(dir);
+  for (bool half : {false, true}) {
+    ExrOptions options;
+    options.half = half;
+    r.set_thread_count(1);
+    write_exr_atomic(dir / "one.exr", r.render(1), options);
+    r.set_thread_count(2);
+    write_exr_atomic(dir / "two.exr", r.render(1), options);
+    int ca = 0, cb = 0;
+    const auto a = read_exr_pixels(dir / "one.exr", &ca), b = read_exr_pixels(dir / "two.exr", &cb);
+    ASSERT_EQ(ca, 9);
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_FALSE(a.empty());
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << "half=" << half;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// Autofocus: with camera.autofocus_eyes the focus distance is the view-axis distance to
+// the centroid of the pupil triangles: two "pupil" spheres at y = −0.05 m, camera at
+// y = −0.6 m looking along +Y → 0.55 m; without pupils it falls back to the spec.
+TEST(FrameRenderer, AutofocusOnThePupils) {
+  SceneSpec s = small_head_scene(8, 8, 1, {"camera.autofocus_eyes=true", "camera.f_stop=2.8"});
+  FrameRenderer r(s);
+  anim::FrameGeometry g;
+  g.meshes.push_back(test::uv_sphere(0.01f, {-0.03, -0.05, 0.02}, 8, 4, false, anim::SurfacePart::Pupil));
+  g.meshes.push_back(test::uv_sphere(0.01f, {0.03, -0.05, 0.02}, 8, 4, false, anim::SurfacePart::Pupil));
+  r.set_geometry(g);
+  RenderStats stats;
+  r.render(0, {}, &stats);
+  EXPECT_NEAR(stats.focus_distance_m, 0.55, 1e-4);
+  r.set_geometry(test::single(test::uv_sphere(0.1f, {0, 0, 0}, 8, 4, false)));
+  r.render(0, {}, &stats);
+  EXPECT_NEAR(stats.focus_distance_m, 0.6, 1e-6);  // distance to look_at
 }
 
 // Moving the vertices with unchanged topology refits; new topology rebuilds.
