@@ -7,6 +7,8 @@
 
 #include <atomic>
 
+#include <sys/resource.h>
+
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -35,30 +37,53 @@ HeadScene& head() {
   return h;
 }
 
+// Process CPU time (all threads), seconds: with other jobs on the machine, rays per
+// CPU-second shows the per-core cost, which wall time alone would hide.
+double process_cpu_seconds() {
+  rusage u;
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_utime.tv_sec + u.ru_stime.tv_sec + 1e-6 * (u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+}
+
+// Rays one path-traced frame of the head scene traces (camera + bounce + shadow).
+std::int64_t rays_per_frame() {
+  static const std::int64_t n = [] {
+    FrameRenderer r(head().scene);
+    r.set_geometry(head().geometry);
+    RenderStats stats;
+    r.render(0, {}, &stats);
+    return static_cast<std::int64_t>(stats.rays);
+  }();
+  return n;
+}
+
 void BM_PathTracer(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   FrameRenderer renderer(head().scene);
   renderer.set_geometry(head().geometry);
   renderer.set_thread_count(threads);
   std::uint64_t rays = 0;
+  const double cpu0 = process_cpu_seconds();
   for (auto _ : state) {
     RenderStats stats;
     benchmark::DoNotOptimize(renderer.render(0, {}, &stats));
     rays += stats.rays;
   }
   state.counters["rays_per_second"] = benchmark::Counter(static_cast<double>(rays), benchmark::Counter::kIsRate);
+  state.counters["rays_per_cpu_second"] = static_cast<double>(rays) / (process_cpu_seconds() - cpu0);
+  state.counters["rays_per_frame"] = static_cast<double>(rays) / static_cast<double>(state.iterations());
 }
 BENCHMARK(BM_PathTracer)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Incoherent rays: origins uniform in the head's bounding box grown by 50 %, directions
-// uniform on the sphere; the same count per iteration as one path-traced frame (~1.5 M).
+// uniform on the sphere; the same count per iteration as one path-traced frame traces.
 void BM_EmbreeIncoherentRays(benchmark::State& state) {
   const int threads = static_cast<int>(state.range(0));
   EmbreeScene scene;
   scene.set_geometry(head().geometry, [](const anim::FrameMesh&, anim::SurfacePart) { return 0; });
   const Vec3f lo = scene.bounds_min(), hi = scene.bounds_max();
   const Vec3f centre = (lo + hi) * 0.5f, half = (hi - lo) * 0.75f;
-  const std::int64_t count = 1 << 21;
+  const std::int64_t count = rays_per_frame();
   std::vector<Ray> rays(static_cast<std::size_t>(count));
   for (std::int64_t i = 0; i < count; ++i) {
     const std::uint64_t a = hash_values(1, static_cast<std::uint64_t>(i)), b = mix64(a);
@@ -69,6 +94,7 @@ void BM_EmbreeIncoherentRays(benchmark::State& state) {
   }
   tbb::task_arena arena(threads);
   std::atomic<std::uint64_t> hits{0};
+  const double cpu0 = process_cpu_seconds();
   for (auto _ : state) {
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, count, 4096), [&](const auto& r) {
@@ -91,6 +117,8 @@ void BM_EmbreeIncoherentRays(benchmark::State& state) {
   }
   state.counters["rays_per_second"] =
       benchmark::Counter(static_cast<double>(count) * state.iterations(), benchmark::Counter::kIsRate);
+  state.counters["rays_per_cpu_second"] =
+      static_cast<double>(count) * state.iterations() / (process_cpu_seconds() - cpu0);
   state.counters["hit_fraction"] = static_cast<double>(hits.load()) / (static_cast<double>(count) * state.iterations());
 }
 BENCHMARK(BM_EmbreeIncoherentRays)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();

@@ -123,6 +123,19 @@ TEST(FrameRenderer, AutofocusOnThePupils) {
   EXPECT_NEAR(stats.focus_distance_m, 0.6, 1e-6);  // distance to look_at
 }
 
+// Geometry the renderer cannot use is a runtime error (exit code 1 in the CLI), never
+// a crash inside Embree: an index past the vertex count, a missing part per triangle.
+TEST(FrameRenderer, InconsistentMeshIsARuntimeError) {
+  const SceneSpec s = small_head_scene(8, 8, 1);
+  FrameRenderer r(s);
+  auto bad_index = test::uv_sphere(0.1f, {0, 0, 0}, 8, 4, false);
+  bad_index.triangles[5] = 10000;
+  EXPECT_THROW(r.set_geometry(test::single(bad_index)), std::runtime_error);
+  auto missing_part = test::uv_sphere(0.1f, {0, 0, 0}, 8, 4, false);
+  missing_part.parts.pop_back();
+  EXPECT_THROW(r.set_geometry(test::single(missing_part)), std::runtime_error);
+}
+
 // Moving the vertices with unchanged topology refits; new topology rebuilds.
 TEST(FrameRenderer, RefitWhenTopologyIsUnchanged) {
   const SceneSpec s = small_head_scene(16, 16, 1);
