@@ -83,7 +83,9 @@ bool EmbreeScene::set_geometry(const anim::FrameGeometry& geometry, const Materi
   for (std::size_t i = 0; same_topology && i < meshes_.size(); ++i) {
     const auto& in = *inputs[i];
     same_topology = in.vertex_count() == meshes_[i].vertex_count && in.triangles == meshes_[i].triangles &&
-                    in.parts == meshes_[i].parts && in.vertex_colours.empty() == meshes_[i].colours.empty();
+                    in.parts == meshes_[i].parts && in.vertex_colours.empty() == meshes_[i].colours.empty() &&
+                    in.normals.size() == in.positions.size() &&
+                    (in.vertex_colours.empty() || in.vertex_colours.size() == in.positions.size());
   }
   if (!same_topology) {
     rebuild(geometry, material_of);
@@ -108,17 +110,23 @@ bool EmbreeScene::set_geometry(const anim::FrameGeometry& geometry, const Materi
 }
 
 void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const MaterialLookup& material_of) {
-  release_meshes();
+  // Validate everything first, so a bad mesh leaves the previous scene intact.
   for (const auto& in : geometry.meshes) {
     if (in.triangle_count() == 0) continue;
     if (in.positions.size() % 3 || in.normals.size() != in.positions.size() ||
-        in.parts.size() != in.triangle_count())
+        in.parts.size() != in.triangle_count() ||
+        (!in.vertex_colours.empty() && in.vertex_colours.size() != in.positions.size()))
       throw std::runtime_error(fmt::format("mesh \"{}\": inconsistent buffers ({} positions, {} normals, "
-                                           "{} parts for {} triangles)", in.name, in.positions.size(),
-                                           in.normals.size(), in.parts.size(), in.triangle_count()));
+                                           "{} colours, {} parts for {} triangles)", in.name, in.positions.size(),
+                                           in.normals.size(), in.vertex_colours.size(), in.parts.size(),
+                                           in.triangle_count()));
     for (std::uint32_t idx : in.triangles)
       if (idx >= in.vertex_count())
         throw std::runtime_error(fmt::format("mesh \"{}\": vertex index {} out of range", in.name, idx));
+  }
+  release_meshes();
+  for (const auto& in : geometry.meshes) {
+    if (in.triangle_count() == 0) continue;
     Mesh m;
     m.deforming = in.deforming;
     m.vertex_count = in.vertex_count();

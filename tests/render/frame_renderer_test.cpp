@@ -134,6 +134,9 @@ TEST(FrameRenderer, InconsistentMeshIsARuntimeError) {
   auto missing_part = test::uv_sphere(0.1f, {0, 0, 0}, 8, 4, false);
   missing_part.parts.pop_back();
   EXPECT_THROW(r.set_geometry(test::single(missing_part)), std::runtime_error);
+  // The renderer still works with good geometry afterwards.
+  r.set_geometry(test::single(test::uv_sphere(0.1f, {0, 0, 0.02}, 8, 4, false)));
+  EXPECT_EQ(r.render(0).at(4, 4, 3), 1.0f);
 }
 
 // Moving the vertices with unchanged topology refits; new topology rebuilds.
