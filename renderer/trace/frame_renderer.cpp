@@ -126,28 +126,34 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
   settings.mis = rs.mis;
   const Integrator integrator(im.embree, im.lights, im.environment, im.materials, settings);
   const float clamp_luminance = static_cast<float>(rs.clamp);
+  // Adaptive sampling: after min_samples, every 8 samples, a pixel stops once the
+  // standard error of its mean luminance is below threshold × (mean + 0.01). The
+  // decision uses the pixel's own samples only, so determinism is kept.
+  const double adaptive_threshold = rs.adaptive_threshold;
+  const int min_samples = std::min(spp, std::max(16, spp / 8));
 
   Image image(width, height, im.layout.channels);
   const AovLayout& L = im.layout;
   const int tile = rs.tile_size;
   const int tiles_x = (width + tile - 1) / tile, tiles_y = (height + tile - 1) / tile;
   const int tiles = tiles_x * tiles_y;
-  std::atomic<std::uint64_t> total_rays{0}, nonfinite{0};
+  std::atomic<std::uint64_t> total_rays{0}, nonfinite{0}, camera_samples{0};
   std::atomic<int> tiles_done{0};
   std::mutex report_mutex;
 
-  auto render_pixel = [&](int x, int y, std::uint64_t* rays) {
+  auto render_pixel = [&](int x, int y, std::uint64_t* rays, std::uint64_t* samples_taken) {
     // Per-pixel accumulation in a fixed sample order: the pixel is a function of its own
     // samples only.
     Rgbf sum;
     double coverage = 0, lum_mean = 0, lum_m2 = 0;
-    int accepted = 0;
+    int accepted = 0, taken = 0;
     Rgbf albedo_sum;
     Vec3f normal_sum, position_sum;
     double depth_sum = 0;
     int surface_hits = 0, material = -1;
     float best_offset = INFINITY;
     for (int s = 0; s < spp; ++s) {
+      ++taken;
       PixelSampler sampler(rs.seed, frame, x, y, s, spp);
       const Point2f offset = im.filter.sample(sampler.get_2d());
       const Point2f lens = sampler.get_2d();
@@ -177,6 +183,9 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
       lum_mean += delta / accepted;
       lum_m2 += delta * (lum - lum_mean);
       if (primary.surface || primary.light) coverage += 1;
+      const bool converged = adaptive_threshold > 0 && s + 1 >= min_samples && (s + 1) % 8 == 0 &&
+                             accepted > 1 &&
+                             std::sqrt(lum_m2 / (accepted - 1) / accepted) <= adaptive_threshold * (lum_mean + 0.01);
       if (primary.surface) {
         ++surface_hits;
         albedo_sum += primary.albedo;
@@ -189,7 +198,9 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
           material = primary.material;
         }
       }
+      if (converged) break;
     }
+    *samples_taken += static_cast<std::uint64_t>(taken);
     const float inv = accepted > 0 ? 1.0f / static_cast<float>(accepted) : 0.0f;
     image.at(x, y, 0) = sum.x * inv;
     image.at(x, y, 1) = sum.y * inv;
@@ -216,11 +227,11 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
     tbb::parallel_for(
         tbb::blocked_range<int>(0, tiles, 1),
         [&](const tbb::blocked_range<int>& range) {
-          std::uint64_t rays = 0;
+          std::uint64_t rays = 0, samples = 0;
           for (int t = range.begin(); t != range.end(); ++t) {
             const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
             for (int y = y0; y < std::min(height, y0 + tile); ++y)
-              for (int x = x0; x < std::min(width, x0 + tile); ++x) render_pixel(x, y, &rays);
+              for (int x = x0; x < std::min(width, x0 + tile); ++x) render_pixel(x, y, &rays, &samples);
             const int done = tiles_done.fetch_add(1) + 1;
             if (progress) {
               std::lock_guard<std::mutex> lock(report_mutex);
@@ -228,6 +239,7 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
             }
           }
           total_rays += rays;
+          camera_samples += samples;
         },
         tbb::simple_partitioner());
   };
@@ -239,7 +251,7 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
   }
 
   if (stats) {
-    stats->camera_samples = static_cast<std::uint64_t>(width) * height * spp;
+    stats->camera_samples = camera_samples.load();
     stats->rays = total_rays.load();
     stats->nonfinite_samples = nonfinite.load();
     stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

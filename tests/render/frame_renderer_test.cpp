@@ -161,3 +161,35 @@ TEST(FrameRenderer, RefitWhenTopologyIsUnchanged) {
 
 }  // namespace
 }  // namespace facefarm
+
+namespace facefarm {
+namespace {
+
+// Adaptive sampling (render.adaptive_threshold): a pixel whose samples all agree (the
+// constant environment, zero variance) stops at the minimum max(16, spp/8) = 16 of
+// spp = 64; with the threshold off every pixel takes all 64; a noisy enclosure pixel at
+// a strict threshold takes more than the minimum. Camera-sample counts add up.
+TEST(FrameRenderer, AdaptiveSamplingStopsConvergedPixels) {
+  SceneSpec s = small_head_scene(12, 12, 64, {"render.aovs=[\"samples\"]"});
+  FrameRenderer off(s);
+  off.set_geometry(head_geometry(s));
+  RenderStats stats;
+  const Image full = off.render(0, {}, &stats);
+  EXPECT_EQ(full.at(0, 0, full.channel("samples")), 64.0f);
+  EXPECT_EQ(stats.camera_samples, 12u * 12u * 64u);
+  s.render.adaptive_threshold = 0.002;
+  FrameRenderer on(s);
+  on.set_geometry(head_geometry(s));
+  const Image adaptive = on.render(0, {}, &stats);
+  const int c = adaptive.channel("samples");
+  EXPECT_EQ(adaptive.at(0, 0, c), 16.0f);   // background: converged at the minimum
+  EXPECT_GT(adaptive.at(6, 6, c), 16.0f);   // the lit head needs more
+  double total = 0;
+  for (int y = 0; y < 12; ++y)
+    for (int x = 0; x < 12; ++x) total += adaptive.at(x, y, c);
+  EXPECT_EQ(static_cast<double>(stats.camera_samples), total);
+  EXPECT_LT(stats.camera_samples, 12u * 12u * 64u);
+}
+
+}  // namespace
+}  // namespace facefarm
