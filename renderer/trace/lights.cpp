@@ -21,6 +21,8 @@ AreaLight::AreaLight(const LightSpec& spec) : name_(spec.name) {
       axis_u_ *= static_cast<float>(spec.width_m * 0.5);
       axis_v_ *= static_cast<float>(spec.height_m * 0.5);
       area_ = static_cast<float>(spec.width_m * spec.height_m);
+      inv_u2_ = 1.0f / length_squared(axis_u_);
+      inv_v2_ = 1.0f / length_squared(axis_v_);
       break;
     case LightType::Disc: area_ = kPi * radius_ * radius_; break;
     case LightType::Sphere: area_ = 4.0f * kPi * radius_ * radius_; break;
@@ -119,13 +121,14 @@ bool AreaLight::intersect(const Ray& ray, float* t_hit, Rgbf* radiance) const {
     return true;
   }
   const float denom = dot(normal_, ray.dir);
-  if (denom == 0) return false;
+  // One-sided lights are invisible from behind: reject before any other work.
+  if (denom == 0 || (!two_sided_ && denom > 0)) return false;
   const float t = dot(centre_ - ray.origin, normal_) / denom;
   if (!(t > 0) || t >= ray.tmax) return false;
   const Vec3f q = ray.origin + ray.dir * t - centre_;
   if (type_ == LightType::Rect) {
-    const float a = dot(q, axis_u_) / length_squared(axis_u_);
-    const float b = dot(q, axis_v_) / length_squared(axis_v_);
+    const float a = dot(q, axis_u_) * inv_u2_;
+    const float b = dot(q, axis_v_) * inv_v2_;
     if (std::fabs(a) > 1.0f || std::fabs(b) > 1.0f) return false;
   } else if (length_squared(q) > radius_ * radius_) {
     return false;

@@ -45,6 +45,7 @@ class AreaLight {
   LightType type_;
   Vec3f centre_, normal_, axis_u_, axis_v_;  // axis_u/v: half extents (rect) or unit (disc)
   float radius_ = 0, area_ = 0;
+  float inv_u2_ = 0, inv_v2_ = 0;  // rect: 1 / |axis|², to get the axis coordinates
   Rgbf radiance_;
   bool two_sided_ = false;
 };
