@@ -72,6 +72,30 @@ TEST(Integrator, WhiteFurnaceSphereEqualsEnvironment) {
   }
 }
 
+// Glass furnace: a near-smooth dielectric sphere (ior 1.5, α = 0.002) absorbs nothing,
+// and refraction's 1/η² radiance scaling going in is undone coming out, so inside a
+// uniform environment L = 0.5 every pixel again sees 0.5. This exercises the dielectric's
+// orientation handling, total internal reflection, ray offsets and roulette with the
+// η² correction. Allowed bias 0.5 %: GGX single scattering loses < 0.1 % at this α and
+// paths truncated at 64 vertices or stuck in total internal reflection carry < 0.1 %.
+TEST(Integrator, GlassFurnaceSphereEqualsEnvironment) {
+  SceneSpec s = bare_scene(32, 32, 32);
+  s.render.max_depth = 64;
+  s.environment.type = "constant";
+  s.environment.colour = {0.5, 0.5, 0.5};
+  s.materials["other"].type = "dielectric";
+  s.materials["other"].ior = 1.5;
+  s.materials["other"].roughness = 0.045;  // α = 0.002
+  s.camera.position = {0, -0.6, 0};
+  s.camera.look_at = {0, 0, 0};
+  s.camera.focal_length_mm = 50;
+  const Image img = render(s, test::single(test::uv_sphere(0.12f, {0, 0, 0}, 96, 48, false)));
+  test::maybe_write_preview(img, "glass_furnace");
+  const Measured m = measure(img);
+  report("glass furnace", m, 0.5);
+  EXPECT_NEAR(m.mean, 0.5, 4 * m.sigma + 0.0025);
+}
+
 // Inside-out emitting sphere: a closed diffuse enclosure of albedo ρ = 0.5 whose walls
 // emit Le = 1 everywhere has uniform radiance L = Le + ρL, so L = Le / (1 − ρ) = 2
 // (pbrt's "inside an emissive sphere" test). Max depth 100 truncates ρ^100 ≈ 1e-30.
