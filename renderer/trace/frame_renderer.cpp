@@ -138,7 +138,7 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
   const int tiles_x = (width + tile - 1) / tile, tiles_y = (height + tile - 1) / tile;
   const int tiles = tiles_x * tiles_y;
   std::atomic<std::uint64_t> total_rays{0}, nonfinite{0}, camera_samples{0};
-  std::atomic<int> tiles_done{0};
+  int tiles_done = 0;
   std::mutex report_mutex;
 
   auto render_pixel = [&](int x, int y, std::uint64_t* rays, std::uint64_t* samples_taken) {
@@ -232,10 +232,10 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
             const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
             for (int y = y0; y < std::min(height, y0 + tile); ++y)
               for (int x = x0; x < std::min(width, x0 + tile); ++x) render_pixel(x, y, &rays, &samples);
-            const int done = tiles_done.fetch_add(1) + 1;
             if (progress) {
+              // Counted under the lock so the callback sees 1, 2, ..., tiles in order.
               std::lock_guard<std::mutex> lock(report_mutex);
-              progress(done, tiles);
+              progress(++tiles_done, tiles);
             }
           }
           total_rays += rays;

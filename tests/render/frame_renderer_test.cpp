@@ -46,6 +46,19 @@ TEST(FrameRenderer, HeadIsLitAndBackgroundIsTheEnvironment) {
   EXPECT_EQ(stats.nonfinite_samples, 0u);
 }
 
+// Progress: one call per tile, in order 1..total, total = ceil(w/16)·ceil(h/16).
+TEST(FrameRenderer, ProgressCountsTilesInOrder) {
+  const SceneSpec s = small_head_scene(40, 20, 1);
+  FrameRenderer r(s);
+  r.set_geometry(head_geometry(s));
+  std::vector<int> calls;
+  r.render(0, [&](int done, int total) {
+    EXPECT_EQ(total, 3 * 2);
+    calls.push_back(done);
+  });
+  EXPECT_EQ(calls, (std::vector<int>{1, 2, 3, 4, 5, 6}));
+}
+
 // The image is a pure function of (scene, geometry, seed, frame): 1 and 2 threads, and
 // different tile sizes, give the same bits.
 TEST(FrameRenderer, BitIdenticalForAnyThreadCountAndTileSize) {
