@@ -4,6 +4,7 @@
 #include <sstream>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "anim/hash.h"
 #include "renderer/scene/sections.h"
@@ -41,6 +42,13 @@ void parse_light(TomlReader& r, LightSpec& l) {
   l.two_sided = r.boolean("two_sided", l.two_sided);
   if (l.type != "sphere" && length(l.look_at - l.position) < 1e-9)
     r.fail("look_at", "expected a point different from the light's position");
+  // A size key of another shape is a mistake the user should hear about.
+  const std::vector<std::pair<const char*, std::vector<std::string>>> used_by = {
+      {"width", {"rect"}}, {"height", {"rect"}}, {"radius", {"disc", "sphere"}},
+      {"look_at", {"rect", "disc"}}, {"two_sided", {"rect", "disc"}}};
+  for (const auto& [key, types] : used_by)
+    if (r.has(key) && std::find(types.begin(), types.end(), l.type) == types.end())
+      r.fail(key, "not used by a " + l.type + " light (only by " + fmt::format("{}", fmt::join(types, ", ")) + ")");
   r.finish();
 }
 

@@ -8,6 +8,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "chi2_util.h"
+#include "renderer/scene/scene_parser.h"
 #include "renderer/trace/environment.h"
 #include "renderer/trace/lights.h"
 
@@ -155,6 +156,27 @@ TEST(Environment, MapConventionAndRotation) {
 // A missing map is an InputError naming environment.map.
 TEST(Environment, UnreadableMapIsInputError) {
   EXPECT_THROW(Environment(map_spec("/nonexistent/map.exr", 0)), InputError);
+}
+
+}  // namespace
+}  // namespace facefarm
+
+namespace facefarm {
+namespace {
+
+// A light key that its shape does not use is an InputError naming the key.
+TEST(Lights, KeysOfAnotherShapeAreRejected) {
+  EXPECT_THROW(parse_scene("[[lights]]\ntype = \"sphere\"\nwidth = 0.3\n", "l.toml", "."), InputError);
+  EXPECT_THROW(parse_scene("[[lights]]\ntype = \"rect\"\nradius = 0.3\n", "l.toml", "."), InputError);
+  EXPECT_THROW(parse_scene("[[lights]]\ntype = \"disc\"\nheight = 0.3\n", "l.toml", "."), InputError);
+  try {
+    parse_scene("[[lights]]\ntype = \"sphere\"\nposition = [0, 0, 1]\nlook_at = [0, 0, 0]\n", "l.toml", ".");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "lights[0].look_at");
+    EXPECT_EQ(e.where().line, 4);
+  }
+  EXPECT_NO_THROW(parse_scene("[[lights]]\ntype = \"disc\"\nradius = 0.3\ntwo_sided = true\n", "l.toml", "."));
 }
 
 }  // namespace
