@@ -161,10 +161,14 @@ TEST(FrameRenderer, RefitWhenTopologyIsUnchanged) {
   RenderStats stats;
   r.render(0, {}, &stats);
   EXPECT_FALSE(stats.refit);
-  for (std::size_t i = 0; i < g.meshes[0].positions.size(); i += 3) g.meshes[0].positions[i] *= 1.01f;
+  EXPECT_EQ(r.render(0).at(8, 8, 3), 1.0f);
+  // Moved 1 m to the side (out of view) by a refit: the BVH must follow the vertices.
+  for (std::size_t i = 0; i < g.meshes[0].positions.size(); i += 3) g.meshes[0].positions[i] += 1.0f;
   r.set_geometry(g);
-  r.render(0, {}, &stats);
+  const Image moved = r.render(0, {}, &stats);
   EXPECT_TRUE(stats.refit);
+  for (int y = 0; y < moved.height; ++y)
+    for (int x = 0; x < moved.width; ++x) EXPECT_EQ(moved.at(x, y, 3), 0.0f);
   g.meshes[0].triangles.resize(g.meshes[0].triangles.size() - 3);
   g.meshes[0].parts.pop_back();
   r.set_geometry(g);
