@@ -123,6 +123,28 @@ void BM_EmbreeIncoherentRays(benchmark::State& state) {
 }
 BENCHMARK(BM_EmbreeIncoherentRays)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// Control: an embarrassingly parallel integer loop (no memory traffic, no sharing) split
+// over the same TBB arena. Its 2-vs-1 thread speedup is what the machine can give at the
+// moment of measurement (other jobs on the 2 cores lower it); the tracer's speedup is to
+// be read against it.
+void BM_ParallelControl(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  tbb::task_arena arena(threads);
+  std::atomic<std::uint64_t> sink{0};
+  for (auto _ : state) {
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<int>(0, 64, 1), [&](const auto& r) {
+        std::uint64_t x = 0;
+        for (int k = r.begin(); k != r.end(); ++k)
+          for (std::uint64_t i = 0; i < 400000; ++i) x = mix64(x + i);
+        sink += x;
+      });
+    });
+  }
+  benchmark::DoNotOptimize(sink.load());
+}
+BENCHMARK(BM_ParallelControl)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 }  // namespace
 }  // namespace facefarm
 
