@@ -260,6 +260,23 @@ TEST(Integrator, NonFiniteSamplesAreCountedNeverAccumulated) {
   EXPECT_EQ(img.at(3, 3, img.channel("samples")), 0.0f);
 }
 
+// Clamping (render.clamp, off by default): every sample's luminance is capped, so in
+// the emissive enclosure (true radiance 2, grey) with clamp = 1.5 no pixel exceeds 1.5
+// and the mean drops below the unclamped 2 — the documented bias.
+TEST(Integrator, ClampCapsSampleLuminance) {
+  SceneSpec s = bare_scene(16, 16, 8);
+  s.render.max_depth = 100;
+  s.render.clamp = 1.5;
+  s.materials["other"].emission = {1, 1, 1};
+  s.camera.position = {0, 0, 0};
+  s.camera.look_at = {0, 1, 0};
+  const Image img = render(s, test::single(test::uv_sphere(1.0f, {0, 0, 0}, 32, 16, true)));
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) EXPECT_LE(img.at(x, y, 1), 1.5f + 1e-5f);
+  EXPECT_LT(measure(img).mean, 1.9);
+  EXPECT_EQ(SceneSpec{}.render.clamp, 0.0);  // off by default
+}
+
 // Seeds: another seed gives other noise (the images differ) with the same mean (the
 // difference of the two means is within 4σ of the difference, σ² = σ₁² + σ₂²).
 TEST(Integrator, DifferentSeedsDifferentNoiseSameMean) {
