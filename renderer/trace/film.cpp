@@ -9,8 +9,9 @@ constexpr int kFilterTableSize = 256;
 constexpr int kInverseSize = 4096;
 }
 
-PixelFilter::PixelFilter(const std::string& type, float radius_px) : type_(type), radius_(radius_px) {
-  if (type_ == "box") return;
+PixelFilter::PixelFilter(const std::string& type, float radius_px)
+    : type_(type), box_(type == "box"), radius_(radius_px) {
+  if (box_) return;
   std::vector<float> w(kFilterTableSize);
   for (int i = 0; i < kFilterTableSize; ++i) {
     // Average of the profile over the bin (a few sub-samples), so the table integrates it.
@@ -53,7 +54,7 @@ float PixelFilter::profile(float x) const {
 }
 
 Point2f PixelFilter::sample(Point2f u) const {
-  if (type_ == "box") return {(2.0f * u.x - 1.0f) * radius_, (2.0f * u.y - 1.0f) * radius_};
+  if (box_) return {(2.0f * u.x - 1.0f) * radius_, (2.0f * u.y - 1.0f) * radius_};
   auto invert = [&](float v) {
     const float x = v * kInverseSize;
     const int i = std::min(static_cast<int>(x), kInverseSize - 1);

@@ -25,6 +25,7 @@ class PixelFilter {
 
  private:
   std::string type_;
+  bool box_ = false;  // decided once: no string compare per sample
   float radius_;
   // Inverse CDF of the tabulated profile on [0, 1] (mapped to [-radius, radius]),
   // sampled at kInverseSize + 1 points and interpolated linearly: O(1) per sample.
