@@ -153,6 +153,26 @@ TEST(Environment, MapConventionAndRotation) {
   }
 }
 
+// Radiance .hdr (RGBE) maps load as well as EXR: the same texels written both ways give
+// the same mean radiance within RGBE's 8-bit mantissa (< 1 %).
+TEST(Environment, HdrAndExrMapsAgree) {
+  const auto exr = write_test_map(48, 24);
+  const auto hdr = exr.parent_path() / "facefarm_lights_test_map.hdr";
+  {
+    auto in = OIIO::ImageInput::open(exr.string());
+    ASSERT_TRUE(in);
+    std::vector<float> px(48 * 24 * 3);
+    in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, px.data());
+    auto out = OIIO::ImageOutput::create(hdr.string());
+    ASSERT_TRUE(out && out->open(hdr.string(), OIIO::ImageSpec(48, 24, 3, OIIO::TypeDesc::FLOAT)));
+    out->write_image(OIIO::TypeDesc::FLOAT, px.data());
+    out->close();
+  }
+  const Environment a(map_spec(exr, 0)), b(map_spec(hdr, 0));
+  ASSERT_TRUE(b.is_map());
+  EXPECT_NEAR(b.mean_luminance(), a.mean_luminance(), 0.01 * a.mean_luminance());
+}
+
 // A missing map is an InputError naming environment.map.
 TEST(Environment, UnreadableMapIsInputError) {
   EXPECT_THROW(Environment(map_spec("/nonexistent/map.exr", 0)), InputError);
