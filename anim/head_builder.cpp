@@ -525,8 +525,8 @@ FaceModel build_default_head(const IdentitySpec& identity) {
 
   // 7. Drop vertices no face uses (the centre of the nostril holes), remapping indices.
   CageMesh& skin = sb.mesh;
+  std::vector<int> remap(skin.positions.size(), -1);
   {
-    std::vector<int> remap(skin.positions.size(), -1);
     for (int v : skin.face_indices) remap[v] = 0;
     std::vector<Vec3> kept;
     for (std::size_t v = 0; v < remap.size(); ++v) {
@@ -538,6 +538,8 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     for (int& v : skin.face_indices) v = remap[v];
     for (auto& [a, b] : skin.crease_edges) { a = remap[a]; b = remap[b]; }
     skin.positions.swap(kept);
+  }
+  {
     // Named rows for the rig: the lip rows at the seam and the lid margins.
     auto row_set = [&](int i, int j0, int j1) {
       std::vector<int> out;
@@ -550,71 +552,66 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     skin.vertex_sets["eye.l.margin.lower"] = row_set(g.row_lid_lo0, g.col_en, g.col_ex);
     skin.vertex_sets["eye.r.margin.upper"] = row_set(g.row_lid_up0, -g.col_ex, -g.col_en);
     skin.vertex_sets["eye.r.margin.lower"] = row_set(g.row_lid_lo0, -g.col_ex, -g.col_en);
-    // Landmark grid vertices are remapped below through this table.
-    sb.mesh.name = "skin";
-    skin.motion = CageMesh::Motion::Skinned;
-    skin.subdivide = true;
-
-    // 8. Exact mirror symmetry: pair every vertex with its mirror image and average.
-    symmetrize(skin);
-    add_cylindrical_uvs(skin, C);
-
-    FaceModel model;
-    model.meshes.push_back(skin);
-    add_eyes_and_teeth(s, &model);
-
-    // 9. Landmarks: limit positions of chosen skin vertices.
-    const auto limit = cage_limit_positions(model.meshes[0]);
-    auto grid_limit = [&](int i, int j) { return limit[remap[g.vertex(i, j)]]; };
-    auto nearest_in_row = [&](int i, double x_target, int jmin, int jmax) {
-      int best = jmin;
-      for (int j = jmin; j <= jmax; ++j) {
-        if (std::abs(grid_limit(i, j).x - x_target) < std::abs(grid_limit(i, best).x - x_target)) best = j;
-      }
-      return best;
-    };
-    auto nearest_in_column = [&](int j, double z_target, int imin, int imax) {
-      int best = imin;
-      for (int i = imin; i <= imax; ++i) {
-        if (std::abs(grid_limit(i, j).z - z_target) < std::abs(grid_limit(best, j).z - z_target)) best = i;
-      }
-      return best;
-    };
-    auto set_pair = [&](std::string_view name_l, int i, int j) {
-      const int b = *bone_index(name_l);
-      model.landmarks[b] = grid_limit(i, j);
-      model.landmarks[mirror_bone(b)] = grid_limit(i, -j);
-    };
-    const int mid_eye = (g.col_en + g.col_ex) / 2 + ((g.col_en + g.col_ex) % 2);
-    const int up_mid = nearest_in_row(g.row_lid_up0, s.eye_x, g.col_en, g.col_ex);
-    const int lo_mid = nearest_in_row(g.row_lid_lo0, s.eye_x, g.col_en, g.col_ex);
-    (void)mid_eye;
-    set_pair("upperlid.l", g.row_lid_up0, up_mid);
-    set_pair("lowerlid.l", g.row_lid_lo0, lo_mid);
-    // Brows: on the brow row, over the medial and lateral thirds of the eye.
-    set_pair("brow.inner.l", g.row_brow, nearest_in_row(g.row_brow, s.en_x + 0.002, 0, 20));
-    set_pair("brow.outer.l", g.row_brow - 1, nearest_in_row(g.row_brow - 1, s.ex_x + 0.002, 0, 24));
-    // Cheeks: over the zygoma below the eye, and lateral to the nasolabial fold.
-    {
-      const int j1 = nearest_in_row(g.row_lid_lo0 - 5, s.eye_x + 0.004, 0, 24);
-      set_pair("cheek1.l", g.row_lid_lo0 - 5, j1);
-      const int j2 = 11;
-      set_pair("cheek2.l", nearest_in_column(j2, s.stomion_z + 0.010, 1, g.row_lid_lo0), j2);
-    }
-    set_pair("lip.corner.l", g.row_seam_up, g.col_ch);
-    set_pair("lip.upper.l", g.row_lip_up1, 5);
-    set_pair("lip.bottom.l", g.row_lip_lo1, 5);
-    model.landmarks[*bone_index("lip.upper")] = grid_limit(g.row_lip_up1, 0);
-    model.landmarks[*bone_index("lip.bottom")] = grid_limit(g.row_lip_lo1, 0);
-    // Chin: the midline point nearest the pogonion-menton curve's most anterior-inferior point.
-    model.landmarks[*bone_index("jaw")] =
-        grid_limit(nearest_in_column(0, s.gnathion_z + 0.008, 1, g.row_lip_lo2), 0);
-
-    model.reference_length_m = 2 * s.eye_x;
-    model.eye_centre_l = {s.eye_x, 0, 0};
-    model.eye_centre_r = {-s.eye_x, 0, 0};
-    return model;
   }
+  skin.name = "skin";
+  skin.motion = CageMesh::Motion::Skinned;
+  skin.subdivide = true;
+
+  // 8. Exact mirror symmetry: pair every vertex with its mirror image and average.
+  symmetrize(skin);
+  add_cylindrical_uvs(skin, C);
+
+  FaceModel model;
+  model.meshes.push_back(std::move(skin));
+  add_eyes_and_teeth(s, &model);
+  // 9. Landmarks: limit positions of chosen skin vertices.
+  const auto limit = cage_limit_positions(model.meshes[0]);
+  auto grid_limit = [&](int i, int j) { return limit[remap[g.vertex(i, j)]]; };
+  auto nearest_in_row = [&](int i, double x_target, int jmin, int jmax) {
+    int best = jmin;
+    for (int j = jmin; j <= jmax; ++j) {
+      if (std::abs(grid_limit(i, j).x - x_target) < std::abs(grid_limit(i, best).x - x_target)) best = j;
+    }
+    return best;
+  };
+  auto nearest_in_column = [&](int j, double z_target, int imin, int imax) {
+    int best = imin;
+    for (int i = imin; i <= imax; ++i) {
+      if (std::abs(grid_limit(i, j).z - z_target) < std::abs(grid_limit(best, j).z - z_target)) best = i;
+    }
+    return best;
+  };
+  auto set_pair = [&](std::string_view name_l, int i, int j) {
+    const int b = *bone_index(name_l);
+    model.landmarks[b] = grid_limit(i, j);
+    model.landmarks[mirror_bone(b)] = grid_limit(i, -j);
+  };
+  const int up_mid = nearest_in_row(g.row_lid_up0, s.eye_x, g.col_en, g.col_ex);
+  const int lo_mid = nearest_in_row(g.row_lid_lo0, s.eye_x, g.col_en, g.col_ex);
+  set_pair("upperlid.l", g.row_lid_up0, up_mid);
+  set_pair("lowerlid.l", g.row_lid_lo0, lo_mid);
+  // Brows: on the brow row, over the medial and lateral thirds of the eye.
+  set_pair("brow.inner.l", g.row_brow, nearest_in_row(g.row_brow, s.en_x + 0.002, 0, 20));
+  set_pair("brow.outer.l", g.row_brow - 1, nearest_in_row(g.row_brow - 1, s.ex_x + 0.002, 0, 24));
+  // Cheeks: over the zygoma below the eye, and lateral to the nasolabial fold.
+  {
+    const int j1 = nearest_in_row(g.row_lid_lo0 - 5, s.eye_x + 0.004, 0, 24);
+    set_pair("cheek1.l", g.row_lid_lo0 - 5, j1);
+    const int j2 = 11;
+    set_pair("cheek2.l", nearest_in_column(j2, s.stomion_z + 0.010, 1, g.row_lid_lo0), j2);
+  }
+  set_pair("lip.corner.l", g.row_seam_up, g.col_ch);
+  set_pair("lip.upper.l", g.row_lip_up1, 5);
+  set_pair("lip.bottom.l", g.row_lip_lo1, 5);
+  model.landmarks[*bone_index("lip.upper")] = grid_limit(g.row_lip_up1, 0);
+  model.landmarks[*bone_index("lip.bottom")] = grid_limit(g.row_lip_lo1, 0);
+  // Chin: the midline point nearest the pogonion-menton curve's most anterior-inferior point.
+  model.landmarks[*bone_index("jaw")] =
+      grid_limit(nearest_in_column(0, s.gnathion_z + 0.008, 1, g.row_lip_lo2), 0);
+  model.reference_length_m = 2 * s.eye_x;
+  model.eye_centre_l = {s.eye_x, 0, 0};
+  model.eye_centre_r = {-s.eye_x, 0, 0};
+  return model;
 }
 
 }  // namespace facefarm::anim

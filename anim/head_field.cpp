@@ -169,7 +169,7 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   d = smin(d, brow, 0.010);
 
   // Nose: dorsum cone from nasion to tip lobule, alar lobes, blended into the cheeks.
-  const double nl = s.nose_length, nw = s.nose_width;
+  const double nw = s.nose_width;
   const Vec3 tip = nose_tip_centre(s);
   double nose = sd_round_cone(p, {0, -0.0150, s.nasion_z - 0.004}, tip, 0.0050 * nw, 0.0093 * nw);
   const double ala = sd_ellipsoid(p, {s.alar_half_width - 0.0068 * nw, -0.0255, tip.z - 0.0075},

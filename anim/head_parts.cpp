@@ -37,7 +37,6 @@ void add_revolved(CageMesh& m, const Vec3& centre, const Vec3& axis, int segment
   if (length(e1) < 1e-6) e1 = Vec3{1, 0, 0} - a * a.x;
   e1 = normalize(e1);
   const Vec3 e2 = cross(a, e1);
-  const int base = static_cast<int>(m.positions.size());
   std::vector<int> ring_start;
   const int rings = static_cast<int>(profile.size());
   for (int r = 0; r < rings; ++r) {
@@ -52,7 +51,6 @@ void add_revolved(CageMesh& m, const Vec3& centre, const Vec3& axis, int segment
       m.positions.push_back(centre + a * h + (e1 * std::cos(t) + e2 * std::sin(t)) * rho);
     }
   }
-  (void)base;
   auto vid = [&](int r, int k) {
     return profile[r].first <= 0 ? ring_start[r] : ring_start[r] + ((k % segments) + segments) % segments;
   };

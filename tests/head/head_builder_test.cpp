@@ -250,8 +250,12 @@ TEST(HeadBuilder, LandmarksAreAtTheirAnatomicalPlaces) {
   const auto& m = default_head();
   auto L = [&](const char* name) { return m.landmarks[*bone_index(name)]; };
   for (int b = 0; b < kBoneCount; ++b) {
-    if (bone_side(b) > 0) EXPECT_GT(m.landmarks[b].x, 0.003) << kBoneNames[b];
-    if (bone_side(b) == 0) EXPECT_NEAR(m.landmarks[b].x, 0.0, 1e-9) << kBoneNames[b];
+    if (bone_side(b) > 0) {
+      EXPECT_GT(m.landmarks[b].x, 0.003) << kBoneNames[b];
+    }
+    if (bone_side(b) == 0) {
+      EXPECT_NEAR(m.landmarks[b].x, 0.0, 1e-9) << kBoneNames[b];
+    }
     EXPECT_LT(m.landmarks[b].y, 0.0) << kBoneNames[b] << " should be on the face (y < 0)";
   }
   // Vertical order down the face (metres, z up).

@@ -157,6 +157,8 @@ TEST(FrameRenderer, RefitWhenTopologyIsUnchanged) {
   const SceneSpec s = small_head_scene(16, 16, 1);
   FrameRenderer r(s);
   auto g = head_geometry(s);
+  // The skin only: the built-in head's eyes and teeth are rigid (deforming = false).
+  g.meshes.resize(1);
   r.set_geometry(g);
   RenderStats stats;
   r.render(0, {}, &stats);
