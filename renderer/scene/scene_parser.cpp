@@ -159,6 +159,24 @@ std::map<std::string, MaterialSpec> default_materials() {
   return m;
 }
 
+// The lights of a scene without [[lights]]: the three-point studio portrait of
+// scenes/studio/three_point.toml (key:fill about 4:1, a rim from behind).
+std::vector<LightSpec> default_three_point_lights() {
+  auto softbox = [](const char* name, Vec3 position, Vec3 look_at, double w, double h, double intensity) {
+    LightSpec l;
+    l.name = name;
+    l.position = position;
+    l.look_at = look_at;
+    l.width_m = w;
+    l.height_m = h;
+    l.intensity = intensity;
+    return l;
+  };
+  return {softbox("key", {0.50, -0.58, 0.50}, {0, 0, 0.03}, 0.6, 0.6, 8.0),
+          softbox("fill", {-0.65, -0.70, 0.05}, {0, 0, 0.02}, 0.9, 0.9, 1.0),
+          softbox("rim", {-0.40, 0.55, 0.35}, {0, 0, 0.06}, 0.25, 0.8, 14.0)};
+}
+
 // Splits "a.b[2].c" into path elements; integers in brackets index arrays.
 struct PathElement {
   std::string key;
@@ -250,18 +268,7 @@ SceneSpec build_scene(const toml::table& doc, const std::string& name,
       s.lights.push_back(l);
     }
   } else {
-    // Default: a large soft key light above-left of the camera and a dim fill.
-    LightSpec key;
-    key.name = "key";
-    key.position = {0.45, -0.75, 0.45};
-    key.look_at = {0, 0, 0.02};
-    key.width_m = key.height_m = 0.6;
-    key.intensity = 6.0;
-    LightSpec fill = key;
-    fill.name = "fill";
-    fill.position = {-0.7, -0.6, 0.1};
-    fill.intensity = 1.5;
-    s.lights = {key, fill};
+    s.lights = default_three_point_lights();
   }
   if (auto r = top.table("environment")) parse_environment_section(*r, s.environment);
   if (auto r = top.table("materials")) {

@@ -17,8 +17,9 @@ namespace facefarm {
 using Rgb = std::array<double, 3>;  // linear Rec.709 RGB
 
 struct CameraSpec {
-  Vec3 position{0, -0.60, 0.02};   // metres
-  Vec3 look_at{0, 0, 0.02};        // metres
+  // Default: a head-and-shoulders portrait of the built-in head, chin in view.
+  Vec3 position{0, -0.72, -0.015};  // metres
+  Vec3 look_at{0, 0, -0.015};       // metres
   Vec3 up{0, 0, 1};
   double focal_length_mm = 85.0;   // with sensor_width_mm gives the horizontal fov
   double sensor_width_mm = 36.0;   // full-frame width
@@ -42,7 +43,7 @@ struct LightSpec {
 
 struct EnvironmentSpec {
   std::string type = "constant";   // "constant" | "map" | "none"
-  Rgb colour{0.05, 0.05, 0.05};    // constant radiance
+  Rgb colour{0.02, 0.02, 0.025};   // constant radiance
   std::filesystem::path map_path;  // lat-long EXR/HDR
   double intensity = 1.0;
   double rotation_deg = 0.0;       // about +Z

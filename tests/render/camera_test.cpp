@@ -15,7 +15,7 @@ namespace {
 // atan(18/85) = 11.957° with the view axis; the centre ray is the view axis; +X is to the
 // right from the default camera (looking along +Y, up +Z).
 TEST(Camera, FieldOfViewFromFocalLengthAndSensor) {
-  CameraSpec spec;  // default: (0, -0.6, 0.02) looking at (0, 0, 0.02)
+  CameraSpec spec;  // default: (0, -0.72, -0.015) looking along +Y
   const Camera cam(spec, 64, 48);
   const Ray centre = cam.generate_ray(32, 24, {0.5f, 0.5f});
   EXPECT_NEAR(centre.dir.y, 1.0f, 1e-6f);
@@ -32,6 +32,8 @@ TEST(Camera, FieldOfViewFromFocalLengthAndSensor) {
 // passes through the same point at the focus distance, whatever the lens sample.
 TEST(Camera, ThinLensRaysMeetOnTheFocalPlane) {
   CameraSpec spec;
+  spec.position = {0, -0.6, 0.02};
+  spec.look_at = {0, 0, 0.02};
   spec.f_stop = 2;
   spec.focus_distance_m = 0.5;
   const Camera cam(spec, 64, 48);

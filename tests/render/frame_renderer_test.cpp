@@ -15,8 +15,15 @@ namespace facefarm {
 namespace {
 
 SceneSpec small_head_scene(int w, int h, int spp, const std::vector<std::string>& extra = {}) {
+  // The scene is stated here, not inherited from the parser's defaults: camera 0.6 m in
+  // front of the head, constant environment 0.05, key + fill rect lights.
   std::vector<std::string> o = {"render.resolution=[" + std::to_string(w) + "," + std::to_string(h) + "]",
-                                "render.spp=" + std::to_string(spp)};
+                                "render.spp=" + std::to_string(spp),
+                                "camera.position=[0, -0.6, 0.02]", "camera.look_at=[0, 0, 0.02]",
+                                "environment.colour=0.05",
+                                "lights=[{name = \"key\", position = [0.45, -0.75, 0.45], look_at = [0, 0, 0.02], "
+                                "width = 0.6, height = 0.6, intensity = 6.0}, {name = \"fill\", position = "
+                                "[-0.7, -0.6, 0.1], look_at = [0, 0, 0.02], width = 0.6, height = 0.6, intensity = 1.5}]"};
   o.insert(o.end(), extra.begin(), extra.end());
   return parse_scene("", "head.toml", ".", o);
 }

@@ -23,7 +23,9 @@ TEST(SceneParser, EmptySceneHasDefaults) {
   EXPECT_EQ(s.render.width, 640);
   EXPECT_EQ(s.render.height, 480);
   EXPECT_EQ(s.face.source, "builtin");
-  EXPECT_EQ(s.lights.size(), 2u);  // default key + fill
+  ASSERT_EQ(s.lights.size(), 3u);  // default three-point: key, fill, rim
+  EXPECT_EQ(s.lights[0].name, "key");
+  EXPECT_DOUBLE_EQ(s.lights[0].intensity, 8.0);
   EXPECT_EQ(s.part_materials.at("skin"), "skin");
   ASSERT_EQ(s.animation.timeline.size(), 1u);  // a neutral hold
   EXPECT_EQ(s.animation.timeline[0].kind, "hold");
