@@ -36,6 +36,14 @@ struct FaceSpec {
   // File material/group name -> surface part name ("skin", "lips", "sclera", ...), or
   // "none" to leave those faces out. Empty: every face is skin.
   std::map<std::string, std::string> part_map;
+  // Face index ranges (0-based, file order, inclusive) whose part overrides the material
+  // map, for files that keep several parts under one material (ICT: the mouth socket).
+  struct PartRange {
+    long first = 0, last = 0;
+    std::string part;  // as in part_map, "none" included
+    SourceLocation where;
+  };
+  std::vector<PartRange> part_ranges;
   // Bone name -> influence radius, face units; overrides anim/data/bone_radii.toml.
   std::map<std::string, double> bone_radii;
   IdentitySpec identity;

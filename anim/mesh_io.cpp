@@ -526,6 +526,24 @@ FaceModel import_face(const FaceSpec& spec) {
     }
   }
 
+  // Per face: its part and whether it is left out; index ranges override materials.
+  std::vector<SurfacePart> face_part(nf);
+  std::vector<char> face_dropped(nf);
+  for (int f = 0; f < nf; ++f) {
+    face_part[f] = group_part[raw.face_groups[f]];
+    face_dropped[f] = group_dropped[raw.face_groups[f]];
+  }
+  for (const auto& range : spec.part_ranges) {
+    if (range.last >= nf)
+      throw InputError(range.where, "face.part_ranges", "face index " + std::to_string(range.last) +
+                                                            " out of range (the mesh has " + std::to_string(nf) + " faces, 0-based)");
+    SurfacePart part = SurfacePart::Skin;
+    const bool drop = range.part == "none";
+    if (!drop && !parse_surface_part(range.part, &part))
+      throw InputError(range.where, "face.part_ranges.part", "unknown surface part \"" + range.part + "\"");
+    for (long f = range.first; f <= range.last; ++f) face_part[f] = part, face_dropped[f] = drop;
+  }
+
   // Landmarks: vertex indices (file order) or file-unit positions, then to the face frame.
   const LandmarkSource lm = read_landmarks(spec);
   std::array<Vec3, kBoneCount> landmarks{};
@@ -551,7 +569,7 @@ FaceModel import_face(const FaceSpec& spec) {
     while (parent[a] != a) a = parent[a] = parent[parent[a]];
     return a;
   };
-  auto dropped = [&](int f) { return group_dropped[raw.face_groups[f]] != 0; };
+  auto dropped = [&](int f) { return face_dropped[f] != 0; };
   for (int f = 0; f < nf; ++f)
     for (int k = face_start[f] + 1; k < face_start[f + 1] && !dropped(f); ++k) {
       const int a = find(raw.face_indices[face_start[f]]), b = find(raw.face_indices[k]);
@@ -570,7 +588,7 @@ FaceModel import_face(const FaceSpec& spec) {
   for (int f = 0; f < nf; ++f) {
     if (dropped(f)) continue;
     Component& c = comps[find(raw.face_indices[face_start[f]])];
-    const SurfacePart p = group_part[raw.face_groups[f]];
+    const SurfacePart p = face_part[f];
     c.skin |= p == SurfacePart::Skin || p == SurfacePart::Lips;
     c.eye |= is_eye_part(p);
     c.teeth |= p == SurfacePart::Teeth;
@@ -592,7 +610,7 @@ FaceModel import_face(const FaceSpec& spec) {
     if (!c.eye || c.skin) continue;
     const int side = c.sum.x / c.count > 0 ? 0 : 1;
     for (int f : c.faces) {
-      const SurfacePart p = group_part[raw.face_groups[f]];
+      const SurfacePart p = face_part[f];
       for (int k = face_start[f]; k < face_start[f + 1]; ++k) {
         eye_pts[side].push_back(frame_pos[raw.face_indices[k]]);
         if (p == SurfacePart::Sclera) sclera_pts[side].push_back(frame_pos[raw.face_indices[k]]);
@@ -659,7 +677,7 @@ FaceModel import_face(const FaceSpec& spec) {
     if (c < 0) continue;  // dropped
     CageMesh& cm = cages[c];
     cm.face_sizes.push_back(raw.face_sizes[f]);
-    cm.face_parts.push_back(group_part[raw.face_groups[f]]);
+    cm.face_parts.push_back(face_part[f]);
     for (int k = face_start[f]; k < face_start[f + 1]; ++k) {
       const int v = raw.face_indices[k];
       if (owner_v[v] != c) {  // a vertex belongs to one component, hence one cage

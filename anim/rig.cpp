@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <queue>
+#include <unordered_map>
 #include <utility>
 
 #include <toml++/toml.h>
@@ -46,45 +47,44 @@ BoneRadii default_bone_radii() {
 }
 
 double MouthSeam::height(double x) const {
-  const Vec3& corner = x >= mid_x ? corner_l : corner_r;
-  const double span = corner.x - mid_x;
-  const double s = std::abs(span) > 1e-9 ? std::clamp((x - mid_x) / span, 0.0, 1.0) : 0.0;
-  return mid_z + s * (corner.z - mid_z);
+  if (knots.empty()) return 0;
+  if (x <= knots.front().first) return knots.front().second;
+  if (x >= knots.back().first) return knots.back().second;
+  const auto hi = std::upper_bound(knots.begin(), knots.end(), std::make_pair(x, -1e300));
+  const auto lo = hi - 1;
+  const double t = (x - lo->first) / (hi->first - lo->first);
+  return lo->second + t * (hi->second - lo->second);
 }
 
-MouthSeam find_mouth_seam(const FaceModel& model, const CageMesh* skin) {
-  MouthSeam seam;
-  seam.corner_l = model.landmarks[*bone_index("lip.corner.l")];
-  seam.corner_r = model.landmarks[*bone_index("lip.corner.r")];
-  seam.mid_x = 0.5 * (seam.corner_l.x + seam.corner_r.x);
-  const double top = model.landmarks[*bone_index("lip.upper")].z;
-  const double bottom = model.landmarks[*bone_index("lip.bottom")].z;
-  seam.mid_z = 0.5 * (top + bottom);
-  if (!skin || !(top > bottom)) return seam;
-  // The lips part where the midline profile has its notch. Cut the skin's faces with
-  // the midline plane x = mid_x (segments in the (z, y) plane), sample the frontmost
-  // point of the cut at fine heights between the two lip landmarks, find the forward
-  // bulges of the upper and the lower lip, and take the deepest sample between them
-  // (where nothing is in front, the cut sees the inside of the mouth: the opening).
+namespace {
+
+// Where the lips part in the plane x = `x`: cut the skin's faces with that plane
+// (segments in the (z, y) plane), sample the frontmost point of the cut at 400 heights
+// in [bottom, top], find the forward bulges of the upper lip (upper half) and of the
+// lower lip (lower half), and return the height of the deepest sample between them
+// (where nothing is in front, the cut sees the inside of the mouth: the opening).
+// NaN when there is no notch.
+double lip_notch(const CageMesh& skin, double x, double bottom, double top) {
   struct Segment {
     double z0, y0, z1, y1;
   };
   std::vector<Segment> cut;
   std::size_t start = 0;
-  for (int size : skin->face_sizes) {
+  for (int size : skin.face_sizes) {
     double pts[2][2];
     int found = 0;
     for (int k = 0; k < size && found < 2; ++k) {
-      const Vec3& a = skin->positions[skin->face_indices[start + k]];
-      const Vec3& b = skin->positions[skin->face_indices[start + (k + 1) % size]];
-      if ((a.x >= seam.mid_x) == (b.x >= seam.mid_x)) continue;
-      const double t = (seam.mid_x - a.x) / (b.x - a.x);
+      const Vec3& a = skin.positions[skin.face_indices[start + k]];
+      const Vec3& b = skin.positions[skin.face_indices[start + (k + 1) % size]];
+      if ((a.x >= x) == (b.x >= x)) continue;
+      const double t = (x - a.x) / (b.x - a.x);
       pts[found][0] = a.z + t * (b.z - a.z);
       pts[found][1] = a.y + t * (b.y - a.y);
       ++found;
     }
     start += size;
-    if (found == 2) cut.push_back({pts[0][0], pts[0][1], pts[1][0], pts[1][1]});
+    if (found == 2 && std::max(pts[0][0], pts[1][0]) >= bottom && std::min(pts[0][0], pts[1][0]) <= top)
+      cut.push_back({pts[0][0], pts[0][1], pts[1][0], pts[1][1]});
   }
   const int samples = 400;
   std::vector<double> front(samples, std::numeric_limits<double>::infinity());
@@ -100,6 +100,7 @@ MouthSeam find_mouth_seam(const FaceModel& model, const CageMesh* skin) {
     if (front[i] < front[lower_bulge]) lower_bulge = i;
   for (int i = samples / 2; i < samples; ++i)
     if (front[i] < front[upper_bulge]) upper_bulge = i;
+  if (std::isinf(front[lower_bulge]) || std::isinf(front[upper_bulge])) return std::nan("");
   int best_start = -1, best_len = 0;
   double deepest = -std::numeric_limits<double>::infinity();
   for (int i = lower_bulge + 1; i < upper_bulge; ++i) {
@@ -109,7 +110,38 @@ MouthSeam find_mouth_seam(const FaceModel& model, const CageMesh* skin) {
     if (front[i] > deepest || j - i + 1 > best_len) deepest = front[i], best_start = i, best_len = j - i + 1;
     i = j;
   }
-  if (best_start >= 0) seam.mid_z = bottom + (best_start + 0.5 * best_len) / samples * (top - bottom);
+  if (best_start < 0) return std::nan("");
+  return bottom + (best_start + 0.5 * best_len) / samples * (top - bottom);
+}
+
+}  // namespace
+
+MouthSeam find_mouth_seam(const FaceModel& model, const CageMesh* skin) {
+  MouthSeam seam;
+  const Vec3 cl = model.landmarks[*bone_index("lip.corner.l")];
+  const Vec3 cr = model.landmarks[*bone_index("lip.corner.r")];
+  const double mid_x = 0.5 * (cl.x + cr.x);
+  const double top = model.landmarks[*bone_index("lip.upper")].z;
+  const double bottom = model.landmarks[*bone_index("lip.bottom")].z;
+  // Without a mesh: straight from each corner to the midpoint of the two lip landmarks.
+  seam.knots = {{cr.x, cr.z}, {mid_x, 0.5 * (top + bottom)}, {cl.x, cl.z}};
+  if (!skin || !(top > bottom)) return seam;
+  // With the skin: the notch in 9 planes across the mouth (the lip line is rarely
+  // straight), searched in a window that narrows from the lip landmarks' heights at the
+  // midline to the corner's height at the corners.
+  std::vector<std::pair<double, double>> knots = {{cr.x, cr.z}};
+  for (int i = -4; i <= 4; ++i) {
+    const double f = i / 5.0;  // fraction of the half-width, never the corner itself
+    const Vec3& corner = i < 0 ? cr : cl;
+    const double x = mid_x + std::abs(f) * (corner.x - mid_x);
+    const double s = std::abs(f);
+    const double t = top + s * (corner.z - top) + s * 0.25 * (top - bottom);
+    const double b = bottom + s * (corner.z - bottom) - s * 0.25 * (top - bottom);
+    const double z = lip_notch(*skin, x, b, t);
+    if (std::isfinite(z)) knots.push_back({x, z});
+  }
+  knots.push_back({cl.x, cl.z});
+  if (knots.size() > 2) seam.knots = knots;
   return seam;
 }
 
@@ -142,6 +174,32 @@ std::vector<SeamSide> classify_seam_sides(const FaceModel& model, const CageMesh
       const Vec3& p = mesh.positions[v];
       if (p.x > cl.x || p.x < cr.x || p.y > 0.6 * ref) continue;
       out[v] = p.z >= seam.height(p.x) ? SeamSide::UpperLip : SeamSide::LowerLip;
+    }
+    // The lips' inner edges lie within a millimetre of the line, so a few edge vertices
+    // land on the wrong side; they form islands cut off from their side's lip (the
+    // opening lies between the lips). Flip every vertex its side's region, grown over
+    // the graph from that side's lip landmark, does not reach.
+    for (const auto& [side, bone] : {std::pair{SeamSide::UpperLip, "lip.upper"}, std::pair{SeamSide::LowerLip, "lip.bottom"}}) {
+      const Vec3 l = model.landmarks[*bone_index(bone)];
+      int seed = -1;
+      double best = std::numeric_limits<double>::infinity();
+      for (std::size_t v = 0; v < n; ++v)
+        if (out[v] == side && length(mesh.positions[v] - l) < best) best = length(mesh.positions[v] - l), seed = static_cast<int>(v);
+      if (seed < 0) continue;
+      std::vector<char> reached(n, 0);
+      std::vector<int> stack = {seed};
+      reached[seed] = 1;
+      while (!stack.empty()) {
+        const int v = stack.back();
+        stack.pop_back();
+        for (int k = graph.offsets[v]; k < graph.offsets[v + 1]; ++k) {
+          const int u = graph.neighbours[k];
+          if (!reached[u] && out[u] == side) reached[u] = 1, stack.push_back(u);
+        }
+      }
+      const SeamSide other = side == SeamSide::UpperLip ? SeamSide::LowerLip : SeamSide::UpperLip;
+      for (std::size_t v = 0; v < n; ++v)
+        if (out[v] == side && !reached[v]) out[v] = other;
     }
   }
   // The lids: nearer (over the surface) to the upper-lid landmark than to the lower
@@ -227,6 +285,12 @@ double unfolded_distance(const Vec3& x, const Vec3& y, const Vec3& z, double dy,
 
 std::vector<double> geodesic_distances(const CageMesh& mesh, const MeshGraph& graph, const Vec3& source,
                                        const std::vector<char>& blocked, double max_distance) {
+  return geodesic_distances(mesh, graph, source, blocked, max_distance, {});
+}
+
+std::vector<double> geodesic_distances(const CageMesh& mesh, const MeshGraph& graph, const Vec3& source,
+                                       const std::vector<char>& blocked, double max_distance,
+                                       const std::vector<std::pair<int, double>>& extra_seeds) {
   const int nv = static_cast<int>(mesh.positions.size());
   constexpr double kInf = std::numeric_limits<double>::infinity();
   std::vector<double> dist(nv, kInf);
@@ -251,6 +315,7 @@ std::vector<double> geodesic_distances(const CageMesh& mesh, const MeshGraph& gr
   relax(nearest, length(mesh.positions[nearest] - source));
   for (int k = graph.offsets[nearest]; k < graph.offsets[nearest + 1]; ++k)
     relax(graph.neighbours[k], length(mesh.positions[graph.neighbours[k]] - source));
+  for (const auto& [v, d] : extra_seeds) relax(v, d);
   // Dijkstra over edges and diagonals, improved by unfolding each triangle whose two
   // other corners are known: paths may then cross faces instead of zig-zagging.
   while (!queue.empty()) {
@@ -312,6 +377,45 @@ Rig::Rig(const FaceModel& model, const BoneRadii& radii) {
   sides_ = classify_seam_sides(model, skin, graph);
   std::vector<float>& w = weights_[0];
   w.assign(static_cast<std::size_t>(nv) * kBoneCount, 0.f);
+  // Soft tissue on the mandible (the floor of the mouth, the lining inside the lower
+  // lip) moves with the jaw: the jaw's distance field also starts at every skin vertex
+  // within 0.05 face units of a jaw-following cage (lower teeth, the jaw part of the
+  // tongue and gums), at that distance.
+  const int jaw = *bone_index("jaw");
+  std::vector<std::pair<int, double>> jaw_seeds;
+  {
+    std::vector<Vec3> jaw_points;
+    const double ramp_band = 0.1 * ref;
+    for (const CageMesh& mesh : model.meshes) {
+      if (mesh.motion == CageMesh::Motion::Jaw) jaw_points.insert(jaw_points.end(), mesh.positions.begin(), mesh.positions.end());
+      if (mesh.motion == CageMesh::Motion::JawBlend)
+        for (const Vec3& p : mesh.positions)
+          if (p.z < mouth_seam_height(model, p.x) - ramp_band) jaw_points.push_back(p);
+    }
+    const double reach = 0.05 * ref;
+    if (!jaw_points.empty()) {
+      // Bucket the jaw points on a grid of cell `reach` so each skin vertex checks 27 cells.
+      std::unordered_map<std::int64_t, std::vector<int>> grid;
+      auto cell = [&](const Vec3& p, int dx, int dy, int dz) {
+        const std::int64_t i = static_cast<std::int64_t>(std::floor(p.x / reach)) + dx;
+        const std::int64_t j = static_cast<std::int64_t>(std::floor(p.y / reach)) + dy;
+        const std::int64_t k = static_cast<std::int64_t>(std::floor(p.z / reach)) + dz;
+        return (i * 73856093) ^ (j * 19349663) ^ (k * 83492791);
+      };
+      for (std::size_t i = 0; i < jaw_points.size(); ++i) grid[cell(jaw_points[i], 0, 0, 0)].push_back(static_cast<int>(i));
+      for (int v = 0; v < nv; ++v) {
+        double best = reach;
+        for (int dx = -1; dx <= 1; ++dx)
+          for (int dy = -1; dy <= 1; ++dy)
+            for (int dz = -1; dz <= 1; ++dz) {
+              const auto it = grid.find(cell(skin.positions[v], dx, dy, dz));
+              if (it == grid.end()) continue;
+              for (int i : it->second) best = std::min(best, length(jaw_points[i] - skin.positions[v]));
+            }
+        if (best < reach) jaw_seeds.push_back({v, best});
+      }
+    }
+  }
   std::vector<char> blocked(nv);
   for (int b = 0; b < kBoneCount; ++b) {
     const SeamSide forbidden = forbidden_side(b);
@@ -323,12 +427,12 @@ Rig::Rig(const FaceModel& model, const BoneRadii& radii) {
         if (blocked[v] && (skin.positions[v].x - 0.5 * (model.eye_centre_l.x + model.eye_centre_r.x)) * eye_x < 0)
           blocked[v] = 0;
     }
-    const auto dist = geodesic_distances(skin, graph, model.landmarks[b], blocked, radius_m_[b]);
+    const auto dist = geodesic_distances(skin, graph, model.landmarks[b], blocked, radius_m_[b],
+                                         b == jaw ? jaw_seeds : std::vector<std::pair<int, double>>{});
     for (int v = 0; v < nv; ++v) w[static_cast<std::size_t>(v) * kBoneCount + b] = static_cast<float>(falloff(dist[v], radius_m_[b]));
   }
   for (int v = 0; v < nv; ++v) normalise(&w[static_cast<std::size_t>(v) * kBoneCount]);
 
-  const int jaw = *bone_index("jaw");
   for (std::size_t m = 1; m < model.meshes.size(); ++m) {
     const CageMesh& mesh = model.meshes[m];
     const std::size_t n = mesh.positions.size();

@@ -25,13 +25,13 @@ BoneRadii parse_bone_radii(std::string_view text, const std::string& file);
 // The built-in table (anim/data/bone_radii.toml, compiled in).
 BoneRadii default_bone_radii();
 
-// The lip line: straight from each mouth corner landmark to the point on the midline
-// where the lips part. With a skin cage, that point is the deepest notch of the
-// midline profile between lip.upper and lip.bottom; without, their midpoint.
+// The lip line, piecewise linear in x between the two mouth-corner landmarks. With a
+// skin cage, its knots are where the lips part in 9 planes across the mouth (the
+// deepest notch of the surface's front profile between the two lips' bulges); without,
+// the midpoint of lip.upper and lip.bottom at the midline.
 struct MouthSeam {
-  Vec3 corner_l, corner_r;
-  double mid_x = 0, mid_z = 0;  // metres, face frame
-  double height(double x) const;  // Z of the lip line at lateral position x
+  std::vector<std::pair<double, double>> knots;  // (x, z) metres, face frame, sorted by x
+  double height(double x) const;                 // Z of the lip line at lateral position x
 };
 MouthSeam find_mouth_seam(const FaceModel& model, const CageMesh* skin);
 // find_mouth_seam(model, nullptr).height(x): from the landmarks alone.
@@ -57,6 +57,10 @@ struct MeshGraph {
 // beyond max_distance are left at +infinity.
 std::vector<double> geodesic_distances(const CageMesh& mesh, const MeshGraph& graph, const Vec3& source,
                                        const std::vector<char>& blocked, double max_distance);
+// The same with more starting vertices (vertex, initial distance in metres).
+std::vector<double> geodesic_distances(const CageMesh& mesh, const MeshGraph& graph, const Vec3& source,
+                                       const std::vector<char>& blocked, double max_distance,
+                                       const std::vector<std::pair<int, double>>& extra_seeds);
 
 // Which side of a seam a skin vertex lies on, for the barriers (see rig.cpp).
 enum class SeamSide : std::uint8_t { None = 0, UpperLip, LowerLip, UpperLid, LowerLid };

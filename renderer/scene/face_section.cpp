@@ -46,6 +46,17 @@ void parse_face_section(TomlReader& r, anim::FaceSpec& f) {
     }
     parts->finish();
   }
+  // [[face.part_ranges]]: first, last (face indices, 0-based, inclusive), part.
+  for (auto& pr : r.table_array("part_ranges")) {
+    anim::FaceSpec::PartRange range;
+    range.where = pr.location("");
+    range.first = static_cast<long>(pr.integer("first", 0, 0, 100000000));
+    range.last = static_cast<long>(pr.integer("last", range.first, 0, 100000000));
+    if (range.last < range.first) pr.fail("last", "expected last >= first");
+    range.part = pr.choice("part", "", {"skin", "lips", "sclera", "iris", "pupil", "cornea", "mouth", "teeth", "other", "none"});
+    pr.finish();
+    f.part_ranges.push_back(range);
+  }
   // [face.bone_radii]: bone = influence radius (face units), over the built-in table.
   if (auto radii = r.table("bone_radii")) {
     for (const auto& key : radii->keys()) {

@@ -144,6 +144,9 @@ TEST(MeshIo, IctHeadImportsWithPartsLandmarksAndEyes) {
   // 1914+2082+404+404 f): one connected piece in the file.
   EXPECT_EQ(m.meshes[0].positions.size(), 9409u + 1839 + 2046 + 384 + 384);
   EXPECT_EQ(m.meshes[0].face_count(), 9230u + 1914 + 2082 + 404 + 404);
+  // The mouth socket (README polygons 11144-13225) is mouth interior by face range.
+  const auto& sp = m.meshes[0].face_parts;
+  EXPECT_EQ(std::count(sp.begin(), sp.end(), fa::SurfacePart::MouthInterior), 13226 - 11144);
   ASSERT_TRUE(by_name.count("eyes") && by_name.count("teeth.upper") && by_name.count("teeth.lower") &&
               by_name.count("mouth") && by_name.count("other"));
   EXPECT_EQ(by_name["eyes"]->positions.size(), 2u * 1570);
@@ -202,5 +205,12 @@ TEST(MeshIo, LandmarkOffTheSkinIsAnErrorNamingTheBone) {
   }
   s = facefarm::test::ict_face_spec();
   s.landmark_vertices["jaw"] = 26719;  // one past the last vertex
+  EXPECT_THROW(fa::import_face(s), InputError);
+}
+
+TEST(MeshIo, PartRangeOutOfRangeIsAnError) {
+  FACEFARM_REQUIRE_ICT();
+  fa::FaceSpec s = facefarm::test::ict_face_spec();
+  s.part_ranges.push_back({0, 26384, "mouth", {}});  // faces are 0..26383
   EXPECT_THROW(fa::import_face(s), InputError);
 }
