@@ -378,10 +378,11 @@ Rig::Rig(const FaceModel& model, const BoneRadii& radii) {
   std::vector<float>& w = weights_[0];
   w.assign(static_cast<std::size_t>(nv) * kBoneCount, 0.f);
   // Soft tissue on the mandible (the floor of the mouth, the lining inside the lower
-  // lip) moves with the jaw: the jaw's distance field also starts at every skin vertex
-  // within 0.05 face units of a jaw-following cage (lower teeth, the jaw part of the
-  // tongue and gums), at that distance.
+  // lip) moves with the jaw: a second jaw field starts at every skin vertex within 0.05
+  // face units of a jaw-following cage (lower teeth, the jaw part of the tongue and
+  // gums), at that distance, and falls off over 0.3 face units.
   const int jaw = *bone_index("jaw");
+  constexpr double kMandibleTissueRadius = 0.3;  // face units
   std::vector<std::pair<int, double>> jaw_seeds;
   {
     std::vector<Vec3> jaw_points;
@@ -427,9 +428,18 @@ Rig::Rig(const FaceModel& model, const BoneRadii& radii) {
         if (blocked[v] && (skin.positions[v].x - 0.5 * (model.eye_centre_l.x + model.eye_centre_r.x)) * eye_x < 0)
           blocked[v] = 0;
     }
-    const auto dist = geodesic_distances(skin, graph, model.landmarks[b], blocked, radius_m_[b],
-                                         b == jaw ? jaw_seeds : std::vector<std::pair<int, double>>{});
+    const auto dist = geodesic_distances(skin, graph, model.landmarks[b], blocked, radius_m_[b]);
     for (int v = 0; v < nv; ++v) w[static_cast<std::size_t>(v) * kBoneCount + b] = static_cast<float>(falloff(dist[v], radius_m_[b]));
+    if (b == jaw && !jaw_seeds.empty()) {
+      // The tissue on the mandible: its own short falloff, so it carries the mouth's
+      // floor and the lower lip's lining but not the cheeks beyond the mouth corners.
+      const auto from_tissue =
+          geodesic_distances(skin, graph, model.landmarks[b], blocked, kMandibleTissueRadius * ref, jaw_seeds);
+      for (int v = 0; v < nv; ++v) {
+        float& x = w[static_cast<std::size_t>(v) * kBoneCount + b];
+        x = std::max(x, static_cast<float>(falloff(from_tissue[v], kMandibleTissueRadius * ref)));
+      }
+    }
   }
   for (int v = 0; v < nv; ++v) normalise(&w[static_cast<std::size_t>(v) * kBoneCount]);
 
