@@ -3,7 +3,12 @@
 
 #include <cstring>
 
+#include <filesystem>
+
+#include <OpenImageIO/imageio.h>
+
 #include "anim/face_pipeline.h"
+#include "renderer/io/exr_writer.h"
 #include "render_test_util.h"
 
 namespace facefarm {
@@ -41,6 +46,19 @@ TEST(FrameRenderer, HeadIsLitAndBackgroundIsTheEnvironment) {
   EXPECT_EQ(stats.nonfinite_samples, 0u);
 }
 
+// Progress: one call per tile, in order 1..total, total = ceil(w/16)·ceil(h/16).
+TEST(FrameRenderer, ProgressCountsTilesInOrder) {
+  const SceneSpec s = small_head_scene(40, 20, 1);
+  FrameRenderer r(s);
+  r.set_geometry(head_geometry(s));
+  std::vector<int> calls;
+  r.render(0, [&](int done, int total) {
+    EXPECT_EQ(total, 3 * 2);
+    calls.push_back(done);
+  });
+  EXPECT_EQ(calls, (std::vector<int>{1, 2, 3, 4, 5, 6}));
+}
+
 // The image is a pure function of (scene, geometry, seed, frame): 1 and 2 threads, and
 // different tile sizes, give the same bits.
 TEST(FrameRenderer, BitIdenticalForAnyThreadCountAndTileSize) {
@@ -64,6 +82,76 @@ TEST(FrameRenderer, BitIdenticalForAnyThreadCountAndTileSize) {
   EXPECT_NE(std::memcmp(one.data.data(), other.data.data(), one.data.size() * sizeof(float)), 0);
 }
 
+std::vector<float> read_exr_pixels(const std::filesystem::path& path, int* channels) {
+  auto in = OIIO::ImageInput::open(path.string());
+  EXPECT_TRUE(in) << path;
+  if (!in) return {};
+  const auto& spec = in->spec();
+  *channels = spec.nchannels;
+  std::vector<float> px(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
+  in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data());
+  return px;
+}
+
+// Through the project's EXR writer (float32 and the default half): the files written
+// from a 1-thread and a 2-thread render hold bit-identical pixels in every channel.
+TEST(FrameRenderer, ExrPixelsIdenticalForOneAndTwoThreads) {
+  const SceneSpec s = small_head_scene(32, 24, 4, {"render.aovs=[\"albedo\",\"Z\",\"variance\"]"});
+  FrameRenderer r(s);
+  r.set_geometry(head_geometry(s));
+  const auto dir = std::filesystem::temp_directory_path() / "facefarm_render_determinism";
+  std::filesystem::create_directories(dir);
+  for (bool half : {false, true}) {
+    ExrOptions options;
+    options.half = half;
+    r.set_thread_count(1);
+    write_exr_atomic(dir / "one.exr", r.render(1), options);
+    r.set_thread_count(2);
+    write_exr_atomic(dir / "two.exr", r.render(1), options);
+    int ca = 0, cb = 0;
+    const auto a = read_exr_pixels(dir / "one.exr", &ca), b = read_exr_pixels(dir / "two.exr", &cb);
+    ASSERT_EQ(ca, 9);
+    ASSERT_EQ(a.size(), b.size());
+    ASSERT_FALSE(a.empty());
+    EXPECT_EQ(std::memcmp(a.data(), b.data(), a.size() * sizeof(float)), 0) << "half=" << half;
+  }
+  std::filesystem::remove_all(dir);
+}
+
+// Autofocus: with camera.autofocus_eyes the focus distance is the view-axis distance to
+// the centroid of the pupil triangles: two "pupil" spheres at y = −0.05 m, camera at
+// y = −0.6 m looking along +Y → 0.55 m; without pupils it falls back to the spec.
+TEST(FrameRenderer, AutofocusOnThePupils) {
+  SceneSpec s = small_head_scene(8, 8, 1, {"camera.autofocus_eyes=true", "camera.f_stop=2.8"});
+  FrameRenderer r(s);
+  anim::FrameGeometry g;
+  g.meshes.push_back(test::uv_sphere(0.01f, {-0.03, -0.05, 0.02}, 8, 4, false, anim::SurfacePart::Pupil));
+  g.meshes.push_back(test::uv_sphere(0.01f, {0.03, -0.05, 0.02}, 8, 4, false, anim::SurfacePart::Pupil));
+  r.set_geometry(g);
+  RenderStats stats;
+  r.render(0, {}, &stats);
+  EXPECT_NEAR(stats.focus_distance_m, 0.55, 1e-4);
+  r.set_geometry(test::single(test::uv_sphere(0.1f, {0, 0, 0}, 8, 4, false)));
+  r.render(0, {}, &stats);
+  EXPECT_NEAR(stats.focus_distance_m, 0.6, 1e-6);  // distance to look_at
+}
+
+// Geometry the renderer cannot use is a runtime error (exit code 1 in the CLI), never
+// a crash inside Embree: an index past the vertex count, a missing part per triangle.
+TEST(FrameRenderer, InconsistentMeshIsARuntimeError) {
+  const SceneSpec s = small_head_scene(8, 8, 1);
+  FrameRenderer r(s);
+  auto bad_index = test::uv_sphere(0.1f, {0, 0, 0}, 8, 4, false);
+  bad_index.triangles[5] = 10000;
+  EXPECT_THROW(r.set_geometry(test::single(bad_index)), std::runtime_error);
+  auto missing_part = test::uv_sphere(0.1f, {0, 0, 0}, 8, 4, false);
+  missing_part.parts.pop_back();
+  EXPECT_THROW(r.set_geometry(test::single(missing_part)), std::runtime_error);
+  // The renderer still works with good geometry afterwards.
+  r.set_geometry(test::single(test::uv_sphere(0.1f, {0, 0, 0.02}, 8, 4, false)));
+  EXPECT_EQ(r.render(0).at(4, 4, 3), 1.0f);
+}
+
 // Moving the vertices with unchanged topology refits; new topology rebuilds.
 TEST(FrameRenderer, RefitWhenTopologyIsUnchanged) {
   const SceneSpec s = small_head_scene(16, 16, 1);
@@ -73,15 +161,51 @@ TEST(FrameRenderer, RefitWhenTopologyIsUnchanged) {
   RenderStats stats;
   r.render(0, {}, &stats);
   EXPECT_FALSE(stats.refit);
-  for (std::size_t i = 0; i < g.meshes[0].positions.size(); i += 3) g.meshes[0].positions[i] *= 1.01f;
+  EXPECT_EQ(r.render(0).at(8, 8, 3), 1.0f);
+  // Moved 1 m to the side (out of view) by a refit: the BVH must follow the vertices.
+  for (std::size_t i = 0; i < g.meshes[0].positions.size(); i += 3) g.meshes[0].positions[i] += 1.0f;
   r.set_geometry(g);
-  r.render(0, {}, &stats);
+  const Image moved = r.render(0, {}, &stats);
   EXPECT_TRUE(stats.refit);
+  for (int y = 0; y < moved.height; ++y)
+    for (int x = 0; x < moved.width; ++x) EXPECT_EQ(moved.at(x, y, 3), 0.0f);
   g.meshes[0].triangles.resize(g.meshes[0].triangles.size() - 3);
   g.meshes[0].parts.pop_back();
   r.set_geometry(g);
   r.render(0, {}, &stats);
   EXPECT_FALSE(stats.refit);
+}
+
+}  // namespace
+}  // namespace facefarm
+
+namespace facefarm {
+namespace {
+
+// Adaptive sampling (render.adaptive_threshold): a pixel whose samples all agree (the
+// constant environment, zero variance) stops at the minimum max(16, spp/8) = 16 of
+// spp = 64; with the threshold off every pixel takes all 64; a noisy enclosure pixel at
+// a strict threshold takes more than the minimum. Camera-sample counts add up.
+TEST(FrameRenderer, AdaptiveSamplingStopsConvergedPixels) {
+  SceneSpec s = small_head_scene(12, 12, 64, {"render.aovs=[\"samples\"]"});
+  FrameRenderer off(s);
+  off.set_geometry(head_geometry(s));
+  RenderStats stats;
+  const Image full = off.render(0, {}, &stats);
+  EXPECT_EQ(full.at(0, 0, full.channel("samples")), 64.0f);
+  EXPECT_EQ(stats.camera_samples, 12u * 12u * 64u);
+  s.render.adaptive_threshold = 0.002;
+  FrameRenderer on(s);
+  on.set_geometry(head_geometry(s));
+  const Image adaptive = on.render(0, {}, &stats);
+  const int c = adaptive.channel("samples");
+  EXPECT_EQ(adaptive.at(0, 0, c), 16.0f);   // background: converged at the minimum
+  EXPECT_GT(adaptive.at(6, 6, c), 16.0f);   // the lit head needs more
+  double total = 0;
+  for (int y = 0; y < 12; ++y)
+    for (int x = 0; x < 12; ++x) total += adaptive.at(x, y, c);
+  EXPECT_EQ(static_cast<double>(stats.camera_samples), total);
+  EXPECT_LT(stats.camera_samples, 12u * 12u * 64u);
 }
 
 }  // namespace

@@ -72,6 +72,30 @@ TEST(Integrator, WhiteFurnaceSphereEqualsEnvironment) {
   }
 }
 
+// Glass furnace: a near-smooth dielectric sphere (ior 1.5, α = 0.002) absorbs nothing,
+// and refraction's 1/η² radiance scaling going in is undone coming out, so inside a
+// uniform environment L = 0.5 every pixel again sees 0.5. This exercises the dielectric's
+// orientation handling, total internal reflection, ray offsets and roulette with the
+// η² correction. Allowed bias 0.5 %: GGX single scattering loses < 0.1 % at this α and
+// paths truncated at 64 vertices or stuck in total internal reflection carry < 0.1 %.
+TEST(Integrator, GlassFurnaceSphereEqualsEnvironment) {
+  SceneSpec s = bare_scene(32, 32, 32);
+  s.render.max_depth = 64;
+  s.environment.type = "constant";
+  s.environment.colour = {0.5, 0.5, 0.5};
+  s.materials["other"].type = "dielectric";
+  s.materials["other"].ior = 1.5;
+  s.materials["other"].roughness = 0.045;  // α = 0.002
+  s.camera.position = {0, -0.6, 0};
+  s.camera.look_at = {0, 0, 0};
+  s.camera.focal_length_mm = 50;
+  const Image img = render(s, test::single(test::uv_sphere(0.12f, {0, 0, 0}, 96, 48, false)));
+  test::maybe_write_preview(img, "glass_furnace");
+  const Measured m = measure(img);
+  report("glass furnace", m, 0.5);
+  EXPECT_NEAR(m.mean, 0.5, 4 * m.sigma + 0.0025);
+}
+
 // Inside-out emitting sphere: a closed diffuse enclosure of albedo ρ = 0.5 whose walls
 // emit Le = 1 everywhere has uniform radiance L = Le + ρL, so L = Le / (1 − ρ) = 2
 // (pbrt's "inside an emissive sphere" test). Max depth 100 truncates ρ^100 ≈ 1e-30.
@@ -234,6 +258,23 @@ TEST(Integrator, NonFiniteSamplesAreCountedNeverAccumulated) {
   for (float v : img.data) EXPECT_TRUE(std::isfinite(v));
   EXPECT_EQ(img.at(3, 3, 0), 0.0f);
   EXPECT_EQ(img.at(3, 3, img.channel("samples")), 0.0f);
+}
+
+// Clamping (render.clamp, off by default): every sample's luminance is capped, so in
+// the emissive enclosure (true radiance 2, grey) with clamp = 1.5 no pixel exceeds 1.5
+// and the mean drops below the unclamped 2 — the documented bias.
+TEST(Integrator, ClampCapsSampleLuminance) {
+  SceneSpec s = bare_scene(16, 16, 8);
+  s.render.max_depth = 100;
+  s.render.clamp = 1.5;
+  s.materials["other"].emission = {1, 1, 1};
+  s.camera.position = {0, 0, 0};
+  s.camera.look_at = {0, 1, 0};
+  const Image img = render(s, test::single(test::uv_sphere(1.0f, {0, 0, 0}, 32, 16, true)));
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x) EXPECT_LE(img.at(x, y, 1), 1.5f + 1e-5f);
+  EXPECT_LT(measure(img).mean, 1.9);
+  EXPECT_EQ(SceneSpec{}.render.clamp, 0.0);  // off by default
 }
 
 // Seeds: another seed gives other noise (the images differ) with the same mean (the

@@ -8,6 +8,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "chi2_util.h"
+#include "renderer/scene/scene_parser.h"
 #include "renderer/trace/environment.h"
 #include "renderer/trace/lights.h"
 
@@ -128,7 +129,9 @@ TEST(Environment, MapSamplingMatchesPdf) {
         },
         [&](const Vec3f& wi) { return static_cast<double>(env.pdf(wi)); }, n, 64, 128);
     EXPECT_GT(r.p_value, 1e-4) << "rotation " << rotation << ": " << r.describe();
-    EXPECT_NEAR(r.expected_total, static_cast<double>(n), 0.003 * n);
+    // ∫ pdf = 1 exactly; the map density has an integrable 1/sin θ peak at the poles
+    // that the cell integration resolves to about half a percent.
+    EXPECT_NEAR(r.expected_total, static_cast<double>(n), 0.006 * n);
   }
 }
 
@@ -150,9 +153,50 @@ TEST(Environment, MapConventionAndRotation) {
   }
 }
 
+// Radiance .hdr (RGBE) maps load as well as EXR: the same texels written both ways give
+// the same mean radiance within RGBE's 8-bit mantissa (< 1 %).
+TEST(Environment, HdrAndExrMapsAgree) {
+  const auto exr = write_test_map(48, 24);
+  const auto hdr = exr.parent_path() / "facefarm_lights_test_map.hdr";
+  {
+    auto in = OIIO::ImageInput::open(exr.string());
+    ASSERT_TRUE(in);
+    std::vector<float> px(48 * 24 * 3);
+    in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, px.data());
+    auto out = OIIO::ImageOutput::create(hdr.string());
+    ASSERT_TRUE(out && out->open(hdr.string(), OIIO::ImageSpec(48, 24, 3, OIIO::TypeDesc::FLOAT)));
+    out->write_image(OIIO::TypeDesc::FLOAT, px.data());
+    out->close();
+  }
+  const Environment a(map_spec(exr, 0)), b(map_spec(hdr, 0));
+  ASSERT_TRUE(b.is_map());
+  EXPECT_NEAR(b.mean_luminance(), a.mean_luminance(), 0.01 * a.mean_luminance());
+}
+
 // A missing map is an InputError naming environment.map.
 TEST(Environment, UnreadableMapIsInputError) {
   EXPECT_THROW(Environment(map_spec("/nonexistent/map.exr", 0)), InputError);
+}
+
+}  // namespace
+}  // namespace facefarm
+
+namespace facefarm {
+namespace {
+
+// A light key that its shape does not use is an InputError naming the key.
+TEST(Lights, KeysOfAnotherShapeAreRejected) {
+  EXPECT_THROW(parse_scene("[[lights]]\ntype = \"sphere\"\nwidth = 0.3\n", "l.toml", "."), InputError);
+  EXPECT_THROW(parse_scene("[[lights]]\ntype = \"rect\"\nradius = 0.3\n", "l.toml", "."), InputError);
+  EXPECT_THROW(parse_scene("[[lights]]\ntype = \"disc\"\nheight = 0.3\n", "l.toml", "."), InputError);
+  try {
+    parse_scene("[[lights]]\ntype = \"sphere\"\nposition = [0, 0, 1]\nlook_at = [0, 0, 0]\n", "l.toml", ".");
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "lights[0].look_at");
+    EXPECT_EQ(e.where().line, 4);
+  }
+  EXPECT_NO_THROW(parse_scene("[[lights]]\ntype = \"disc\"\nradius = 0.3\ntwo_sided = true\n", "l.toml", "."));
 }
 
 }  // namespace
