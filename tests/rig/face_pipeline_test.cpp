@@ -20,7 +20,9 @@ TEST(FacePipeline, BuiltinHeadFrameHasNormalsUvsAndParts) {
   for (const auto& m : g.meshes) {
     EXPECT_EQ(m.normals.size(), m.positions.size());
     EXPECT_EQ(m.parts.size(), m.triangle_count());
-    if (!m.uvs.empty()) EXPECT_EQ(m.uvs.size(), 2 * m.vertex_count());
+    if (!m.uvs.empty()) {
+      EXPECT_EQ(m.uvs.size(), 2 * m.vertex_count());
+    }
     for (auto i : m.triangles) ASSERT_LT(i, m.vertex_count());
     verts += m.vertex_count();
     tris += m.triangle_count();

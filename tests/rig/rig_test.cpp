@@ -93,8 +93,12 @@ TEST(Rig, BlockedVerticesAreNeverReached) {
   for (std::size_t v = 0; v < s.positions.size(); ++v) blocked[v] = std::abs(s.positions[v].z) < 0.1;
   const auto d = fa::geodesic_distances(s, g, {0, 0, 1}, blocked, 100.0);
   for (std::size_t v = 0; v < s.positions.size(); ++v) {
-    if (s.positions[v].z < 0) EXPECT_TRUE(std::isinf(d[v]));
-    if (s.positions[v].z > 0.1) EXPECT_TRUE(std::isfinite(d[v]));
+    if (s.positions[v].z < 0) {
+      EXPECT_TRUE(std::isinf(d[v]));
+    }
+    if (s.positions[v].z > 0.1) {
+      EXPECT_TRUE(std::isfinite(d[v]));
+    }
   }
 }
 
@@ -125,15 +129,21 @@ TEST(Rig, BuiltinHeadWeightsAreInUnitRangeAndSumAtMostOne) {
       const double d = facefarm::length(head.meshes[0].positions[v] - head.landmarks[b]);
       if (d < best) best = d, nearest = static_cast<int>(v);
     }
-    if (best < 0.3 * rig.radius_m(b)) EXPECT_GT(rig.weight(0, nearest, b), 0.3f) << fa::kBoneNames[b];
+    if (best < 0.3 * rig.radius_m(b)) {
+      EXPECT_GT(rig.weight(0, nearest, b), 0.3f) << fa::kBoneNames[b];
+    }
   }
   // Seam sides: lower-lip vertices get nothing from upper-lip bones and vice versa.
   for (std::size_t v = 0; v < head.meshes[0].positions.size(); ++v) {
     const auto side = rig.seam_sides()[v];
     for (const char* up : {"lip.upper.l", "lip.upper", "lip.upper.r"})
-      if (side == fa::SeamSide::LowerLip) EXPECT_EQ(rig.weight(0, static_cast<int>(v), *fa::bone_index(up)), 0.f);
+      if (side == fa::SeamSide::LowerLip) {
+        EXPECT_EQ(rig.weight(0, static_cast<int>(v), *fa::bone_index(up)), 0.f);
+      }
     for (const char* lo : {"lip.bottom.l", "lip.bottom", "lip.bottom.r", "jaw"})
-      if (side == fa::SeamSide::UpperLip) EXPECT_EQ(rig.weight(0, static_cast<int>(v), *fa::bone_index(lo)), 0.f);
+      if (side == fa::SeamSide::UpperLip) {
+        EXPECT_EQ(rig.weight(0, static_cast<int>(v), *fa::bone_index(lo)), 0.f);
+      }
   }
 }
 

@@ -55,8 +55,9 @@ void expect_moves_along_bones(const fa::FaceModel& model, const fa::BonePose& po
     const Vec3 dir = facefarm::normalize(pose.offset[b]);
     EXPECT_GT(facefarm::dot(moved, dir), 0.0) << fa::kBoneNames[b];
     const double own = rig.weight(0, nearest, b) * facefarm::length(pose.offset[b]) * model.reference_length_m;
-    if (own >= 0.5 * facefarm::length(moved))
+    if (own >= 0.5 * facefarm::length(moved)) {
       EXPECT_GT(facefarm::dot(facefarm::normalize(moved), dir), std::cos(M_PI / 4)) << fa::kBoneNames[b];
+    }
     ++checked;
   }
   EXPECT_GT(checked, 0);
