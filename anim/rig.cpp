@@ -176,30 +176,30 @@ std::vector<SeamSide> classify_seam_sides(const FaceModel& model, const CageMesh
       out[v] = p.z >= seam.height(p.x) ? SeamSide::UpperLip : SeamSide::LowerLip;
     }
     // The lips' inner edges lie within a millimetre of the line, so a few edge vertices
-    // land on the wrong side; they form islands cut off from their side's lip (the
-    // opening lies between the lips). Flip every vertex its side's region, grown over
-    // the graph from that side's lip landmark, does not reach.
-    for (const auto& [side, bone] : {std::pair{SeamSide::UpperLip, "lip.upper"}, std::pair{SeamSide::LowerLip, "lip.bottom"}}) {
-      const Vec3 l = model.landmarks[*bone_index(bone)];
-      int seed = -1;
-      double best = std::numeric_limits<double>::infinity();
-      for (std::size_t v = 0; v < n; ++v)
-        if (out[v] == side && length(mesh.positions[v] - l) < best) best = length(mesh.positions[v] - l), seed = static_cast<int>(v);
-      if (seed < 0) continue;
-      std::vector<char> reached(n, 0);
-      std::vector<int> stack = {seed};
-      reached[seed] = 1;
-      while (!stack.empty()) {
-        const int v = stack.back();
-        stack.pop_back();
-        for (int k = graph.offsets[v]; k < graph.offsets[v + 1]; ++k) {
-          const int u = graph.neighbours[k];
-          if (!reached[u] && out[u] == side) reached[u] = 1, stack.push_back(u);
-        }
-      }
+    // land on the wrong side; they form small islands cut off from their side (the
+    // opening lies between the lips). Flip every island of at most 24 vertices (a lip's
+    // inner surface that dips below the line and rises again is larger, and stays).
+    for (const SeamSide side : {SeamSide::UpperLip, SeamSide::LowerLip}) {
       const SeamSide other = side == SeamSide::UpperLip ? SeamSide::LowerLip : SeamSide::UpperLip;
-      for (std::size_t v = 0; v < n; ++v)
-        if (out[v] == side && !reached[v]) out[v] = other;
+      std::vector<char> seen(n, 0);
+      std::vector<int> island, stack;
+      for (std::size_t s0 = 0; s0 < n; ++s0) {
+        if (out[s0] != side || seen[s0]) continue;
+        island.clear();
+        stack = {static_cast<int>(s0)};
+        seen[s0] = 1;
+        while (!stack.empty()) {
+          const int v = stack.back();
+          stack.pop_back();
+          island.push_back(v);
+          for (int k = graph.offsets[v]; k < graph.offsets[v + 1]; ++k) {
+            const int u = graph.neighbours[k];
+            if (!seen[u] && out[u] == side) seen[u] = 1, stack.push_back(u);
+          }
+        }
+        if (island.size() <= 24)
+          for (int v : island) out[v] = other;
+      }
     }
   }
   // The lids: nearer (over the surface) to the upper-lid landmark than to the lower

@@ -147,6 +147,42 @@ TEST(Rig, BuiltinHeadWeightsAreInUnitRangeAndSumAtMostOne) {
   }
 }
 
+TEST(Rig, BuiltinHeadLipVerticesGetNothingFromTheOtherLip) {
+  // Independent of the rig's seam model: the built-in head's lips part (faces marked
+  // Lips), in the middle half of the mouth, above / below the midpoint of the two lip
+  // landmarks by more than 1 mm.
+  const fa::FaceModel head = fa::build_default_head({});
+  const fa::Rig rig(head, fa::default_bone_radii());
+  const auto& skin = head.meshes[0];
+  const double half = 0.5 * head.landmarks[*fa::bone_index("lip.corner.l")].x;
+  const double mid = 0.5 * (head.landmarks[*fa::bone_index("lip.upper")].z + head.landmarks[*fa::bone_index("lip.bottom")].z);
+  std::vector<char> lips(skin.positions.size(), 0);
+  std::size_t start = 0;
+  for (std::size_t f = 0; f < skin.face_count(); ++f) {
+    if (skin.face_parts[f] == fa::SurfacePart::Lips)
+      for (int k = 0; k < skin.face_sizes[f]; ++k) lips[skin.face_indices[start + k]] = 1;
+    start += skin.face_sizes[f];
+  }
+  int upper = 0, lower = 0;
+  for (std::size_t v = 0; v < skin.positions.size(); ++v) {
+    const Vec3& p = skin.positions[v];
+    if (!lips[v] || std::abs(p.x) > half) continue;
+    if (p.z < mid - 0.001) {
+      ++lower;
+      for (const char* b : {"lip.upper.l", "lip.upper", "lip.upper.r"})
+        ASSERT_EQ(rig.weight(0, static_cast<int>(v), *fa::bone_index(b)), 0.f) << b << " on lower-lip vertex " << v;
+    }
+    if (p.z > mid + 0.001) {
+      ++upper;
+      for (const char* b : {"lip.bottom.l", "lip.bottom", "lip.bottom.r", "jaw"})
+        ASSERT_EQ(rig.weight(0, static_cast<int>(v), *fa::bone_index(b)), 0.f) << b << " on upper-lip vertex " << v;
+    }
+  }
+  if (upper + lower == 0) GTEST_SKIP() << "the built-in head on this branch has no lips part";
+  EXPECT_GT(upper, 10);
+  EXPECT_GT(lower, 10);
+}
+
 TEST(Rig, IctLipsAndLidsAreSeparatedByTheirSeams) {
   FACEFARM_REQUIRE_ICT();
   const fa::FaceModel head = fa::import_face(facefarm::test::ict_face_spec());
