@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "anim/input_error.h"
+#include "anim/mesh_export.h"
 #include <toml++/toml.h>
 
 #include "renderer/farm/render_job.h"
@@ -19,7 +20,7 @@
 namespace {
 
 struct Options {
-  std::string command;                // "render" | "info" | "trajectory"
+  std::string command;                // "render" | "info" | "trajectory" | "mesh"
   std::string scene;
   std::vector<std::string> sets;      // --set key=value, in order
   facefarm::RenderJobOptions job;
@@ -30,6 +31,9 @@ struct Options {
   facefarm::TrajectorySelection trajectory_bones;
   std::string csv;
   int samples = 0;
+  // mesh: which frame, which surface (-1 = the scene's level, 0 = the cage), where.
+  int mesh_frame = 0, mesh_level = -1;
+  std::string mesh_out;
 };
 
 // Shorthand flags become scene overrides, applied after the user's --set values.
@@ -90,6 +94,14 @@ int main(int argc, char** argv) {
   trajectory->add_option("--csv", o.csv, "Output CSV file")->required();
   trajectory->add_option("--samples", o.samples, "Evenly spaced samples (>= 2); default one per frame");
 
+  auto* mesh = app.add_subcommand("mesh", "Write the deformed face of one frame as OBJ (normals, UVs, parts)");
+  mesh->add_option("scene", o.scene, "Scene file (TOML)")->required();
+  mesh->add_option("--set", o.sets, "Override a scene key: key.path=value (repeatable)")->take_all();
+  mesh->add_option("--frame", o.mesh_frame, "Frame number (time = frame / fps)")->required()->check(CLI::NonNegativeNumber);
+  mesh->add_option("--level", o.mesh_level, "0 = deformed cage, 1-4 = subdivided limit surface; default: the scene's")
+      ->check(CLI::Range(0, 4));
+  mesh->add_option("--out", o.mesh_out, "Output .obj file")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -102,13 +114,16 @@ int main(int argc, char** argv) {
     std::cerr << "facefarm: error: " << e.what() << " (see facefarm --help)\n";
     return 2;
   }
-  o.command = render->parsed() ? "render" : info->parsed() ? "info" : "trajectory";
+  o.command = render->parsed() ? "render" : info->parsed() ? "info" : trajectory->parsed() ? "trajectory" : "mesh";
   o.job.command_line = quoted_command_line(argc, argv);
 
   try {
     const facefarm::SceneSpec scene = facefarm::load_scene(o.scene, scene_overrides(o));
     if (o.command == "info") {
       facefarm::print_scene_info(scene, o.job, std::cout);
+    } else if (o.command == "mesh") {
+      facefarm::anim::export_mesh_obj(scene.face, scene.animation, o.mesh_frame / scene.animation.fps,
+                                      o.mesh_level, o.mesh_out);
     } else if (o.command == "trajectory") {
       const facefarm::anim::Timeline timeline(scene.animation);
       facefarm::resolve_trajectory_bones(o.trajectory_bones);  // validates before writing

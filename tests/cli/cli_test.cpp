@@ -237,6 +237,30 @@ TEST_F(Cli, TrajectoryExportsCsvForABoneGroup) {
   EXPECT_FALSE(fs::exists(dir_ / "bad.csv"));
 }
 
+// `mesh` writes an OBJ of one frame: the cage at level 0 has the cage's face count, the
+// limit surface at level 1 has four quads per cage quad; bad input writes nothing.
+TEST_F(Cli, MeshExportsCageAndSubdividedSurface) {
+  const std::string scene = std::string(FACEFARM_TEST_DATA) + "/tiny.toml";
+  ASSERT_EQ(run({"mesh", scene, "--frame", "2", "--level", "0", "--out", (dir_ / "cage.obj").string()}).exit_code, 0);
+  ASSERT_EQ(run({"mesh", scene, "--frame", "2", "--level", "1", "--out", (dir_ / "l1.obj").string()}).exit_code, 0);
+  auto count = [](const fs::path& p, const std::string& prefix) {
+    std::ifstream in(p);
+    int n = 0;
+    for (std::string line; std::getline(in, line);) n += line.rfind(prefix, 0) == 0;
+    return n;
+  };
+  const int cage_faces = count(dir_ / "cage.obj", "f ");
+  EXPECT_GT(cage_faces, 1000);
+  EXPECT_GT(count(dir_ / "l1.obj", "f "), 3 * cage_faces);
+  EXPECT_EQ(count(dir_ / "l1.obj", "vn "), count(dir_ / "l1.obj", "v "));
+  EXPECT_GT(count(dir_ / "l1.obj", "usemtl "), 0);
+
+  ProcessResult bad = run({"mesh", scene, "--frame", "2", "--level", "9", "--out", (dir_ / "bad.obj").string()});
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_EQ(count_lines(bad.err), 1);
+  EXPECT_FALSE(fs::exists(dir_ / "bad.obj"));
+}
+
 TEST_F(Cli, InfoSummarisesWithoutWriting) {
   ProcessResult r = run({"info", std::string(FACEFARM_TEST_DATA) + "/tiny.toml", "--out", (dir_ / "out").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
