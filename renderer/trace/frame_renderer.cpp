@@ -60,6 +60,8 @@ struct FrameRenderer::Impl {
   AovLayout layout;
   int threads = 0;
   bool last_refit = false;
+  // Kept across frames: a new arena per frame would make the workers re-join each time.
+  std::unique_ptr<tbb::task_arena> arena;
 
   explicit Impl(const SceneSpec& s)
       : scene(s), environment(s.environment),
@@ -244,8 +246,9 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
         tbb::simple_partitioner());
   };
   if (im.threads > 0) {
-    tbb::task_arena arena(im.threads);
-    arena.execute(render_tiles);
+    if (!im.arena || im.arena->max_concurrency() != im.threads)
+      im.arena = std::make_unique<tbb::task_arena>(im.threads);
+    im.arena->execute(render_tiles);
   } else {
     render_tiles();
   }
