@@ -48,7 +48,9 @@ EmbreeScene::EmbreeScene() {
   rtcSetDeviceErrorFunction(device_, &EmbreeScene::error_callback, this);
   scene_ = rtcNewScene(device_);
   rtcSetSceneFlags(scene_, static_cast<RTCSceneFlags>(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC));
-  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_MEDIUM);
+  // LOW selects the two-level structure, the only mode in which Embree honours the
+  // per-geometry quality (REFIT for deforming meshes, HIGH for static ones).
+  rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_LOW);
   rtcCommitScene(scene_);
   check_errors("creating the scene");
 }

@@ -123,6 +123,53 @@ void BM_EmbreeIncoherentRays(benchmark::State& state) {
 }
 BENCHMARK(BM_EmbreeIncoherentRays)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// A dense UV sphere (2·nu·nv triangles) standing in for a finely subdivided head.
+anim::FrameGeometry dense_sphere(int nu, int nv) {
+  anim::FrameMesh m;
+  m.name = "dense";
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i <= nu; ++i) {
+      const double th = M_PI * j / nv, ph = 2 * M_PI * i / nu;
+      const float x = float(std::sin(th) * std::cos(ph)), y = float(std::sin(th) * std::sin(ph)), z = float(std::cos(th));
+      m.positions.insert(m.positions.end(), {0.08f * x, 0.1f * y, 0.11f * z});
+      m.normals.insert(m.normals.end(), {x, y, z});
+    }
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const std::uint32_t a = j * (nu + 1) + i, b = a + 1, c = a + nu + 1, d = c + 1;
+      m.triangles.insert(m.triangles.end(), {a, c, b, b, c, d});
+      m.parts.insert(m.parts.end(), {anim::SurfacePart::Skin, anim::SurfacePart::Skin});
+    }
+  anim::FrameGeometry g;
+  g.meshes.push_back(std::move(m));
+  return g;
+}
+
+// Per-frame geometry update: refit (same topology, vertices moved) against a full
+// rebuild (topology changed every iteration), for the head and a 200k-triangle mesh.
+void BM_SetGeometry(benchmark::State& state) {
+  const bool refit = state.range(0) == 1;
+  FrameRenderer renderer(head().scene);
+  const anim::FrameGeometry source = state.range(1) ? dense_sphere(400, 250) : head().geometry;
+  anim::FrameGeometry a = source, b = source;
+  if (!refit) {
+    b.meshes[0].triangles.resize(b.meshes[0].triangles.size() - 3);
+    b.meshes[0].parts.pop_back();
+  } else {
+    for (std::size_t i = 2; i < b.meshes[0].positions.size(); i += 3) b.meshes[0].positions[i] += 1e-3f;
+  }
+  renderer.set_geometry(a);
+  bool flip = false;
+  for (auto _ : state) {
+    renderer.set_geometry(flip ? a : b);
+    flip = !flip;
+  }
+  state.SetLabel(std::string(refit ? "refit" : "rebuild") + ", " +
+                 std::to_string(source.meshes[0].triangle_count()) + " triangles");
+}
+BENCHMARK(BM_SetGeometry)->Args({1, 0})->Args({0, 0})->Args({1, 1})->Args({0, 1})
+    ->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // Control: an embarrassingly parallel integer loop (no memory traffic, no sharing) split
 // over the same TBB arena. Its 2-vs-1 thread speedup is what the machine can give at the
 // moment of measurement (other jobs on the 2 cores lower it); the tracer's speedup is to
