@@ -152,17 +152,17 @@ TEST(FrameRenderer, InconsistentMeshIsARuntimeError) {
   EXPECT_EQ(r.render(0).at(4, 4, 3), 1.0f);
 }
 
-// Moving the vertices with unchanged topology refits; new topology rebuilds.
+// Moving the vertices with unchanged topology refits; new topology rebuilds. A sphere
+// of radius 0.1 m in front of the camera covers the centre; moved 1 m to the side by a
+// refit it must leave the view entirely (the BVH follows the vertices).
 TEST(FrameRenderer, RefitWhenTopologyIsUnchanged) {
   const SceneSpec s = small_head_scene(16, 16, 1);
   FrameRenderer r(s);
-  auto g = head_geometry(s);
+  auto g = test::single(test::uv_sphere(0.1f, {0, 0, 0.02}, 32, 16, false));
   r.set_geometry(g);
   RenderStats stats;
-  r.render(0, {}, &stats);
+  EXPECT_EQ(r.render(0, {}, &stats).at(8, 8, 3), 1.0f);
   EXPECT_FALSE(stats.refit);
-  EXPECT_EQ(r.render(0).at(8, 8, 3), 1.0f);
-  // Moved 1 m to the side (out of view) by a refit: the BVH must follow the vertices.
   for (std::size_t i = 0; i < g.meshes[0].positions.size(); i += 3) g.meshes[0].positions[i] += 1.0f;
   r.set_geometry(g);
   const Image moved = r.render(0, {}, &stats);
@@ -174,6 +174,12 @@ TEST(FrameRenderer, RefitWhenTopologyIsUnchanged) {
   r.set_geometry(g);
   r.render(0, {}, &stats);
   EXPECT_FALSE(stats.refit);
+  // The head's own meshes refit too (same topology frame to frame).
+  const auto head = head_geometry(s);
+  r.set_geometry(head);
+  r.set_geometry(head);
+  r.render(0, {}, &stats);
+  EXPECT_TRUE(stats.refit);
 }
 
 }  // namespace
