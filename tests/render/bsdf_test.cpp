@@ -87,7 +87,9 @@ TEST(Bsdf, EnergyConservation) {
       }
       const double mean = sum / n, sigma = std::sqrt(std::max(0.0, sum2 / n - mean * mean) / n);
       EXPECT_LE(mean, 1.0 + 4 * sigma) << name << " wo.z=" << wo.z;
-      if (bsdf.type == BsdfType::Diffuse) EXPECT_NEAR(mean, 0.7, 1e-5) << name;
+      if (bsdf.type == BsdfType::Diffuse) {
+        EXPECT_NEAR(mean, 0.7, 1e-5) << name;
+      }
     }
   }
   Bsdf glass;
