@@ -72,6 +72,35 @@ TEST(Integrator, WhiteFurnaceSphereEqualsEnvironment) {
   }
 }
 
+// Vertex colours replace the material by a Lambertian of that albedo (debug views): a
+// convex sphere coloured (1, 0, 0) in a uniform environment 0.5 reflects R = 0.5 and
+// G = B = 0 exactly, whatever its material says (here a conductor).
+TEST(Integrator, VertexColoursAreTheDiffuseAlbedo) {
+  SceneSpec s = bare_scene(16, 16, 16);
+  s.environment.type = "constant";
+  s.environment.colour = {0.5, 0.5, 0.5};
+  s.environment.visible_to_camera = false;
+  s.materials["other"].type = "conductor";
+  s.camera.position = {0, -0.6, 0};
+  s.camera.look_at = {0, 0, 0};
+  auto sphere = test::uv_sphere(0.12f, {0, 0, 0}, 48, 24, false);
+  for (std::size_t i = 0; i < sphere.vertex_count(); ++i) sphere.vertex_colours.insert(sphere.vertex_colours.end(), {1, 0, 0});
+  const Image img = render(s, test::single(sphere));
+  ASSERT_EQ(img.at(8, 8, 3), 1.0f);
+  EXPECT_NEAR(img.at(8, 8, 0), 0.5f, 0.05f);  // one pixel's estimate; the image mean below is tight
+  EXPECT_EQ(img.at(8, 8, 1), 0.0f);
+  EXPECT_EQ(img.at(8, 8, 2), 0.0f);
+  double sum = 0;
+  int n = 0;
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      if (img.at(x, y, 3) == 1.0f) {
+        sum += img.at(x, y, 0);
+        ++n;
+      }
+  EXPECT_NEAR(sum / n, 0.5, 0.005);  // ≈ 5σ: the furnace spread at this size is σ ≈ 0.001
+}
+
 // Glass furnace: a near-smooth dielectric sphere (ior 1.5, α = 0.002) absorbs nothing,
 // and refraction's 1/η² radiance scaling going in is undone coming out, so inside a
 // uniform environment L = 0.5 every pixel again sees 0.5. This exercises the dielectric's
