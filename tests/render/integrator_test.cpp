@@ -98,7 +98,7 @@ TEST(Integrator, VertexColoursAreTheDiffuseAlbedo) {
         sum += img.at(x, y, 0);
         ++n;
       }
-  EXPECT_NEAR(sum / n, 0.5, 0.005);  // ≈ 5σ: the furnace spread at this size is σ ≈ 0.001
+  EXPECT_NEAR(sum / n, 0.5, 0.005);  // ≈ 4σ: the 162 sphere pixels spread with σ(mean) = 0.0013
 }
 
 // Glass furnace: a near-smooth dielectric sphere (ior 1.5, α = 0.002) absorbs nothing,
