@@ -10,6 +10,7 @@
 #include "anim/head_builder.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -75,7 +76,36 @@ struct Grid {
   int vertex(int i, int j) const { return i * nu + col(j); }
 };
 
-Grid make_grid() {
+// Elevation (radians) of point (0, y, z) seen from the projection origin.
+double elevation(const HeadShape& s, double y, double z) {
+  return std::atan2(z - s.ray_origin.z, s.ray_origin.y - y);
+}
+
+// Anchor elevations of the lower face: nose tip, nostrils, stomion, gnathion. Rows of the
+// norm grid between the eyes and the neck are remapped piecewise-linearly from the norm
+// head's anchors to this head's, so the nostril and lip rows stay on their features
+// whatever the identity.
+std::array<double, 4> lower_face_anchors(const HeadShape& s) {
+  const Vec3 tip = nose_tip_centre(s);
+  return {elevation(s, tip.y - 0.0093, tip.z), elevation(s, -0.036, tip.z - 0.009),
+          elevation(s, s.stomion_y, s.stomion_z), elevation(s, -0.020, s.gnathion_z)};
+}
+
+double remap_elevation(double phi, const std::array<double, 4>& from, const std::array<double, 4>& to) {
+  // Fixed ends: the lower lid rows and the neck.
+  const std::array<double, 6> a = {-1.9 * kDeg, from[0], from[1], from[2], from[3], -62 * kDeg};
+  const std::array<double, 6> b = {-1.9 * kDeg, to[0], to[1], to[2], to[3], -62 * kDeg};
+  if (phi >= a[0] || phi <= a[5]) return phi;
+  for (int k = 0; k < 5; ++k) {
+    if (phi <= a[k] && phi >= a[k + 1]) {
+      const double t = (phi - a[k]) / (a[k + 1] - a[k]);
+      return b[k] + t * (b[k + 1] - b[k]);
+    }
+  }
+  return phi;
+}
+
+Grid make_grid(const HeadShape& shape) {
   Grid g;
   // Left-half azimuths in degrees: mouth and nose (0..en), eye fissure (en..ex), then
   // widening steps round to the back midline.
@@ -111,8 +141,10 @@ Grid make_grid() {
       {9.8, nullptr}, {11.8, nullptr}, {14.0, &g.row_brow}, {16.5, nullptr}, {19.5, nullptr},
       {23, nullptr}, {27, nullptr}, {31.5, nullptr}, {36.5, nullptr}, {42, nullptr},
       {48, nullptr}, {54, nullptr}, {60, nullptr}, {66, nullptr}};
+  const auto norm_anchors = lower_face_anchors(make_head_shape(IdentitySpec{}));
+  const auto anchors = lower_face_anchors(shape);
   for (std::size_t i = 0; i < rows.size(); ++i) {
-    g.phi.push_back(rows[i].first * kDeg);
+    g.phi.push_back(remap_elevation(rows[i].first * kDeg, norm_anchors, anchors));
     if (rows[i].second) *rows[i].second = static_cast<int>(i);
   }
   g.nv = static_cast<int>(g.phi.size());
@@ -182,7 +214,7 @@ Vec3 lid_margin(const HeadShape& s, double u, bool upper) {
 
 FaceModel build_default_head(const IdentitySpec& identity) {
   const HeadShape s = make_head_shape(identity);
-  const Grid g = make_grid();
+  const Grid g = make_grid(s);
   const Vec3 C = s.ray_origin;
   const Vec3 eye_l{s.eye_x, 0, 0};
   SkinBuilder sb;
@@ -224,9 +256,10 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     const double gb = std::max(std::pow(std::max(1 - u * u, 0.0), 0.45), 0.22);
     const double bow = std::exp(-std::pow((u - 0.2) / 0.1, 2)) - 0.6 * std::exp(-std::pow(u / 0.07, 2));
     const double corner = (j == g.col_ch) ? 1.0 : 0.0;
-    // The seam rows overlap by 0.3 mm in the cage so that the limit surfaces meet.
-    fix_pair(g.row_seam_up, j, seam - Vec3{0, 0, 0.00015});
-    fix_pair(g.row_seam_lo, j, seam + Vec3{0, 0, 0.00015});
+    // Closed lips: the seam rows 0.1 mm apart; the sharp seam crease keeps the limit
+    // surfaces there too (touching, not crossing).
+    fix_pair(g.row_seam_up, j, seam + Vec3{0, 0, 0.00005});
+    fix_pair(g.row_seam_lo, j, seam - Vec3{0, 0, 0.00005});
     fix_pair(g.row_lip_up1, j, seam + Vec3{0.0007 * corner, -0.0030 * lf * f, 0.0033 * lf * std::pow(f, 0.7)});
     aim_pair(g.row_lip_up2, j,
              seam + Vec3{0.0016 * corner, -0.0016 * lf * f, (0.0074 + 0.0011 * bow) * lf * gb});
@@ -459,10 +492,14 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     Vec3 centre{};
     for (int v : loop) centre += sb.mesh.positions[v];
     centre = centre / n;
-    auto place = [&, loop, centre](int k, int r) {
+    // The canal runs up from the rim towards the dorsum's axis just above the tip lobule,
+    // so it stays inside the nose for any nose the identity gives.
+    const Vec3 tip = nose_tip_centre(s);
+    const Vec3 inward = normalize(Vec3{centre.x, tip.y + 0.004, tip.z + 0.007} - centre);
+    auto place = [&, loop, centre, inward](int k, int r) {
       const Vec3 p0 = sb.mesh.positions[loop[k]];
-      const double shrink = r == 1 ? 0.85 : 0.45;
-      return centre + (p0 - centre) * shrink + Vec3{0, 0.0015 * r, 0.0035 * r};
+      const double shrink = r == 1 ? 0.8 : 0.4;
+      return centre + (p0 - centre) * shrink + inward * (0.0022 * r);
     };
     // Mirroring reverses the loop, so the right side starts at the mirror image of the
     // left start's predecessor: the zip quads are then exact mirror images.
@@ -488,8 +525,8 @@ FaceModel build_default_head(const IdentitySpec& identity) {
 
   // 7. Drop vertices no face uses (the centre of the nostril holes), remapping indices.
   CageMesh& skin = sb.mesh;
+  std::vector<int> remap(skin.positions.size(), -1);
   {
-    std::vector<int> remap(skin.positions.size(), -1);
     for (int v : skin.face_indices) remap[v] = 0;
     std::vector<Vec3> kept;
     for (std::size_t v = 0; v < remap.size(); ++v) {
@@ -501,6 +538,8 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     for (int& v : skin.face_indices) v = remap[v];
     for (auto& [a, b] : skin.crease_edges) { a = remap[a]; b = remap[b]; }
     skin.positions.swap(kept);
+  }
+  {
     // Named rows for the rig: the lip rows at the seam and the lid margins.
     auto row_set = [&](int i, int j0, int j1) {
       std::vector<int> out;
@@ -513,71 +552,66 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     skin.vertex_sets["eye.l.margin.lower"] = row_set(g.row_lid_lo0, g.col_en, g.col_ex);
     skin.vertex_sets["eye.r.margin.upper"] = row_set(g.row_lid_up0, -g.col_ex, -g.col_en);
     skin.vertex_sets["eye.r.margin.lower"] = row_set(g.row_lid_lo0, -g.col_ex, -g.col_en);
-    // Landmark grid vertices are remapped below through this table.
-    sb.mesh.name = "skin";
-    skin.motion = CageMesh::Motion::Skinned;
-    skin.subdivide = true;
-
-    // 8. Exact mirror symmetry: pair every vertex with its mirror image and average.
-    symmetrize(skin);
-    add_cylindrical_uvs(skin, C);
-
-    FaceModel model;
-    model.meshes.push_back(skin);
-    add_eyes_and_teeth(s, &model);
-
-    // 9. Landmarks: limit positions of chosen skin vertices.
-    const auto limit = cage_limit_positions(model.meshes[0]);
-    auto grid_limit = [&](int i, int j) { return limit[remap[g.vertex(i, j)]]; };
-    auto nearest_in_row = [&](int i, double x_target, int jmin, int jmax) {
-      int best = jmin;
-      for (int j = jmin; j <= jmax; ++j) {
-        if (std::abs(grid_limit(i, j).x - x_target) < std::abs(grid_limit(i, best).x - x_target)) best = j;
-      }
-      return best;
-    };
-    auto nearest_in_column = [&](int j, double z_target, int imin, int imax) {
-      int best = imin;
-      for (int i = imin; i <= imax; ++i) {
-        if (std::abs(grid_limit(i, j).z - z_target) < std::abs(grid_limit(best, j).z - z_target)) best = i;
-      }
-      return best;
-    };
-    auto set_pair = [&](std::string_view name_l, int i, int j) {
-      const int b = *bone_index(name_l);
-      model.landmarks[b] = grid_limit(i, j);
-      model.landmarks[mirror_bone(b)] = grid_limit(i, -j);
-    };
-    const int mid_eye = (g.col_en + g.col_ex) / 2 + ((g.col_en + g.col_ex) % 2);
-    const int up_mid = nearest_in_row(g.row_lid_up0, s.eye_x, g.col_en, g.col_ex);
-    const int lo_mid = nearest_in_row(g.row_lid_lo0, s.eye_x, g.col_en, g.col_ex);
-    (void)mid_eye;
-    set_pair("upperlid.l", g.row_lid_up0, up_mid);
-    set_pair("lowerlid.l", g.row_lid_lo0, lo_mid);
-    // Brows: on the brow row, over the medial and lateral thirds of the eye.
-    set_pair("brow.inner.l", g.row_brow, nearest_in_row(g.row_brow, s.en_x + 0.002, 0, 20));
-    set_pair("brow.outer.l", g.row_brow - 1, nearest_in_row(g.row_brow - 1, s.ex_x + 0.002, 0, 24));
-    // Cheeks: over the zygoma below the eye, and lateral to the nasolabial fold.
-    {
-      const int j1 = nearest_in_row(g.row_lid_lo0 - 5, s.eye_x + 0.004, 0, 24);
-      set_pair("cheek1.l", g.row_lid_lo0 - 5, j1);
-      const int j2 = 11;
-      set_pair("cheek2.l", nearest_in_column(j2, s.stomion_z + 0.010, 1, g.row_lid_lo0), j2);
-    }
-    set_pair("lip.corner.l", g.row_seam_up, g.col_ch);
-    set_pair("lip.upper.l", g.row_lip_up1, 5);
-    set_pair("lip.bottom.l", g.row_lip_lo1, 5);
-    model.landmarks[*bone_index("lip.upper")] = grid_limit(g.row_lip_up1, 0);
-    model.landmarks[*bone_index("lip.bottom")] = grid_limit(g.row_lip_lo1, 0);
-    // Chin: the midline point nearest the pogonion-menton curve's most anterior-inferior point.
-    model.landmarks[*bone_index("jaw")] =
-        grid_limit(nearest_in_column(0, s.gnathion_z + 0.008, 1, g.row_lip_lo2), 0);
-
-    model.reference_length_m = 2 * s.eye_x;
-    model.eye_centre_l = {s.eye_x, 0, 0};
-    model.eye_centre_r = {-s.eye_x, 0, 0};
-    return model;
   }
+  skin.name = "skin";
+  skin.motion = CageMesh::Motion::Skinned;
+  skin.subdivide = true;
+
+  // 8. Exact mirror symmetry: pair every vertex with its mirror image and average.
+  symmetrize(skin);
+  add_cylindrical_uvs(skin, C);
+
+  FaceModel model;
+  model.meshes.push_back(std::move(skin));
+  add_eyes_and_teeth(s, &model);
+  // 9. Landmarks: limit positions of chosen skin vertices.
+  const auto limit = cage_limit_positions(model.meshes[0]);
+  auto grid_limit = [&](int i, int j) { return limit[remap[g.vertex(i, j)]]; };
+  auto nearest_in_row = [&](int i, double x_target, int jmin, int jmax) {
+    int best = jmin;
+    for (int j = jmin; j <= jmax; ++j) {
+      if (std::abs(grid_limit(i, j).x - x_target) < std::abs(grid_limit(i, best).x - x_target)) best = j;
+    }
+    return best;
+  };
+  auto nearest_in_column = [&](int j, double z_target, int imin, int imax) {
+    int best = imin;
+    for (int i = imin; i <= imax; ++i) {
+      if (std::abs(grid_limit(i, j).z - z_target) < std::abs(grid_limit(best, j).z - z_target)) best = i;
+    }
+    return best;
+  };
+  auto set_pair = [&](std::string_view name_l, int i, int j) {
+    const int b = *bone_index(name_l);
+    model.landmarks[b] = grid_limit(i, j);
+    model.landmarks[mirror_bone(b)] = grid_limit(i, -j);
+  };
+  const int up_mid = nearest_in_row(g.row_lid_up0, s.eye_x, g.col_en, g.col_ex);
+  const int lo_mid = nearest_in_row(g.row_lid_lo0, s.eye_x, g.col_en, g.col_ex);
+  set_pair("upperlid.l", g.row_lid_up0, up_mid);
+  set_pair("lowerlid.l", g.row_lid_lo0, lo_mid);
+  // Brows: on the brow row, over the medial and lateral thirds of the eye.
+  set_pair("brow.inner.l", g.row_brow, nearest_in_row(g.row_brow, s.en_x + 0.002, 0, 20));
+  set_pair("brow.outer.l", g.row_brow - 1, nearest_in_row(g.row_brow - 1, s.ex_x + 0.002, 0, 24));
+  // Cheeks: over the zygoma below the eye, and lateral to the nasolabial fold.
+  {
+    const int j1 = nearest_in_row(g.row_lid_lo0 - 5, s.eye_x + 0.004, 0, 24);
+    set_pair("cheek1.l", g.row_lid_lo0 - 5, j1);
+    const int j2 = 11;
+    set_pair("cheek2.l", nearest_in_column(j2, s.stomion_z + 0.010, 1, g.row_lid_lo0), j2);
+  }
+  set_pair("lip.corner.l", g.row_seam_up, g.col_ch);
+  set_pair("lip.upper.l", g.row_lip_up1, 5);
+  set_pair("lip.bottom.l", g.row_lip_lo1, 5);
+  model.landmarks[*bone_index("lip.upper")] = grid_limit(g.row_lip_up1, 0);
+  model.landmarks[*bone_index("lip.bottom")] = grid_limit(g.row_lip_lo1, 0);
+  // Chin: the midline point nearest the pogonion-menton curve's most anterior-inferior point.
+  model.landmarks[*bone_index("jaw")] =
+      grid_limit(nearest_in_column(0, s.gnathion_z + 0.008, 1, g.row_lip_lo2), 0);
+  model.reference_length_m = 2 * s.eye_x;
+  model.eye_centre_l = {s.eye_x, 0, 0};
+  model.eye_centre_r = {-s.eye_x, 0, 0};
+  return model;
 }
 
 }  // namespace facefarm::anim
