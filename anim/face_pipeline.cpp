@@ -94,6 +94,7 @@ FacePipeline::~FacePipeline() = default;
 
 double FacePipeline::duration_seconds() const { return impl_->timeline.duration_seconds(); }
 TimelineSample FacePipeline::sample(double seconds) const { return impl_->timeline.sample(seconds); }
+const Timeline& FacePipeline::timeline() const { return impl_->timeline; }
 std::string FacePipeline::tables_hash() const { return impl_->timeline.tables_hash(); }
 const FaceModel& FacePipeline::model() const { return impl_->model; }
 int FacePipeline::subdivision_level() const { return impl_->face.subdivision_level; }

@@ -13,6 +13,7 @@
 namespace facefarm::anim {
 
 struct BonePose;  // anim/timeline.h
+class Timeline;   // anim/timeline.h
 struct FaceModel;  // anim/face_model.h
 struct CageMesh;
 
@@ -56,8 +57,11 @@ class FacePipeline {
   // The undeformed face (cages in the face frame, landmarks, eye centres).
   const FaceModel& model() const;
   int subdivision_level() const;
-  // Hash of the AU and emotion tables after overrides: in every frame's metadata.
+  // Hash of the AU and emotion tables after overrides and of the timeline's segments:
+  // in every frame's metadata.
   std::string tables_hash() const;
+  // The shot's timeline (for trajectory exports next to the frames).
+  const Timeline& timeline() const;
 
  private:
   struct Impl;

@@ -138,10 +138,15 @@ ImportedMesh read_obj(const std::filesystem::path& file) {
             resolve_index(rest.substr(s2 + 1), static_cast<int>(m.normals.size()), file, line, "normal");
         }
       }
+      // A polygon visits each vertex once (OpenSubdiv and triangulation rely on it) and
+      // has at most 64 corners, the most the subdivider triangulates.
+      if (fv.size() > 64)
+        fail_at(file, line, "f", "a face has " + std::to_string(fv.size()) + " vertices; at most 64 are supported");
       for (std::size_t k = 0; k < fv.size(); ++k)
-        if (fv[k] == fv[(k + 1) % fv.size()])
-          fail_at(file, line, "f", "a face uses vertex " + std::to_string(fv[k] + 1) +
-                                       " twice in a row (degenerate polygon)");
+        for (std::size_t j = k + 1; j < fv.size(); ++j)
+          if (fv[k] == fv[j])
+            fail_at(file, line, "f", "a face uses vertex " + std::to_string(fv[k] + 1) +
+                                         " twice (degenerate polygon)");
       if (!fuv.empty() && fuv.size() != fv.size())
         fail_at(file, line, "f", "either every corner of a face has a texture coordinate or none");
       if (current_group < 0) use_group("default", line);
@@ -339,21 +344,33 @@ ImportedMesh read_gltf(const std::filesystem::path& file) {
   };
 
   // Walk the default scene's node tree (or every root node when there is no scene).
+  // glTF requires a tree: a node index out of range or met twice on one path (a cycle)
+  // is bad input, never a crash.
+  std::vector<char> on_path(model.nodes.size(), 0);
   std::function<void(int, const std::array<double, 16>&)> visit = [&](int ni, const std::array<double, 16>& parent) {
-    const auto& node = model.nodes.at(ni);
+    if (ni < 0 || ni >= static_cast<int>(model.nodes.size()))
+      fail_at(file, 0, "nodes", "node index " + std::to_string(ni) + " out of range (" +
+                                    std::to_string(model.nodes.size()) + " nodes)");
+    if (on_path[ni]) fail_at(file, 0, "nodes[" + std::to_string(ni) + "]", "the node hierarchy has a cycle");
+    on_path[ni] = 1;
+    const auto& node = model.nodes[ni];
     const auto xf = mat_mul(parent, node_matrix(node));
+    if (node.mesh >= static_cast<int>(model.meshes.size()))
+      fail_at(file, 0, "nodes[" + std::to_string(ni) + "].mesh", "mesh index " + std::to_string(node.mesh) + " out of range");
     if (node.mesh >= 0) {
-      const auto& mesh = model.meshes.at(node.mesh);
+      const auto& mesh = model.meshes[node.mesh];
       for (std::size_t p = 0; p < mesh.primitives.size(); ++p)
         add_primitive(mesh.primitives[p], xf,
                       "meshes[" + std::to_string(node.mesh) + "].primitives[" + std::to_string(p) + "]");
     }
     for (int c : node.children) visit(c, xf);
+    on_path[ni] = 0;
   };
   const std::array<double, 16> identity{1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1};
   if (!model.scenes.empty()) {
     const int s = model.defaultScene >= 0 ? model.defaultScene : 0;
-    for (int n : model.scenes.at(s).nodes) visit(n, identity);
+    if (s >= static_cast<int>(model.scenes.size())) fail_at(file, 0, "scene", "default scene index out of range");
+    for (int n : model.scenes[s].nodes) visit(n, identity);
   } else {
     for (std::size_t i = 0; i < model.meshes.size(); ++i)
       for (std::size_t p = 0; p < model.meshes[i].primitives.size(); ++p)

@@ -47,9 +47,10 @@ std::vector<std::string> scene_overrides(const Options& o) {
   if (o.spp > 0) sets.push_back("render.spp=" + std::to_string(o.spp));
   if (o.threads >= 0) sets.push_back("render.threads=" + std::to_string(o.threads));
   if (!o.resolution.empty()) {
-    const auto x = o.resolution.find('x');
-    int w = 0, h = 0;
-    if (x == std::string::npos || std::sscanf(o.resolution.c_str(), "%dx%d", &w, &h) != 2)
+    // WIDTHxHEIGHT and nothing else; the range is checked as render.resolution.
+    long w = 0, h = 0;
+    char tail = 0;
+    if (std::sscanf(o.resolution.c_str(), "%ldx%ld%c", &w, &h, &tail) != 2)
       throw facefarm::InputError({}, "--res", "expected WIDTHxHEIGHT in pixels (e.g. 1920x1080), got \"" + o.resolution + "\"");
     sets.push_back(fmt::format("render.resolution=[{}, {}]", w, h));
   }

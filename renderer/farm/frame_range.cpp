@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
 #include <set>
 
 #include "anim/input_error.h"
@@ -9,6 +10,9 @@
 namespace facefarm {
 
 namespace {
+
+// Frame numbers are written with at least four digits; beyond this a typo is likelier.
+constexpr int kMaxFrame = 9'999'999;
 
 // Reads a non-negative integer at the front of `s`, advancing it; false if none.
 bool read_int(std::string_view& s, int* out) {
@@ -45,8 +49,8 @@ std::vector<int> parse_frame_range(const std::string& text, const std::string& f
       }
     }
     if (!item.empty()) bad("unexpected \"" + std::string(item) + "\" in \"" + item_text + "\"");
-    if (static_cast<long>(last - first) / step > 10'000'000) bad("too many frames");
-    for (int f = first; f <= last; f += step) frames.insert(f);
+    if (last > kMaxFrame) bad("frame numbers go up to " + std::to_string(kMaxFrame));
+    for (long f = first; f <= last; f += step) frames.insert(static_cast<int>(f));
     if (comma == std::string_view::npos) break;
     rest.remove_prefix(comma + 1);
   }
@@ -61,6 +65,10 @@ ChunkSpec parse_chunk(const std::string& text) {
   if (!ok || c.count < 1 || c.index < 1 || c.index > c.count)
     throw InputError({}, "--chunk", "expected K/N with 1 <= K <= N (e.g. 3/10), got \"" + text + "\"");
   return c;
+}
+
+int last_timeline_frame(double duration_s, double fps) {
+  return static_cast<int>(std::floor(duration_s * fps + 1e-9));
 }
 
 std::vector<int> frames_of_chunk(const std::vector<int>& frames, ChunkSpec chunk) {

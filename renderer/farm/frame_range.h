@@ -17,6 +17,11 @@ struct ChunkSpec {
 // Parses "K/N" with 1 <= K <= N.
 ChunkSpec parse_chunk(const std::string& text);
 
+// The last frame of a timeline: frames start at 0, frame f is at f / fps, and the last
+// one is the latest not after the end (a tolerance keeps it when duration · fps is an
+// integer up to rounding). Renders and trajectory exports both use this.
+int last_timeline_frame(double duration_s, double fps);
+
 // Chunk K of N: contiguous, sizes differ by at most one, every frame in exactly one chunk.
 std::vector<int> frames_of_chunk(const std::vector<int>& frames, ChunkSpec chunk);
 

@@ -15,10 +15,6 @@
 
 namespace facefarm {
 
-int last_timeline_frame(double duration_s, double fps) {
-  return static_cast<int>(std::lround(duration_s * fps));
-}
-
 std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& options,
                             double duration_s) {
   std::vector<int> frames;
@@ -45,6 +41,23 @@ std::filesystem::path frame_path(const SceneSpec& scene, int frame) {
          fmt::format("{}.{:04}.exr", scene.output.name, frame);
 }
 
+namespace {
+
+// The bone trajectories of the whole shot, as CSV and figures, beside its frames; of a
+// chunked farm job only the first chunk writes them, so tasks never race. A resumed job
+// with nothing left to render still writes them if they are missing.
+void export_trajectories_if_wanted(const SceneSpec& scene, const RenderJobOptions& options,
+                                   const anim::FacePipeline& face, bool only_if_missing) {
+  if (!options.export_trajectories) return;
+  if (!options.chunk.empty() && parse_chunk(options.chunk).index != 1) return;
+  const std::filesystem::path dir = scene.output.directory / scene.output.shot;
+  if (only_if_missing && std::filesystem::exists(dir / "trajectory.csv")) return;
+  const auto result = export_job_trajectories(face.timeline(), dir, scene.output.shot);
+  if (!result.warning.empty()) std::fprintf(stderr, "facefarm: warning: %s\n", result.warning.c_str());
+}
+
+}  // namespace
+
 int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
   // Everything that can reject the input is built before the first file is touched.
   const std::vector<int> frames = job_frames(scene, options);
@@ -59,7 +72,10 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
     else
       todo.push_back(f);
   }
-  if (todo.empty()) return 0;
+  if (todo.empty()) {
+    export_trajectories_if_wanted(scene, options, face, /*only_if_missing=*/true);
+    return 0;
+  }
 
   const std::filesystem::path dir = scene.output.directory / scene.output.shot;
   std::filesystem::create_directories(dir);
@@ -111,12 +127,7 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
     render_progress.end_frame(secs, frame_path(scene, f).string());
   }
   render_progress.finish();
-  // The bone trajectories of the whole shot, as CSV and figures, beside its frames;
-  // of a chunked farm job only the first chunk writes them, so tasks never race.
-  if (options.export_trajectories && (options.chunk.empty() || parse_chunk(options.chunk).index == 1)) {
-    const auto result = export_job_trajectories(anim::Timeline(scene.animation), dir, scene.output.shot);
-    if (!result.warning.empty()) std::fprintf(stderr, "facefarm: warning: %s\n", result.warning.c_str());
-  }
+  export_trajectories_if_wanted(scene, options, face, /*only_if_missing=*/false);
   return static_cast<int>(todo.size());
 }
 

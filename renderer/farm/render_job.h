@@ -20,8 +20,6 @@ struct RenderJobOptions {
 
 // The frames a job covers (after --frames and --chunk).
 std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& options);
-// The last frame of the whole timeline: round(duration * fps); frames start at 0.
-int last_timeline_frame(double duration_s, double fps);
 // output/<shot>/<name>.<frame:04>.exr
 std::filesystem::path frame_path(const SceneSpec& scene, int frame);
 

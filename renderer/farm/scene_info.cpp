@@ -4,6 +4,7 @@
 #include <fmt/ostream.h>
 
 #include "anim/face_pipeline.h"
+#include "renderer/trace/frame_renderer.h"
 #include "renderer/core/progress.h"
 
 #include <thread>
@@ -17,7 +18,10 @@ constexpr double kSamplesPerSecondPerCore = 2.0e5;
 }  // namespace
 
 void print_scene_info(const SceneSpec& scene, const RenderJobOptions& options, std::ostream& out) {
+  // Build what a render builds (face, lights, environment map), so a scene that passes
+  // `info` is one that `render` accepts.
   anim::FacePipeline face(scene.face, scene.animation);
+  const FrameRenderer renderer(scene);
   const auto frames = job_frames(scene, options);
   const auto st = face.stats();
   const auto& r = scene.render;

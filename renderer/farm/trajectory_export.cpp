@@ -1,5 +1,7 @@
 #include "renderer/farm/trajectory_export.h"
 
+#include "renderer/farm/frame_range.h"
+
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -45,9 +47,8 @@ std::vector<double> sample_times(const anim::Timeline& tl, int samples) {
   if (samples >= 2) {
     for (int i = 0; i < samples; ++i) t.push_back(d * i / (samples - 1));
   } else {
-    // Frame f is at f / fps (the render's own sampling); the tolerance keeps the last
-    // frame when duration * fps is an integer up to rounding.
-    const long frames = static_cast<long>(std::floor(d * tl.fps() + 1e-9));
+    // One row per frame of the render: frame f at f / fps.
+    const long frames = last_timeline_frame(d, tl.fps());
     for (long f = 0; f <= frames; ++f) t.push_back(static_cast<double>(f) / tl.fps());
   }
   return t;

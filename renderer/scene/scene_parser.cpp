@@ -90,10 +90,12 @@ void parse_render_section(TomlReader& r, RenderSpec& s) {
     const auto* a = n->as_array();
     if (!a || a->size() != 2 || !a->get(0)->is_integer() || !a->get(1)->is_integer())
       r.fail("resolution", "expected [width, height] in pixels, got " + describe_toml_value(*n));
-    s.width = static_cast<int>(a->get(0)->as_integer()->get());
-    s.height = static_cast<int>(a->get(1)->as_integer()->get());
-    if (s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384)
+    // Range-check the 64-bit values before narrowing them.
+    const std::int64_t w = a->get(0)->as_integer()->get(), h = a->get(1)->as_integer()->get();
+    if (w < 1 || h < 1 || w > 16384 || h > 16384)
       r.fail("resolution", "expected width and height in [1, 16384] pixels");
+    s.width = static_cast<int>(w);
+    s.height = static_cast<int>(h);
   }
   s.spp = static_cast<int>(r.integer("spp", s.spp, 1, 1 << 20));
   s.max_depth = static_cast<int>(r.integer("max_depth", s.max_depth, 1, 1024));
@@ -123,8 +125,9 @@ void parse_output_section(TomlReader& r, OutputSpec& o) {
   o.name = r.string("name", o.name);
   for (const auto* key : {"shot", "name"}) {
     const std::string& v = std::string(key) == "shot" ? o.shot : o.name;
-    if (v.empty() || v.find_first_of("/\\ ") != std::string::npos)
-      r.fail(key, "expected a non-empty name without spaces or slashes");
+    // A file-name component that stays inside the output folder and is not hidden.
+    if (v.empty() || v.front() == '.' || v.find_first_of("/\\ ") != std::string::npos)
+      r.fail(key, "expected a non-empty name without spaces or slashes, not starting with '.'");
   }
   o.compression = r.choice("compression", o.compression, {"zip", "piz", "dwaa", "none"});
   o.frames = r.string("frames", o.frames);

@@ -3,7 +3,9 @@
 // OpenImageIO) importance-sampled by (3×3-dilated) luminance × sin θ. Map convention
 // (+Z up): row 0 is straight up (+Z); the map's horizontal centre (u = 0.5) is the +Y direction — what
 // the default camera sees behind the head — and u grows toward +X (to the image's right
-// from the default camera). `rotation` turns the map about +Z (degrees, +X toward +Y).
+// from the default camera). `rotation` turns the map about +Z in degrees; positive angles carry
+// the map's centre from +Y toward +X (clockwise seen from above, i.e. −rotation by the
+// right-hand rule).
 #include <vector>
 
 #include "renderer/core/math.h"

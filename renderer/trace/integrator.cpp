@@ -28,6 +28,20 @@ Integrator::Integrator(const EmbreeScene& scene, const std::vector<AreaLight>& l
   if (has_emitters_) light_choice_ = Distribution1D(weights);
 }
 
+// Analytic lights are opaque to BSDF rays (a path ends on the first one it meets), so a
+// shadow ray toward light `li` must be blocked by any other light in between too;
+// otherwise MIS weights of the two strategies would not sum to one there.
+bool Integrator::other_light_blocks(std::size_t li, const Vec3f& origin, const Vec3f& dir,
+                                    float tmax) const {
+  for (std::size_t j = 0; j < lights_.size(); ++j) {
+    if (j == li) continue;
+    float t;
+    Rgbf le;
+    if (lights_[j].intersect(Ray{origin, dir, tmax}, &t, &le)) return true;
+  }
+  return false;
+}
+
 float Integrator::light_choice_probability(std::size_t i) const {
   return has_emitters_ ? light_choice_.discrete_probability(i) : 0.0f;
 }
@@ -143,7 +157,7 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
           const Vec3f origin = offset_ray_origin(hit.p, ng, wi);
           const float tmax = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : INFINITY;
           ++*rays;
-          if (!scene_.occluded(origin, wi, tmax)) {
+          if (!scene_.occluded(origin, wi, tmax) && !other_light_blocks(li, origin, wi, tmax)) {
             const float p_light = p_choice * pdf;
             const float w = settings_.mis ? power_heuristic(p_light, bsdf.pdf(wo, wi_local)) : 1.0f;
             radiance += beta * f * li_radiance * (w / p_light);

@@ -52,6 +52,7 @@ class Integrator {
 
   // Probability of choosing light i (i == lights.size() is the environment) for NEE.
   float light_choice_probability(std::size_t i) const;
+  bool other_light_blocks(std::size_t li, const Vec3f& origin, const Vec3f& dir, float tmax) const;
 
  private:
   const EmbreeScene& scene_;

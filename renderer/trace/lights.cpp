@@ -106,6 +106,8 @@ float AreaLight::pdf(const Vec3f& ref, const Vec3f& wi, float distance) const {
 }
 
 bool AreaLight::intersect(const Ray& ray, float* t_hit, Rgbf* radiance) const {
+  // A light that emits nothing is not there at all (as a black rect or disc already is).
+  if (is_black(radiance_)) return false;
   if (type_ == LightType::Sphere) {
     const Vec3f oc = ray.origin - centre_;
     const float b = dot(oc, ray.dir);

@@ -137,6 +137,35 @@ TEST_F(Cli, BadSceneInputExitsTwoAndWritesNothing) {
   EXPECT_EQ(count_lines(m.err), 1);
 }
 
+// Input that only a later stage can judge is still rejected up front by `info` and
+// `render` alike (exit 2, one line, nothing written).
+TEST_F(Cli, LateStageInputErrorsAreCaughtBeforeWriting) {
+  std::ofstream(dir_ / "not_an_image.exr") << "plain text";
+  std::ofstream(dir_ / "env.toml") << "[environment]\ntype = \"map\"\nmap = \"not_an_image.exr\"\n";
+  for (const char* cmd : {"info", "render"}) {
+    ProcessResult r = run({cmd, (dir_ / "env.toml").string(), "--out", (dir_ / "out").string()});
+    EXPECT_EQ(r.exit_code, 2) << cmd << ": " << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  }
+  // A glTF whose node hierarchy is a cycle.
+  std::ofstream(dir_ / "cycle.gltf") << R"({"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],)"
+                                        R"("nodes":[{"children":[1]},{"children":[0]}]})";
+  std::ofstream(dir_ / "cycle.toml") << "[face]\nsource = \"gltf\"\nmesh = \"cycle.gltf\"\n";
+  ProcessResult g = run({"info", (dir_ / "cycle.toml").string()});
+  EXPECT_EQ(g.exit_code, 2) << g.err;
+  EXPECT_NE(g.err.find("the node hierarchy has a cycle"), std::string::npos) << g.err;
+  // An OBJ polygon that revisits a vertex.
+  std::ofstream(dir_ / "degenerate.obj") << "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 1 3\n";
+  std::ofstream(dir_ / "degenerate.toml") << "[face]\nsource = \"obj\"\nmesh = \"degenerate.obj\"\n";
+  ProcessResult o = run({"info", (dir_ / "degenerate.toml").string()});
+  EXPECT_EQ(o.exit_code, 2) << o.err;
+  EXPECT_NE(o.err.find("degenerate.obj:5: f: a face uses vertex 1 twice (degenerate polygon)"), std::string::npos) << o.err;
+  // --res with trailing junk.
+  ProcessResult res = run(render_args({"--res", "64x64junk"}));
+  EXPECT_EQ(res.exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
 TEST_F(Cli, TinyRenderWritesSequenceWithMetadataAndResumes) {
   ProcessResult r = run(render_args());
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -172,6 +201,12 @@ TEST_F(Cli, TinyRenderWritesSequenceWithMetadataAndResumes) {
   EXPECT_EQ(again.exit_code, 0);
   EXPECT_EQ(fs::last_write_time(frame(2)), before);
   EXPECT_NE(again.err.find("frame 2 skipped"), std::string::npos) << again.err;
+
+  // A resumed job with nothing to render restores missing trajectory files.
+  fs::remove(dir_ / "out" / "tiny" / "trajectory.csv");
+  ASSERT_EQ(run(render_args()).exit_code, 0);
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "tiny" / "trajectory.csv"));
+  EXPECT_EQ(fs::last_write_time(frame(2)), before);
 
   // --overwrite renders again.
   ProcessResult over = run(render_args({"--overwrite", "--frames", "2"}));

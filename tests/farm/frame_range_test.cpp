@@ -33,6 +33,9 @@ TEST(FrameRange, MalformedIsInputError) {
       {"1-9y2", "unexpected \"y2\" in \"1-9y2\""},
       {"1,,2", "\"\" does not start with a frame number"},
       {"-3", "\"-3\" does not start with a frame number"},
+      {"2147483647", "frame numbers go up to 9999999"},
+      {"1-99999999x5", "frame numbers go up to 9999999"},
+      {"99999999999", "\"99999999999\" does not start with a frame number"},
   };
   for (const auto& [text, why] : cases) {
     try {
@@ -43,6 +46,15 @@ TEST(FrameRange, MalformedIsInputError) {
                 "--frames: expected a frame range like 1-100, 1-100x2 or 1,5,10-20; " + why);
     }
   }
+}
+
+// Frames 0..last with frame f at f / fps and none after the end of the timeline.
+TEST(FrameRange, LastTimelineFrame) {
+  EXPECT_EQ(last_timeline_frame(2.5, 24), 60);
+  EXPECT_EQ(last_timeline_frame(1.0, 4), 4);
+  EXPECT_EQ(last_timeline_frame(1.125, 4), 4);   // 1.25 s would be past the end
+  EXPECT_EQ(last_timeline_frame(0.1 * 3, 10), 3);  // 0.30000000000000004 * 10
+  EXPECT_EQ(last_timeline_frame(0.0, 24), 0);
 }
 
 TEST(Chunk, Parse) {
