@@ -223,21 +223,34 @@ TEST_F(Cli, ChunksCoverTheRangeOnce) {
   for (int f = 0; f <= 4; ++f) EXPECT_TRUE(frame_is_complete(frame(f))) << f;
 }
 
-// kill -9 at arbitrary moments: every *.exr present is complete, and a rerun finishes.
+// kill -9 in the middle of a run: each time after one more frame is finished (so the
+// kill lands while a later frame renders or is written), every *.exr present is
+// complete, and a rerun finishes the sequence with no temporaries left behind.
 TEST_F(Cli, KilledRenderLeavesNoPartialFrame) {
-  for (int delay_ms : {150, 400, 900}) {
-    pid_t pid = spawn(render_args({"--spp", "64", "--res", "48x48", "--frames", "0-4"}));
-    std::this_thread::sleep_for(std::chrono::milliseconds(delay_ms));
+  const auto args = render_args({"--spp", "64", "--res", "48x48", "--frames", "0-4"});
+  auto finished = [&] {
+    int n = 0;
+    if (!fs::exists(dir_ / "out" / "tiny")) return 0;
+    for (const auto& e : fs::directory_iterator(dir_ / "out" / "tiny")) n += e.path().extension() == ".exr";
+    return n;
+  };
+  for (int round = 1; round <= 3; ++round) {
+    const int target = finished() + 1;
+    pid_t pid = spawn(args);
+    // Wait (up to 60 s) for one more finished frame, then kill soon after.
+    for (int i = 0; i < 6000 && finished() < target; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    std::this_thread::sleep_for(std::chrono::milliseconds(30 * round));
     kill(pid, SIGKILL);
     wait_for(pid);
-    if (!fs::exists(dir_ / "out" / "tiny")) continue;  // killed before the first write
+    EXPECT_GE(finished(), target);
     for (const auto& e : fs::directory_iterator(dir_ / "out" / "tiny")) {
       if (e.path().extension() == ".exr") {
         EXPECT_TRUE(frame_is_complete(e.path())) << e.path();
       }
     }
   }
-  ProcessResult r = run(render_args({"--spp", "64", "--res", "48x48", "--frames", "0-4"}));
+  EXPECT_LT(finished(), 5) << "every kill came too late to interrupt the job";
+  ProcessResult r = run(args);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   int exr = 0, png = 0, other = 0;
   for (const auto& e : fs::directory_iterator(dir_ / "out" / "tiny")) {

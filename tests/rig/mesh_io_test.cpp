@@ -201,7 +201,7 @@ TEST(MeshIo, LandmarkOffTheSkinIsAnErrorNamingTheBone) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.field(), "landmarks.jaw");
-    EXPECT_NE(e.what_expected().find("mm from the nearest skin vertex"), std::string::npos) << e.what_expected();
+    EXPECT_NE(e.what_expected().find("mm from the skin surface"), std::string::npos) << e.what_expected();
   }
   s = facefarm::test::ict_face_spec();
   s.landmark_vertices["jaw"] = 26719;  // one past the last vertex
