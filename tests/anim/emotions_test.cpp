@@ -3,6 +3,8 @@
 // every error case with its message.
 #include <gtest/gtest.h>
 
+#include "anim_test_util.h"
+
 #include <functional>
 
 #include "anim/emotions.h"
@@ -10,16 +12,8 @@
 namespace facefarm::anim {
 namespace {
 
-int bone(std::string_view name) { return *bone_index(name); }
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using test::bone;
+using test::error_of;
 
 const EmotionTable& builtin() {
   static const EmotionTable t = EmotionTable::builtin(ActionUnitTable::builtin());

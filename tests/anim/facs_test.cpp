@@ -2,6 +2,8 @@
 // letters, L/R scoring, and the errors for bad codes and bad table files.
 #include <gtest/gtest.h>
 
+#include "anim_test_util.h"
+
 #include <set>
 
 #include "anim/facs.h"
@@ -9,16 +11,8 @@
 namespace facefarm::anim {
 namespace {
 
-int bone(std::string_view name) { return *bone_index(name); }
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using test::bone;
+using test::error_of;
 
 TEST(Facs, BuiltinHasThePapersFifteenAUs) {
   const auto& t = ActionUnitTable::builtin();

@@ -2,6 +2,8 @@
 // blends, AU targets, holds, purity in time, group driving, hashing and errors.
 #include <gtest/gtest.h>
 
+#include "anim_test_util.h"
+
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -12,16 +14,8 @@
 namespace facefarm::anim {
 namespace {
 
-int bone(std::string_view name) { return *bone_index(name); }
-
-std::string error_of(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const InputError& e) {
-    return e.what();
-  }
-  return "no error";
-}
+using test::bone;
+using test::error_of;
 
 const EmotionTable& table() {
   static const EmotionTable t = EmotionTable::builtin(ActionUnitTable::builtin());
