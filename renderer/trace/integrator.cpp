@@ -1,5 +1,7 @@
 #include "renderer/trace/integrator.h"
 
+#include <algorithm>
+
 namespace facefarm {
 
 Integrator::Integrator(const EmbreeScene& scene, const std::vector<AreaLight>& lights,
@@ -26,6 +28,11 @@ Integrator::Integrator(const EmbreeScene& scene, const std::vector<AreaLight>& l
   }
   has_emitters_ = active > 0;
   if (has_emitters_) light_choice_ = Distribution1D(weights);
+  for (std::size_t i = 0; i < n; ++i)
+    if (weights[i] > 0) emitters_.push_back(i);
+  sample_all_lights_ = has_emitters_ && emitters_.size() <= kSampleAllLightsLimit;
+  if (sample_all_lights_)
+    dimensions_per_vertex_ = std::max(kDimensionsPerVertex, 4 + 2 * static_cast<int>(emitters_.size()));
 }
 
 // Analytic lights are opaque to BSDF rays (a path ends on the first one it meets), so a
@@ -43,7 +50,9 @@ bool Integrator::other_light_blocks(std::size_t li, const Vec3f& origin, const V
 }
 
 float Integrator::light_choice_probability(std::size_t i) const {
-  return has_emitters_ ? light_choice_.discrete_probability(i) : 0.0f;
+  if (!has_emitters_) return 0.0f;
+  if (sample_all_lights_) return std::find(emitters_.begin(), emitters_.end(), i) != emitters_.end() ? 1.0f : 0.0f;
+  return light_choice_.discrete_probability(i);
 }
 
 Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std::uint64_t* rays) const {
@@ -122,17 +131,13 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
 
     const int vertex = depth + 1;
     if (vertex > settings_.max_depth) break;
-    sampler.set_dimension(kCameraDimensions + depth * kDimensionsPerVertex);
+    sampler.set_dimension(kCameraDimensions + depth * dimensions_per_vertex_);
     const Frame frame(ns);
     const Vec3f wo = frame.to_local(wo_world);
     const float wo_ng = dot(wo_world, ng);
 
-    // Next-event estimation: one light chosen by power, one point on it.
-    const float u_light = sampler.get_1d();
-    const Point2f u_point = sampler.get_2d();
-    if (has_emitters_) {
-      float p_choice;
-      const std::size_t li = light_choice_.sample_discrete(u_light, &p_choice);
+    // Next-event estimation: one point on light li, chosen with probability p_choice.
+    auto add_direct_light = [&](std::size_t li, float p_choice, const Point2f& u_point) {
       Vec3f wi;
       Rgbf li_radiance;
       float pdf = 0, distance = INFINITY;
@@ -147,22 +152,31 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
         pdf = ls.pdf;
         distance = ls.distance;
       }
-      if (ok && pdf > 0 && !is_black(li_radiance)) {
-        const Vec3f wi_local = frame.to_local(wi);
-        // Shading and geometric normals must agree on reflection vs transmission.
-        const bool shading_reflect = wi_local.z * wo.z > 0;
-        const bool geometric_reflect = dot(wi, ng) * wo_ng > 0;
-        const Rgbf f = shading_reflect == geometric_reflect ? bsdf.eval(wo, wi_local) : Rgbf{};
-        if (!is_black(f)) {
-          const Vec3f origin = offset_ray_origin(hit.p, ng, wi);
-          const float tmax = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : INFINITY;
-          ++*rays;
-          if (!scene_.occluded(origin, wi, tmax) && !other_light_blocks(li, origin, wi, tmax)) {
-            const float p_light = p_choice * pdf;
-            const float w = settings_.mis ? power_heuristic(p_light, bsdf.pdf(wo, wi_local)) : 1.0f;
-            radiance += beta * f * li_radiance * (w / p_light);
-          }
-        }
+      if (!ok || pdf <= 0 || is_black(li_radiance)) return;
+      const Vec3f wi_local = frame.to_local(wi);
+      // Shading and geometric normals must agree on reflection vs transmission.
+      const bool shading_reflect = wi_local.z * wo.z > 0;
+      const bool geometric_reflect = dot(wi, ng) * wo_ng > 0;
+      const Rgbf f = shading_reflect == geometric_reflect ? bsdf.eval(wo, wi_local) : Rgbf{};
+      if (is_black(f)) return;
+      const Vec3f origin = offset_ray_origin(hit.p, ng, wi);
+      const float tmax = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : INFINITY;
+      ++*rays;
+      if (scene_.occluded(origin, wi, tmax) || other_light_blocks(li, origin, wi, tmax)) return;
+      const float p_light = p_choice * pdf;
+      const float w = settings_.mis ? power_heuristic(p_light, bsdf.pdf(wo, wi_local)) : 1.0f;
+      radiance += beta * f * li_radiance * (w / p_light);
+    };
+    if (sample_all_lights_) {
+      // Every emitter, one point each.
+      for (std::size_t li : emitters_) add_direct_light(li, 1.0f, sampler.get_2d());
+    } else {
+      const float u_light = sampler.get_1d();
+      const Point2f u_point = sampler.get_2d();
+      if (has_emitters_) {
+        float p_choice;
+        const std::size_t li = light_choice_.sample_discrete(u_light, &p_choice);
+        add_direct_light(li, p_choice, u_point);
       }
     }
 

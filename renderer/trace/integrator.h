@@ -38,9 +38,14 @@ struct PrimaryHit {
   int material = -1;
 };
 
-// Sampler dimensions used per scattering vertex (fixed, so an event always draws the
-// same dimensions): light choice, light point (2), lobe choice, direction (2), roulette.
+// Sampler dimensions used per scattering vertex when one light is chosen (fixed, so an
+// event always draws the same dimensions): light choice, light point (2), lobe choice,
+// direction (2), roulette. With every light sampled: a light point (2) per emitter, then
+// lobe, direction (2) and roulette.
 constexpr int kDimensionsPerVertex = 7;
+// Up to this many emitters NEE samples every one of them at each vertex (studio scenes:
+// no selection noise between a lit key and an occluded rim); beyond it one is chosen.
+constexpr std::size_t kSampleAllLightsLimit = 8;
 
 class Integrator {
  public:
@@ -62,6 +67,9 @@ class Integrator {
   PathSettings settings_;
   Distribution1D light_choice_;
   bool has_emitters_ = false;
+  std::vector<std::size_t> emitters_;   // indices with power > 0 (lights, then environment)
+  bool sample_all_lights_ = false;
+  int dimensions_per_vertex_ = kDimensionsPerVertex;
 };
 
 }  // namespace facefarm

@@ -235,6 +235,35 @@ TEST(Integrator, EveryLightTypeMatchesClosedFormWithAndWithoutMis) {
   }
 }
 
+// Several lights at once (every emitter sampled per vertex): the same floor under the
+// 0.6 m rect light above and a sphere light of radius a = 0.1 m off to the side at
+// (0.4, 0, 0.3) — distance d = 0.5, cos θ = 0.6, fully above the horizon, so its
+// irradiance is exactly πLe (a/d)² cos θ; neither light occludes the other from the
+// patch. Floor radiance = ρ·Le·(4F(0.6, 0.6) + 0.024), with MIS on and off.
+TEST(Integrator, TwoLightsAddUpWithAndWithoutMis) {
+  const double rho = 0.5, le = 3, h = 0.5;
+  const double expected = rho * le * (4 * corner_form_factor(0.3 / h, 0.3 / h) + 0.04 * 0.6);
+  for (bool mis : {true, false}) {
+    SceneSpec s = floor_scene(64);
+    s.render.mis = mis;
+    LightSpec rect;
+    rect.type = "rect";
+    rect.position = {0, 0, h};
+    rect.look_at = {0, 0, 0};
+    rect.width_m = rect.height_m = 0.6;
+    rect.intensity = le;
+    LightSpec sphere;
+    sphere.type = "sphere";
+    sphere.position = {0.4, 0, 0.3};
+    sphere.radius_m = 0.1;
+    sphere.intensity = le;
+    s.lights = {rect, sphere};
+    const Measured m = measure(render(s, test::single(floor_quad(2))));
+    report(std::string("rect + sphere mis=") + (mis ? "on" : "off"), m, expected);
+    EXPECT_NEAR(m.mean, expected, 4 * m.sigma + 5e-4 * expected) << "mis=" << mis;
+  }
+}
+
 // Environment-map lighting of the same floor: a lat-long map that varies only with
 // longitude (one bright 1/8 sector of 40, the rest 0.25) irradiates an upward plane with
 // E = ∫∫ L(φ) cos θ sin θ dθ dφ = π·mean_φ(L) (bilinear filtering in φ keeps the mean),
