@@ -13,6 +13,8 @@ std::string_view surface_part_name(SurfacePart part) {
   return kPartNames.at(static_cast<int>(part));
 }
 
+std::vector<std::string> surface_part_names() { return {kPartNames.begin(), kPartNames.end()}; }
+
 bool parse_surface_part(std::string_view name, SurfacePart* out) {
   for (std::size_t i = 0; i < kPartNames.size(); ++i) {
     if (kPartNames[i] == name) {

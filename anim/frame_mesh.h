@@ -26,6 +26,8 @@ enum class SurfacePart : std::uint8_t {
 std::string_view surface_part_name(SurfacePart part);
 // Parses "skin", "lips", "sclera", ...; false when the name is unknown.
 bool parse_surface_part(std::string_view name, SurfacePart* out);
+// Every part's name, in SurfacePart order (for validating scene keys).
+std::vector<std::string> surface_part_names();
 
 struct FrameMesh {
   std::string name;                 // "head", "eye.l", ...

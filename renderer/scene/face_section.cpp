@@ -1,7 +1,17 @@
 #include "anim/bones.h"
+#include "anim/frame_mesh.h"
 #include "renderer/scene/sections.h"
 
 namespace facefarm {
+
+namespace {
+// A file's faces may map to any surface part, or to "none" (left out).
+const std::vector<std::string> kPartChoices = [] {
+  auto names = anim::surface_part_names();
+  names.push_back("none");
+  return names;
+}();
+}  // namespace
 
 // [face]: which head and how it is rigged and subdivided.
 void parse_face_section(TomlReader& r, anim::FaceSpec& f) {
@@ -41,7 +51,7 @@ void parse_face_section(TomlReader& r, anim::FaceSpec& f) {
   if (auto parts = r.table("parts")) {
     for (const auto& key : parts->keys()) {
       const std::string part = parts->choice(
-          key, "", {"skin", "lips", "sclera", "iris", "pupil", "cornea", "mouth", "teeth", "other", "none"});
+          key, "", kPartChoices);
       f.part_map[key] = part;
     }
     parts->finish();
@@ -53,7 +63,7 @@ void parse_face_section(TomlReader& r, anim::FaceSpec& f) {
     range.first = static_cast<long>(pr.integer("first", 0, 0, 100000000));
     range.last = static_cast<long>(pr.integer("last", range.first, 0, 100000000));
     if (range.last < range.first) pr.fail("last", "expected last >= first");
-    range.part = pr.choice("part", "", {"skin", "lips", "sclera", "iris", "pupil", "cornea", "mouth", "teeth", "other", "none"});
+    range.part = pr.choice("part", "", kPartChoices);
     pr.finish();
     f.part_ranges.push_back(range);
   }

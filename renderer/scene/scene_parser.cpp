@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include "anim/frame_mesh.h"
 #include "anim/hash.h"
 #include "renderer/scene/sections.h"
 
@@ -284,12 +285,15 @@ SceneSpec build_scene(const toml::table& doc, const std::string& name,
     }
     r->finish();
   }
-  for (const char* part : {"skin", "lips", "sclera", "iris", "pupil", "cornea", "mouth", "teeth", "other"})
-    s.part_materials[part] = part;
+  for (const auto& part : anim::surface_part_names()) s.part_materials[part] = part;
   if (auto r = top.table("parts")) {
+    const auto names = anim::surface_part_names();
+    std::string part_list;  // "skin, lips, ... or other"
+    for (std::size_t i = 0; i < names.size(); ++i)
+      part_list += (i == 0 ? "" : i + 1 == names.size() ? " or " : ", ") + names[i];
     for (const auto& key : r->keys()) {
       if (!s.part_materials.count(key))
-        r->fail(key, "unknown surface part; expected skin, lips, sclera, iris, pupil, cornea, mouth, teeth or other");
+        r->fail(key, "unknown surface part; expected " + part_list);
       const std::string mat = r->string(key, "");
       if (!s.materials.count(mat)) r->fail(key, "no material named \"" + mat + "\" in [materials]");
       s.part_materials[key] = mat;
