@@ -5,6 +5,7 @@
 #include <string_view>
 
 #include "anim/bones.h"
+#include "anim/emotions.h"
 #include "anim/input_error.h"
 
 namespace facefarm::anim::test {
@@ -19,6 +20,12 @@ inline std::string error_of(const std::function<void()>& f) {
     return e.what();
   }
   return "no error";
+}
+
+// The built-in emotion table over the built-in AU table, built once per test binary.
+inline const EmotionTable& builtin_emotions() {
+  static const EmotionTable t = EmotionTable::builtin(ActionUnitTable::builtin());
+  return t;
 }
 
 }  // namespace facefarm::anim::test

@@ -14,18 +14,15 @@ namespace {
 
 using test::bone;
 using test::error_of;
+using test::builtin_emotions;
 
-const EmotionTable& builtin() {
-  static const EmotionTable t = EmotionTable::builtin(ActionUnitTable::builtin());
-  return t;
-}
 
 const std::vector<std::string> kSix = {"joy", "sadness", "surprise", "fear", "anger", "disgust"};
 
 TEST(Emotions, BuiltinHasSixEmotionsAndNeutral) {
-  EXPECT_EQ(builtin().emotions().size(), 7u);
-  for (const auto& e : kSix) EXPECT_NE(builtin().find(e), nullptr) << e;
-  const Emotion& n = *builtin().find("neutral");
+  EXPECT_EQ(builtin_emotions().emotions().size(), 7u);
+  for (const auto& e : kSix) EXPECT_NE(builtin_emotions().find(e), nullptr) << e;
+  const Emotion& n = *builtin_emotions().find("neutral");
   EXPECT_TRUE(n.action_units.empty());
   for (const auto& row : n.coord)
     for (const auto& p : row) EXPECT_EQ(p.u, 0.0);
@@ -38,7 +35,7 @@ TEST(Emotions, PrototypesContainTheirAUs) {
       {"fear", {1, 2, 4, 5, 7, 20, 26}}, {"anger", {4, 5, 7, 23}}, {"disgust", {9, 15}}};
   for (const auto& [name, aus] : required) {
     std::set<int> have;
-    for (const auto& r : builtin().find(name)->action_units) have.insert(r.number);
+    for (const auto& r : builtin_emotions().find(name)->action_units) have.insert(r.number);
     for (int au : aus) EXPECT_TRUE(have.count(au)) << name << " lacks AU" << au;
   }
 }
@@ -47,7 +44,7 @@ TEST(Emotions, PrototypesContainTheirAUs) {
 // fraction, recomputed here from the raw AU table.
 TEST(Emotions, EveryEmotionsUIsItsAUSum) {
   const ActionUnitTable& aus = ActionUnitTable::builtin();
-  for (const auto& [name, e] : builtin().emotions()) {
+  for (const auto& [name, e] : builtin_emotions().emotions()) {
     for (int b = 0; b < kBoneCount; ++b)
       for (int k = 0; k < 3; ++k) {
         double sum = 0;
@@ -59,14 +56,14 @@ TEST(Emotions, EveryEmotionsUIsItsAUSum) {
       }
   }
   // One value by hand: joy = 6C 12E 25B, lip.corner.l.z = 0.6*0 + 1.0*0.10 + 0.4*(-0.005).
-  EXPECT_DOUBLE_EQ(builtin().find("joy")->coord[bone("lip.corner.l")][2].u, 0.10 - 0.002);
+  EXPECT_DOUBLE_EQ(builtin_emotions().find("joy")->coord[bone("lip.corner.l")][2].u, 0.10 - 0.002);
 }
 
 // Paper: "the coordinate of depth (in our case Y) has very small value".
 TEST(Emotions, DepthMovesLittle) {
   for (const auto& name : kSix) {
     double max_y = 0, max_xz = 0;
-    for (const auto& row : builtin().find(name)->coord) {
+    for (const auto& row : builtin_emotions().find(name)->coord) {
       max_y = std::max(max_y, std::abs(row[1].u));
       max_xz = std::max({max_xz, std::abs(row[0].u), std::abs(row[2].u)});
     }
@@ -146,7 +143,7 @@ TEST(Emotions, TableErrorsNameEmotionBoneAndCoordinate) {
 }
 
 TEST(Emotions, OverridesPerEmotionGroupBoneCoordinate) {
-  EmotionTable t = builtin();
+  EmotionTable t = builtin_emotions();
   const int lc = bone("lip.corner.l");
   TimingOverrideSpec o;
   o.emotion = "joy";
@@ -158,9 +155,9 @@ TEST(Emotions, OverridesPerEmotionGroupBoneCoordinate) {
   t.apply_override(o);
   EXPECT_DOUBLE_EQ(t.find("joy")->coord[lc][2].t_d, 0.3);
   EXPECT_DOUBLE_EQ(t.find("joy")->coord[lc][2].u, 0.2);
-  EXPECT_DOUBLE_EQ(t.find("joy")->coord[lc][0].t_d, builtin().find("joy")->coord[lc][0].t_d);  // x untouched
-  EXPECT_DOUBLE_EQ(t.find("sadness")->coord[lc][2].t_d, builtin().find("sadness")->coord[lc][2].t_d);
-  EXPECT_NE(t.canonical_text(), builtin().canonical_text());
+  EXPECT_DOUBLE_EQ(t.find("joy")->coord[lc][0].t_d, builtin_emotions().find("joy")->coord[lc][0].t_d);  // x untouched
+  EXPECT_DOUBLE_EQ(t.find("sadness")->coord[lc][2].t_d, builtin_emotions().find("sadness")->coord[lc][2].t_d);
+  EXPECT_NE(t.canonical_text(), builtin_emotions().canonical_text());
 
   // A group: one (t_d, t_s) for every member, each keeping its own u.
   TimingOverrideSpec g;
@@ -176,14 +173,14 @@ TEST(Emotions, OverridesPerEmotionGroupBoneCoordinate) {
         EXPECT_DOUBLE_EQ(t.find(e)->coord[b][k].t_d, 0.05);
         EXPECT_DOUBLE_EQ(t.find(e)->coord[b][k].t_s, 0.25);
       }
-  EXPECT_DOUBLE_EQ(t.find("fear")->coord[bone("cheek2.l")][0].u, builtin().find("fear")->coord[bone("cheek2.l")][0].u);
+  EXPECT_DOUBLE_EQ(t.find("fear")->coord[bone("cheek2.l")][0].u, builtin_emotions().find("fear")->coord[bone("cheek2.l")][0].u);
   EXPECT_DOUBLE_EQ(t.find("fear")->coord[bone("lip.corner.l")][1].t_s, 0.25);  // y too: coordinate = all
 }
 
 // drive_group = the same (t_d, t_s) set on each member bone separately.
 TEST(Emotions, DriveGroupEqualsDrivingEachMember) {
   for (int g = 1; g <= kGroupCount; ++g) {
-    EmotionTable by_group = builtin(), by_member = builtin();
+    EmotionTable by_group = builtin_emotions(), by_member = builtin_emotions();
     by_group.drive_group("surprise", g, 0.25, 0.35);
     for (int b : group_bones(g - 1)) {
       TimingOverrideSpec o;
@@ -195,19 +192,19 @@ TEST(Emotions, DriveGroupEqualsDrivingEachMember) {
       by_member.apply_override(o);
     }
     EXPECT_EQ(by_group.canonical_text(), by_member.canonical_text()) << g;
-    EXPECT_NE(by_group.canonical_text(), builtin().canonical_text()) << g;
+    EXPECT_NE(by_group.canonical_text(), builtin_emotions().canonical_text()) << g;
     for (int b : group_bones(g - 1))
       for (int k = 0; k < 3; ++k)
-        EXPECT_EQ(by_group.find("surprise")->coord[b][k].u, builtin().find("surprise")->coord[b][k].u);
+        EXPECT_EQ(by_group.find("surprise")->coord[b][k].u, builtin_emotions().find("surprise")->coord[b][k].u);
   }
-  EmotionTable t = builtin();
+  EmotionTable t = builtin_emotions();
   EXPECT_EQ(error_of([&] { t.drive_group("joy", 2, 0.6, 0.5); }),
             "joy.lowerlid.l.x: t_d + t_s must be < 1 (movement time t_c = 1 - t_d - t_s > 0), got t_d = 0.6 and "
             "t_s = 0.5");
 }
 
 TEST(Emotions, OverrideErrorsNameEmotionBoneAndCoordinate) {
-  EmotionTable t = builtin();
+  EmotionTable t = builtin_emotions();
   TimingOverrideSpec o;
   o.emotion = "joy";
   o.scope = "bone";

@@ -16,11 +16,8 @@ namespace {
 
 using test::bone;
 using test::error_of;
+using test::builtin_emotions;
 
-const EmotionTable& table() {
-  static const EmotionTable t = EmotionTable::builtin(ActionUnitTable::builtin());
-  return t;
-}
 
 SegmentSpec to(std::string emotion, double duration = 1.0, double alpha = 1.0) {
   SegmentSpec s;
@@ -48,7 +45,7 @@ TEST(Timeline, NeutralToEmotionFollowsEquationOne) {
   const Timeline tl(spec_of({to("joy", 2.0)}));
   EXPECT_DOUBLE_EQ(tl.duration_seconds(), 2.0);
   const int lc = bone("lip.corner.l");
-  const TrajectoryParams p = table().find("joy")->coord[lc][2];  // t_d 0, t_s 0.15
+  const TrajectoryParams p = builtin_emotions().find("joy")->coord[lc][2];  // t_d 0, t_s 0.15
   EXPECT_EQ(tl.pose_at(0).offset[lc].z, 0.0);
   EXPECT_DOUBLE_EQ(tl.pose_at(2.0).offset[lc].z, p.u);
   // Normalised t = seconds / 2; at the movement midpoint the bone is half way.
@@ -57,7 +54,7 @@ TEST(Timeline, NeutralToEmotionFollowsEquationOne) {
   for (double s : {0.1, 0.7, 1.3, 1.9})
     for (int b = 0; b < kBoneCount; ++b)
       for (int k = 0; k < 3; ++k)
-        EXPECT_DOUBLE_EQ(tl.pose_at(s).offset[b][k], q_hat(s / 2.0, table().find("joy")->coord[b][k]));
+        EXPECT_DOUBLE_EQ(tl.pose_at(s).offset[b][k], q_hat(s / 2.0, builtin_emotions().find("joy")->coord[b][k]));
   // After the end the pose stays at the target (clamped).
   EXPECT_EQ(tl.pose_at(5.0).offset[lc], tl.pose_at(2.0).offset[lc]);
   EXPECT_EQ(tl.pose_at(-1.0).offset[lc], Vec3{});
@@ -66,7 +63,7 @@ TEST(Timeline, NeutralToEmotionFollowsEquationOne) {
 TEST(Timeline, AlphaScalesTheSegmentsDisplacement) {
   const Timeline tl(spec_of({to("surprise", 1.0, 0.5), to("neutral", 1.0)}));
   const int jaw = bone("jaw");
-  const double u = table().find("surprise")->coord[jaw][2].u;
+  const double u = builtin_emotions().find("surprise")->coord[jaw][2].u;
   EXPECT_DOUBLE_EQ(tl.pose_at(1.0).offset[jaw].z, 0.5 * u);
   EXPECT_DOUBLE_EQ(tl.segments()[1].coord[jaw][2].start, 0.5 * u);
   EXPECT_DOUBLE_EQ(tl.segments()[1].coord[jaw][2].p.u, -0.5 * u);  // back from where it got
@@ -80,8 +77,8 @@ TEST(Timeline, EmotionToEmotionAndBackToNeutral) {
   const auto& segs = tl.segments();
   ASSERT_EQ(segs.size(), 3u);
   const int lc = bone("lip.corner.l");
-  const Emotion& joy = *table().find("joy");
-  const Emotion& sur = *table().find("surprise");
+  const Emotion& joy = *builtin_emotions().find("joy");
+  const Emotion& sur = *builtin_emotions().find("surprise");
   EXPECT_EQ(segs[1].from_state, "joy");
   EXPECT_EQ(segs[1].to_state, "surprise");
   EXPECT_EQ(segs[1].timing_from, "surprise");
@@ -114,8 +111,8 @@ TEST(Timeline, BlendsMixTargetsAndTimings) {
   SegmentSpec blend;
   blend.target = {{"joy", "", 0.7}, {"surprise", "", 0.3}};
   const Timeline tl(spec_of({blend}));
-  const Emotion& j = *table().find("joy");
-  const Emotion& s = *table().find("surprise");
+  const Emotion& j = *builtin_emotions().find("joy");
+  const Emotion& s = *builtin_emotions().find("surprise");
   EXPECT_EQ(tl.segments()[0].to_state, "0.7*joy+0.3*surprise");
   for (int b = 0; b < kBoneCount; ++b)
     for (int k = 0; k < 3; ++k) {
@@ -143,7 +140,7 @@ TEST(Timeline, ActionUnitTargets) {
   EXPECT_DOUBLE_EQ(tl.pose_at(1.0).offset[l].x, 0.6 * ActionUnitTable::builtin().find(12)->displacement[l].x);
   EXPECT_EQ(tl.pose_at(1.0).offset[r], Vec3{});
   EXPECT_EQ(tl.segments()[0].to_state, "L12C");
-  EXPECT_DOUBLE_EQ(tl.segments()[0].coord[l][0].p.t_d, table().find("neutral")->coord[l][0].t_d);
+  EXPECT_DOUBLE_EQ(tl.segments()[0].coord[l][0].p.t_d, builtin_emotions().find("neutral")->coord[l][0].t_d);
 }
 
 // The pose is a pure function of time: any frame, any order, any instance.
@@ -193,7 +190,7 @@ TEST(Timeline, GroupDrivingEqualsDrivingEachMember) {
   // The group moves as one function: at the member's midpoint 0.45 every member is at u/2.
   for (int b : group_bones(2))
     for (int k = 0; k < 3; ++k)
-      EXPECT_NEAR(a.pose_at(0.45).offset[b][k], table().find("joy")->coord[b][k].u / 2, 1e-15);
+      EXPECT_NEAR(a.pose_at(0.45).offset[b][k], builtin_emotions().find("joy")->coord[b][k].u / 2, 1e-15);
 }
 
 TEST(Timeline, SegmentOverrides) {
