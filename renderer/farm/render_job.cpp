@@ -15,25 +15,21 @@
 
 namespace facefarm {
 
-std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& options,
-                            double duration_s) {
+std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& options) {
   std::vector<int> frames;
   if (!options.frames.empty()) {
     frames = parse_frame_range(options.frames, "--frames");
   } else if (!scene.output.frames.empty()) {
     frames = parse_frame_range(scene.output.frames, "output.frames");
   } else {
-    const int last = last_timeline_frame(duration_s, scene.animation.fps);
+    // The whole timeline, from the spec alone: no face needs to be built to know it.
+    double duration = 0;
+    for (const auto& s : scene.animation.timeline) duration += s.duration_s;
+    const int last = last_timeline_frame(duration, scene.animation.fps);
     for (int f = 0; f <= last; ++f) frames.push_back(f);
   }
   if (!options.chunk.empty()) frames = frames_of_chunk(frames, parse_chunk(options.chunk));
   return frames;
-}
-
-std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& options) {
-  double duration = 0;
-  for (const auto& s : scene.animation.timeline) duration += s.duration_s;
-  return job_frames(scene, options, duration);
 }
 
 std::filesystem::path frame_path(const SceneSpec& scene, int frame) {
