@@ -227,7 +227,9 @@ TEST_F(Cli, ChunksCoverTheRangeOnce) {
 // kill lands while a later frame renders or is written), every *.exr present is
 // complete, and a rerun finishes the sequence with no temporaries left behind.
 TEST_F(Cli, KilledRenderLeavesNoPartialFrame) {
-  const auto args = render_args({"--spp", "64", "--res", "48x48", "--frames", "0-4"});
+  // 512 spp makes a frame take ~0.5-1 s, long against the 30-90 ms kill delay, so the
+  // kill always lands inside a later frame however fast the machine is.
+  const auto args = render_args({"--spp", "512", "--res", "48x48", "--frames", "0-4"});
   auto finished = [&] {
     int n = 0;
     if (!fs::exists(dir_ / "out" / "tiny")) return 0;
