@@ -1,6 +1,7 @@
 #include "renderer/farm/trajectory_export.h"
 
 #include "renderer/farm/frame_range.h"
+#include "renderer/io/exr_writer.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -54,11 +55,13 @@ std::vector<double> sample_times(const anim::Timeline& tl, int samples) {
   return t;
 }
 
-// Writes via `emit` into file.tmp, then renames: no half-written CSV survives a crash.
+// Writes via `emit` into a temporary beside `file`, then renames: no half-written CSV survives a crash.
 template <class Emit>
 void write_atomically(const std::filesystem::path& file, Emit emit) {
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
-  const std::filesystem::path tmp = file.string() + ".tmp";
+  // Hidden and tagged with the pid (as for frames), so two processes writing the same
+  // CSV — farm tasks, parallel tests — never share a temporary.
+  const std::filesystem::path tmp = temporary_path_for(file);
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     if (!out) throw std::runtime_error("cannot write " + tmp.string());
