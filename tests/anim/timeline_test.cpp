@@ -1,6 +1,7 @@
 // The timeline: segments A -> B with u = B - A, alpha scaling, which timing applies,
 // blends, AU targets, holds, purity in time, group driving, hashing and errors.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include "anim_test_util.h"
 
@@ -280,7 +281,7 @@ duration = 1
 
 // The scene keys action_units_table / emotions_table replace the built-in tables.
 TEST(Timeline, UserTablesReplaceTheBuiltIns) {
-  const auto dir = std::filesystem::temp_directory_path() / "facefarm_user_tables";
+  const auto dir = std::filesystem::temp_directory_path() / ("facefarm_user_tables_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   {
     std::ofstream(dir / "aus.toml") << "[AU10]\nname = \"Upper Lip Raiser\"\n"

@@ -7,6 +7,7 @@
 //   are symmetric.
 // Set FACEFARM_TRAJECTORY_DIR to keep the CSVs (scripts/plot_trajectories.py reads them).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -85,7 +86,8 @@ Exported export_emotion(const std::string& emotion) {
   // The file variants (atomic writes) into a kept or a temporary folder.
   const char* keep = std::getenv("FACEFARM_TRAJECTORY_DIR");
   const auto dir = keep ? std::filesystem::path(keep)
-                        : std::filesystem::temp_directory_path() / "facefarm_timing_claims";
+                        : std::filesystem::temp_directory_path() /
+                              ("facefarm_timing_claims_" + std::to_string(::getpid()));
   write_trajectory_csv(tl, {}, dir / (emotion + ".csv"));
   write_segment_table_csv(tl, {}, dir / (emotion + "_segments.csv"));
   if (keep) write_trajectory_csv(tl, {}, dir / (emotion + "_fine.csv"), 1001);  // smooth curves for figures
@@ -265,7 +267,7 @@ TEST(TrajectoryExport, SelectionAndErrors) {
 TEST(TrajectoryExport, JobFolderGetsCsvAndPlots) {
   const SceneSpec scene = load_scene(std::filesystem::path(FACEFARM_SOURCE_DIR) / "scenes/emotions/joy.toml");
   const anim::Timeline tl(scene.animation);
-  const auto dir = std::filesystem::temp_directory_path() / "facefarm_job_trajectories";
+  const auto dir = std::filesystem::temp_directory_path() / ("facefarm_job_trajectories_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   const TrajectoryExportResult r = export_job_trajectories(tl, dir, "joy");
   EXPECT_TRUE(std::filesystem::exists(dir / "trajectory.csv"));

@@ -1,5 +1,6 @@
 // Smoke and determinism tests of the whole FrameRenderer on the default scene's head.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cstring>
 
@@ -106,7 +107,7 @@ TEST(FrameRenderer, ExrPixelsIdenticalForOneAndTwoThreads) {
   const SceneSpec s = small_head_scene(32, 24, 4, {"render.aovs=[\"albedo\",\"Z\",\"variance\"]"});
   FrameRenderer r(s);
   r.set_geometry(head_geometry(s));
-  const auto dir = std::filesystem::temp_directory_path() / "facefarm_render_determinism";
+  const auto dir = std::filesystem::temp_directory_path() / ("facefarm_render_determinism_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   for (bool half : {false, true}) {
     ExrOptions options;

@@ -5,6 +5,7 @@
 // < 4σ (a false alarm once in ~16,000 runs; deterministic seeds make it reproducible) plus
 // any stated deterministic bias (tessellation, pixel footprint).
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -270,7 +271,7 @@ TEST(Integrator, TwoLightsAddUpWithAndWithoutMis) {
 // so the floor radiance is ρ·mean_φ(L) = 0.5·(40/8 + 0.25·7/8) = 2.609375. The map's
 // importance sampling (MIS on) and BSDF sampling alone (MIS off) must both reach it.
 std::filesystem::path write_sector_map() {
-  const auto path = std::filesystem::temp_directory_path() / "facefarm_sector_map.exr";
+  const auto path = std::filesystem::temp_directory_path() / ("facefarm_sector_map_" + std::to_string(::getpid()) + ".exr");
   const int w = 64, h = 32;
   std::vector<float> px(w * h * 3);
   for (int y = 0; y < h; ++y)

@@ -2,6 +2,7 @@
 // (which uses intersect() to find the hit distance, so the two must agree), and
 // closed-form checks of area and power.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <filesystem>
 
@@ -88,7 +89,7 @@ TEST(Lights, OneSidedEmissionAreaAndPower) {
 }
 
 std::filesystem::path write_test_map(int w, int h) {
-  const auto path = std::filesystem::temp_directory_path() / "facefarm_lights_test_map.exr";
+  const auto path = std::filesystem::temp_directory_path() / ("facefarm_lights_test_map_" + std::to_string(::getpid()) + ".exr");
   std::vector<float> px(static_cast<std::size_t>(w) * h * 3);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {

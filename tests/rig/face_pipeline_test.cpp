@@ -1,4 +1,5 @@
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 
@@ -74,7 +75,7 @@ TEST(FacePipeline, IctHeadAtLevelOneWithEveryCage) {
 }
 
 TEST(MeshExport, ObjRoundTripsCageAndSubdividedMesh) {
-  const auto dir = std::filesystem::temp_directory_path() / "facefarm_rig_test";
+  const auto dir = std::filesystem::temp_directory_path() / ("facefarm_rig_test_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   const fa::FaceSpec spec = facefarm::test::builtin_face_spec(1);
   fa::FacePipeline p(spec, {});
