@@ -1,6 +1,9 @@
 # facefarm_anim: the face and its animation, from scene sections to a triangle
 # mesh per frame. Never links Embree or anything from renderer/.
-file(GLOB FACEFARM_ANIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# One folder per subsystem: core (small shared types), model (the paper's trajectory
+# model and its tables), head (the built-in head generator), import (OBJ/glTF in,
+# OBJ out), rig (bones' skin weights, skinning, subdivision, the per-frame pipeline).
+file(GLOB_RECURSE FACEFARM_ANIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 
 # The AU and emotion tables are compiled into the library, so the binary works from
 # any folder; users replace them with a scene key instead of editing the install.

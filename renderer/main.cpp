@@ -8,8 +8,8 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
-#include "anim/input_error.h"
-#include "anim/mesh_export.h"
+#include "anim/core/input_error.h"
+#include "anim/import/mesh_export.h"
 #include <toml++/toml.h>
 
 #include "renderer/farm/render_job.h"

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <cstdint>
 
-#include "anim/vec3.h"
+#include "anim/core/vec3.h"
 
 namespace facefarm {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 #include <set>
 
-#include "anim/input_error.h"
+#include "anim/core/input_error.h"
 
 namespace facefarm {
 

@@ -5,8 +5,8 @@
 
 #include <fmt/format.h>
 
-#include "anim/face_pipeline.h"
-#include "anim/timeline.h"
+#include "anim/rig/face_pipeline.h"
+#include "anim/model/timeline.h"
 #include "renderer/core/progress.h"
 #include "renderer/farm/trajectory_export.h"
 #include "renderer/io/exr_writer.h"

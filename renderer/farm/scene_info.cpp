@@ -3,7 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
-#include "anim/face_pipeline.h"
+#include "anim/rig/face_pipeline.h"
 #include "renderer/trace/frame_renderer.h"
 #include "renderer/core/progress.h"
 

@@ -10,8 +10,8 @@
 
 #include <fmt/format.h>
 
-#include "anim/bones.h"
-#include "anim/emotions.h"
+#include "anim/model/bones.h"
+#include "anim/model/emotions.h"
 
 namespace facefarm {
 

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "anim/timeline.h"
+#include "anim/model/timeline.h"
 
 namespace facefarm {
 

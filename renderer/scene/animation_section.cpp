@@ -1,6 +1,6 @@
 #include <fmt/format.h>
 
-#include "anim/bones.h"
+#include "anim/model/bones.h"
 #include "renderer/scene/sections.h"
 
 namespace facefarm {

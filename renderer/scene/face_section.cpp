@@ -1,5 +1,5 @@
-#include "anim/bones.h"
-#include "anim/frame_mesh.h"
+#include "anim/model/bones.h"
+#include "anim/rig/frame_mesh.h"
 #include "renderer/scene/sections.h"
 
 namespace facefarm {

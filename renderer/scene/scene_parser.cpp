@@ -6,8 +6,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include "anim/frame_mesh.h"
-#include "anim/hash.h"
+#include "anim/rig/frame_mesh.h"
+#include "anim/core/hash.h"
 #include "renderer/scene/sections.h"
 
 namespace facefarm {

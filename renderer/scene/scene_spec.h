@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "anim/animation_spec.h"
-#include "anim/face_spec.h"
-#include "anim/vec3.h"
+#include "anim/model/animation_spec.h"
+#include "anim/rig/face_spec.h"
+#include "anim/core/vec3.h"
 
 namespace facefarm {
 

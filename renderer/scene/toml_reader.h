@@ -11,8 +11,8 @@
 
 #include <toml++/toml.h>
 
-#include "anim/input_error.h"
-#include "anim/vec3.h"
+#include "anim/core/input_error.h"
+#include "anim/core/vec3.h"
 #include "renderer/scene/scene_spec.h"
 
 namespace facefarm {

@@ -11,7 +11,7 @@
 
 #include <embree3/rtcore.h>
 
-#include "anim/frame_mesh.h"
+#include "anim/rig/frame_mesh.h"
 #include "renderer/core/math.h"
 
 namespace facefarm {

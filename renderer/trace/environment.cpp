@@ -2,7 +2,7 @@
 
 #include <OpenImageIO/imageio.h>
 
-#include "anim/input_error.h"
+#include "anim/core/input_error.h"
 
 namespace facefarm {
 

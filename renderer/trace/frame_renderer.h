@@ -7,7 +7,7 @@
 #include <functional>
 #include <memory>
 
-#include "anim/frame_mesh.h"
+#include "anim/rig/frame_mesh.h"
 #include "renderer/core/image.h"
 #include "renderer/scene/scene_spec.h"
 

@@ -4,9 +4,9 @@
 #include <string>
 #include <string_view>
 
-#include "anim/bones.h"
-#include "anim/emotions.h"
-#include "anim/input_error.h"
+#include "anim/model/bones.h"
+#include "anim/model/emotions.h"
+#include "anim/core/input_error.h"
 
 namespace facefarm::anim::test {
 

@@ -7,7 +7,7 @@
 
 #include <functional>
 
-#include "anim/emotions.h"
+#include "anim/model/emotions.h"
 
 namespace facefarm::anim {
 namespace {

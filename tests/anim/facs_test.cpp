@@ -6,7 +6,7 @@
 
 #include <set>
 
-#include "anim/facs.h"
+#include "anim/model/facs.h"
 
 namespace facefarm::anim {
 namespace {

@@ -9,7 +9,7 @@
 #include <fstream>
 #include <functional>
 
-#include "anim/timeline.h"
+#include "anim/model/timeline.h"
 #include "renderer/scene/scene_parser.h"
 
 namespace facefarm::anim {

@@ -15,7 +15,7 @@
 #include <map>
 #include <sstream>
 
-#include "anim/timeline.h"
+#include "anim/model/timeline.h"
 #include "renderer/farm/trajectory_export.h"
 #include "renderer/scene/scene_parser.h"
 

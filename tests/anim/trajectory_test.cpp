@@ -5,7 +5,7 @@
 #include <cmath>
 #include <limits>
 
-#include "anim/trajectory.h"
+#include "anim/model/trajectory.h"
 
 namespace facefarm::anim {
 namespace {

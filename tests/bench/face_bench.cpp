@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <fstream>
 
-#include "anim/face_model.h"
-#include "anim/face_pipeline.h"
-#include "anim/timeline.h"
+#include "anim/rig/face_model.h"
+#include "anim/rig/face_pipeline.h"
+#include "anim/model/timeline.h"
 #include "renderer/scene/scene_parser.h"
 
 namespace fa = facefarm::anim;

@@ -12,7 +12,7 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
-#include "anim/face_pipeline.h"
+#include "anim/rig/face_pipeline.h"
 #include "renderer/core/rng.h"
 #include "renderer/core/sampling.h"
 #include "renderer/scene/scene_parser.h"

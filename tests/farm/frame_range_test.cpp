@@ -4,7 +4,7 @@
 #include <numeric>
 #include <set>
 
-#include "anim/input_error.h"
+#include "anim/core/input_error.h"
 #include "renderer/farm/frame_range.h"
 
 namespace facefarm {

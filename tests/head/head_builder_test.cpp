@@ -3,7 +3,7 @@
 // dimensions, identity parameters, and lips/lids that are separate at their seams.
 #include <gtest/gtest.h>
 
-#include "anim/geometry.h"
+#include "anim/core/geometry.h"
 
 #include <algorithm>
 #include <cmath>
@@ -11,9 +11,9 @@
 #include <set>
 #include <tuple>
 
-#include "anim/head_builder.h"
-#include "anim/head_limit.h"
-#include "anim/head_shape.h"
+#include "anim/head/head_builder.h"
+#include "anim/head/head_limit.h"
+#include "anim/head/head_shape.h"
 #include "tests/head/head_measure.h"
 
 namespace facefarm::anim {

@@ -18,8 +18,8 @@
 #include <map>
 #include <vector>
 
-#include "anim/face_model.h"
-#include "anim/head_limit.h"
+#include "anim/rig/face_model.h"
+#include "anim/head/head_limit.h"
 
 namespace facefarm::anim::test {
 

@@ -8,7 +8,7 @@
 
 #include <OpenImageIO/imageio.h>
 
-#include "anim/face_pipeline.h"
+#include "anim/rig/face_pipeline.h"
 #include "renderer/io/exr_writer.h"
 #include "render_test_util.h"
 

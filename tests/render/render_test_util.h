@@ -7,7 +7,7 @@
 
 #include <OpenImageIO/imageio.h>
 
-#include "anim/frame_mesh.h"
+#include "anim/rig/frame_mesh.h"
 #include "renderer/core/image.h"
 #include "renderer/scene/scene_parser.h"
 #include "renderer/trace/frame_renderer.h"

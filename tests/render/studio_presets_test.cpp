@@ -5,7 +5,7 @@
 
 #include <filesystem>
 
-#include "anim/face_pipeline.h"
+#include "anim/rig/face_pipeline.h"
 #include "render_test_util.h"
 #include "renderer/trace/lights.h"
 

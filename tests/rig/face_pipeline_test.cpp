@@ -3,11 +3,11 @@
 
 #include <cmath>
 
-#include "anim/face_model.h"
-#include "anim/face_pipeline.h"
-#include "anim/mesh_export.h"
-#include "anim/mesh_io.h"
-#include "anim/timeline.h"
+#include "anim/rig/face_model.h"
+#include "anim/rig/face_pipeline.h"
+#include "anim/import/mesh_export.h"
+#include "anim/import/mesh_io.h"
+#include "anim/model/timeline.h"
 #include "rig_test_util.h"
 
 namespace fa = facefarm::anim;

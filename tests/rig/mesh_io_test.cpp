@@ -4,9 +4,9 @@
 #include <cmath>
 #include <fstream>
 
-#include "anim/input_error.h"
-#include "anim/mesh_io.h"
-#include "anim/rig.h"
+#include "anim/core/input_error.h"
+#include "anim/import/mesh_io.h"
+#include "anim/rig/rig.h"
 #include "rig_test_util.h"
 
 namespace fa = facefarm::anim;

@@ -3,9 +3,9 @@
 #include <cmath>
 #include <iostream>
 
-#include "anim/head_builder.h"
-#include "anim/mesh_io.h"
-#include "anim/rig.h"
+#include "anim/head/head_builder.h"
+#include "anim/import/mesh_io.h"
+#include "anim/rig/rig.h"
 #include "rig_test_util.h"
 
 namespace fa = facefarm::anim;

@@ -7,9 +7,9 @@
 #include <fstream>
 #include <string>
 
-#include "anim/face_model.h"
-#include "anim/face_spec.h"
-#include "anim/timeline.h"
+#include "anim/rig/face_model.h"
+#include "anim/rig/face_spec.h"
+#include "anim/model/timeline.h"
 #include "renderer/scene/scene_parser.h"
 
 namespace facefarm::test {

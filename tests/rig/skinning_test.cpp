@@ -2,12 +2,12 @@
 
 #include <cmath>
 
-#include "anim/face_pipeline.h"
-#include "anim/head_builder.h"
-#include "anim/mesh_io.h"
-#include "anim/rig.h"
-#include "anim/skinning.h"
-#include "anim/timeline.h"
+#include "anim/rig/face_pipeline.h"
+#include "anim/head/head_builder.h"
+#include "anim/import/mesh_io.h"
+#include "anim/rig/rig.h"
+#include "anim/rig/skinning.h"
+#include "anim/model/timeline.h"
 #include "rig_test_util.h"
 
 namespace fa = facefarm::anim;

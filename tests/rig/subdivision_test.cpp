@@ -3,10 +3,10 @@
 #include <cmath>
 #include <map>
 
-#include "anim/face_pipeline.h"
-#include "anim/head_builder.h"
-#include "anim/mesh_io.h"
-#include "anim/subdivision.h"
+#include "anim/rig/face_pipeline.h"
+#include "anim/head/head_builder.h"
+#include "anim/import/mesh_io.h"
+#include "anim/rig/subdivision.h"
 #include "rig_test_util.h"
 
 namespace fa = facefarm::anim;

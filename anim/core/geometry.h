@@ -1,0 +1,11 @@
+#pragma once
+// Small geometric queries on double-precision points (any consistent length unit).
+#include "anim/core/vec3.h"
+
+namespace facefarm {
+
+// Distance from p to the triangle (a, b, c): the closest point by the Voronoi regions of
+// the triangle's vertices, edges and face (Ericson, Real-Time Collision Detection 5.1.5).
+double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+}  // namespace facefarm

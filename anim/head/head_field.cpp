@@ -1,0 +1,233 @@
+// The analytic skin field of the built-in head: a smooth union of ellipsoids, capsules
+// and cones for the skull, face, nose, lips, chin, jaw, ears and neck, carved at the
+// orbits. Only the subject's left half is modelled; x is mirrored, so the head is
+// exactly symmetric.
+#include <algorithm>
+#include <cmath>
+
+#include "anim/head/head_shape.h"
+
+namespace facefarm::anim {
+
+namespace {
+
+double sd_ellipsoid(const Vec3& p, const Vec3& c, const Vec3& r) {
+  const Vec3 q = p - c;
+  const double k0 = length(Vec3{q.x / r.x, q.y / r.y, q.z / r.z});
+  const double k1 = length(Vec3{q.x / (r.x * r.x), q.y / (r.y * r.y), q.z / (r.z * r.z)});
+  if (k1 <= 0) return -std::min(r.x, std::min(r.y, r.z));
+  return k0 * (k0 - 1.0) / k1;
+}
+
+// Superellipsoid-like blob (exponent n > 2 flattens the sides); distance scaled by the
+// smallest radius, good enough for marching with a safety factor.
+double sd_blob(const Vec3& p, const Vec3& c, const Vec3& r, double n) {
+  const Vec3 q = p - c;
+  const double k = std::pow(std::pow(std::abs(q.x / r.x), n) + std::pow(std::abs(q.y / r.y), n) +
+                                std::pow(std::abs(q.z / r.z), n), 1.0 / n);
+  return (k - 1.0) * std::min(r.x, std::min(r.y, r.z));
+}
+
+double sd_capsule(const Vec3& p, const Vec3& a, const Vec3& b, double r) {
+  const Vec3 pa = p - a, ba = b - a;
+  const double h = std::clamp(dot(pa, ba) / dot(ba, ba), 0.0, 1.0);
+  return length(pa - ba * h) - r;
+}
+
+// Cone between two spheres (radii r1 at a, r2 at b), rounded ends.
+double sd_round_cone(const Vec3& p, const Vec3& a, const Vec3& b, double r1, double r2) {
+  const Vec3 ba = b - a;
+  const double l2 = dot(ba, ba);
+  const double rr = r1 - r2;
+  const double a2 = l2 - rr * rr;
+  const double il2 = 1.0 / l2;
+  const Vec3 pa = p - a;
+  const double y = dot(pa, ba);
+  const double z = y - l2;
+  const Vec3 xv = pa * l2 - ba * y;
+  const double x2 = dot(xv, xv);
+  const double y2 = y * y * l2;
+  const double z2 = z * z * l2;
+  const double k = (rr > 0 ? 1.0 : -1.0) * rr * rr * x2;
+  if ((z > 0 ? 1.0 : -1.0) * a2 * z2 > k) return std::sqrt(x2 + z2) * il2 - r2;
+  if ((y > 0 ? 1.0 : -1.0) * a2 * y2 < k) return std::sqrt(x2 + y2) * il2 - r1;
+  return (std::sqrt(x2 * a2 * il2) + y * rr) * il2 - r1;
+}
+
+double smin(double a, double b, double k) {
+  const double h = std::max(k - std::abs(a - b), 0.0) / k;
+  return std::min(a, b) - h * h * k * 0.25;
+}
+double smax(double a, double b, double k) { return -smin(-a, -b, k); }
+
+// Rotation about X by `angle` (radians) around centre c: used to tilt the ear.
+Vec3 rotate_x(const Vec3& p, const Vec3& c, double angle) {
+  const Vec3 q = p - c;
+  const double cs = std::cos(angle), sn = std::sin(angle);
+  return c + Vec3{q.x, cs * q.y - sn * q.z, sn * q.y + cs * q.z};
+}
+
+}  // namespace
+
+HeadShape make_head_shape(const IdentitySpec& id) {
+  HeadShape s;
+  s.eye_x *= id.eye_spacing;
+  // Canthi follow the eyes; the fissure length stays 29 mm.
+  s.en_x = s.eye_x - 0.0155;
+  s.ex_x = s.eye_x + 0.0135;
+  s.face_width = id.face_width;
+  s.head_half_width *= 0.5 + 0.5 * id.face_width;
+  s.face_height = id.face_height;
+  s.jaw_width = id.jaw_width;
+  s.brow_ridge = id.brow_ridge;
+  s.nose_length = id.nose_length;
+  s.nose_width = id.nose_width;
+  s.alar_half_width *= id.nose_width;
+  s.lip_fullness = id.lip_fullness;
+  s.mouth_half_width *= id.face_width;
+  // Lower face heights scale about the nasion.
+  auto below_nasion = [&](double z) { return s.nasion_z + (z - s.nasion_z) * id.face_height; };
+  s.stomion_z = below_nasion(s.stomion_z);
+  s.gnathion_z = below_nasion(s.gnathion_z);
+  s.stomion_y -= 0.002 * (id.lip_fullness - 1.0);
+  return s;
+}
+
+Vec3 mouth_seam_point(const HeadShape& s, double u) {
+  const double x = u * s.mouth_half_width;
+  return {x, s.stomion_y + s.arch_depth * u * u, s.stomion_z + 0.0008 * u * u};
+}
+
+Vec3 nose_tip_centre(const HeadShape& s) {
+  const double nl = s.nose_length, fh = s.face_height;
+  const double z = s.nasion_z + (-0.0300 - s.nasion_z) * fh - 0.010 * (nl - 1.0) * fh;
+  return {0, -0.0420 - 0.004 * (nl - 1.0), z};
+}
+
+double head_field(const HeadShape& s, const Vec3& p_in) {
+  const Vec3 p{std::abs(p_in.x), p_in.y, p_in.z};
+  const double fw = s.face_width, fh = s.face_height;
+  // Heights below the nasion scale with face_height.
+  auto zl = [&](double z) { return s.nasion_z + (z - s.nasion_z) * fh; };
+
+  // Cranium and neck.
+  double head = sd_blob(p, {0, 0.071, 0.035}, {s.head_half_width, 0.099, 0.087}, 2.6);
+  // Elliptic neck, 112 mm wide and 104 mm deep.
+  const double neck = sd_capsule(Vec3{p.x * (0.052 / 0.056), p.y, p.z}, {0, 0.064, -0.060}, {0, 0.070, -0.32}, 0.052);
+  head = smin(head, neck, 0.03);
+
+  // Face skeleton under soft tissue: midface, cheekbones and arches, cheek pads,
+  // mandible and chin, blended generously among themselves, then more tightly into
+  // the skull and neck so the jaw line and the chin-neck angle stay defined.
+  double face = sd_ellipsoid(p, {0, 0.042, zl(-0.032)}, {0.058 * fw, 0.062, 0.066 * fh});
+  const double malar = sd_ellipsoid(p, {0.046 * fw, 0.008, -0.020}, {0.021 * fw, 0.017, 0.014});
+  face = smin(face, malar, 0.022);
+  const double arch = sd_capsule(p, {0.052 * fw, 0.012, -0.013}, {0.064 * fw, 0.052, -0.011}, 0.0075);
+  face = smin(face, arch, 0.02);
+  const double cheek_pad = sd_ellipsoid(p, {0.031 * fw, 0.004, zl(-0.033)}, {0.020 * fw, 0.015, 0.019 * fh});
+  face = smin(face, cheek_pad, 0.016);
+  const double premaxilla = sd_ellipsoid(p, {0, -0.0115, zl(-0.060)}, {0.030 * fw, 0.018, 0.022 * fh});
+  face = smin(face, premaxilla, 0.015);
+  const double buccal = sd_ellipsoid(p, {0.040 * fw, 0.030, zl(-0.050)}, {0.020 * fw, 0.032, 0.027 * fh});
+  face = smin(face, buccal, 0.03);
+  // Anterior mandible under the lower lip and chin: rounds the lower face out laterally.
+  const double mentum = sd_ellipsoid(p, {0, 0.006, zl(-0.093)}, {0.035 * fw, 0.024, 0.022 * fh});
+  face = smin(face, mentum, 0.015);
+  const double jw = s.jaw_width;
+  const Vec3 gonion{0.041 * jw * fw, 0.052, zl(-0.084)};
+  const Vec3 chin_side{0.0, -0.006, s.gnathion_z + 0.011};
+  const double mandible = sd_capsule(p, gonion, chin_side, 0.0095);
+  face = smin(face, mandible, 0.03);
+  const double ramus = sd_capsule(p, gonion, {0.050 * jw * fw, 0.062, zl(-0.035)}, 0.0095);
+  face = smin(face, ramus, 0.03);
+  // The mandible's lower border: everything above the plane through the menton and the
+  // gonion, edge rounded; the chin pad then rounds the front.
+  {
+    const Vec3 menton{0, -0.020, s.gnathion_z + 0.002};
+    const Vec3 gon{0, gonion.y + 0.004, gonion.z - 0.006};
+    const Vec3 along = gon - menton;
+    const Vec3 n = normalize(Vec3{0, -along.z, along.y});  // up and forward
+    face = smax(face, -dot(n, p - menton), 0.008);
+  }
+  const double chin = sd_ellipsoid(p, {0, -0.0135, s.gnathion_z + 0.0125}, {0.019 * fw, 0.0135, 0.0125 * fh});
+  face = smin(face, chin, 0.025);
+  double d = smin(head, face, 0.02);
+
+  // Orbits: carve the socket, then lay the lids over the globe.
+  const Vec3 eye{s.eye_x, 0, 0};
+  const double socket = sd_ellipsoid(p, eye + Vec3{0.0, -0.014, 0.001}, {0.0185, 0.0105, 0.0145});
+  d = smax(d, -socket, 0.011);
+  const double lids = length(p - eye) - (s.eye_radius + 0.0019);
+  d = smin(d, lids, 0.004);
+  // Brow ridge over the orbits, meeting at the glabella.
+  const double br = s.brow_ridge;
+  const double brow_r = 0.0058 * (0.6 + 0.4 * br);
+  const double brow_y = 0.0015 + 0.003 * (1.0 - br);
+  double brow = sd_capsule(p, {0.0, -0.0205 + brow_y, 0.020}, {0.022, -0.0185 + brow_y, 0.0215}, brow_r);
+  brow = std::min(brow, sd_capsule(p, {0.022, -0.0185 + brow_y, 0.0215}, {0.044, -0.010 + brow_y, 0.0195}, brow_r));
+  brow = std::min(brow, sd_capsule(p, {0.044, -0.010 + brow_y, 0.0195}, {0.055, 0.006, 0.011}, brow_r * 0.8));
+  d = smin(d, brow, 0.010);
+
+  // Nose: dorsum cone from nasion to tip lobule, alar lobes, blended into the cheeks.
+  const double nw = s.nose_width;
+  const Vec3 tip = nose_tip_centre(s);
+  double nose = sd_round_cone(p, {0, -0.0150, s.nasion_z - 0.004}, tip, 0.0050 * nw, 0.0093 * nw);
+  const double ala = sd_ellipsoid(p, {s.alar_half_width - 0.0068 * nw, -0.0255, tip.z - 0.0075},
+                                  {0.0068 * nw, 0.0095, 0.0072});
+  // Lower nose between the alae and the lobule (the nostrils' vestibules live in it).
+  const double nasal_base = sd_ellipsoid(p, {0, -0.0330, tip.z - 0.0035}, {0.0100 * nw, 0.0100, 0.0068});
+  nose = smin(nose, nasal_base, 0.004);
+  d = smin(d, nose, 0.0075);
+  // The alae sit on the cheek with a tighter blend: the alar-facial groove.
+  d = smin(d, smin(ala, nose + 0.001, 0.004), 0.0035);
+
+  // Philtral columns between subnasale and the Cupid's bow.
+  const double sz = s.stomion_z;
+  const double philtrum = sd_capsule(p, {0.0026, s.stomion_y + 0.0030, sz + 0.0195},
+                                     {0.0050, s.stomion_y - 0.0018, sz + 0.0098}, 0.0011);
+  d = smin(d, philtrum, 0.004);
+
+  // Lips, in a frame bent along the dental arch.
+  const double u = std::min(p.x / s.mouth_half_width, 1.6);
+  const Vec3 pb{p.x, p.y - s.arch_depth * u * u, p.z};
+  const double lf = s.lip_fullness;
+  const double upper = sd_ellipsoid(pb, {0, s.stomion_y + 0.0012, sz + 0.0058},
+                                    {s.mouth_half_width * 0.88, 0.0047 * lf, 0.0052 * lf});
+  const double lower = sd_ellipsoid(pb, {0, s.stomion_y + 0.0015, sz - 0.0050},
+                                    {s.mouth_half_width * 0.82, 0.0050 * lf, 0.0058 * lf});
+  d = smin(d, std::min(upper, lower), 0.007);
+
+  // Ears: an auricle plate standing off the head, a helix rim round its top and back,
+  // a hollow concha and a lobule; tilted back and flared.
+  const Vec3 ear_c{s.head_half_width - 0.003, 0.083, -0.012};
+  Vec3 pe = rotate_x(p, ear_c, -0.26);
+  {
+    // Flare: rotate about the vertical through the ear's front edge.
+    const Vec3 hinge = ear_c + Vec3{0, -0.012, 0};
+    const Vec3 q = pe - hinge;
+    const double a = -0.38, cs = std::cos(a), sn = std::sin(a);
+    pe = hinge + Vec3{cs * q.x - sn * q.y, sn * q.x + cs * q.y, q.z};
+  }
+  const Vec3 e = pe - ear_c;
+  double ear = sd_ellipsoid(pe, ear_c, {0.0055, 0.0165, 0.029});
+  {
+    // Helix: an elliptical ring in the ear plane, on the outer side, open at the front.
+    const double ry = 0.0142, rz = 0.0265;
+    const double qy = e.y / ry, qz = e.z / rz;
+    const double rho = (std::sqrt(qy * qy + qz * qz) - 1.0) * std::min(ry, rz) * 1.3;
+    double helix = std::sqrt(rho * rho + (e.x - 0.0035) * (e.x - 0.0035)) - 0.0032;
+    helix = std::max(helix, -(e.y + 0.2 * e.z + 0.004));  // only behind the tragus line
+    ear = smin(ear, helix, 0.003);
+  }
+  const double lobule = sd_ellipsoid(pe, ear_c + Vec3{0.002, 0.001, -0.023}, {0.0055, 0.0085, 0.0085});
+  ear = smin(ear, lobule, 0.004);
+  const double concha = sd_ellipsoid(pe, ear_c + Vec3{0.0085, -0.002, -0.005}, {0.0055, 0.0078, 0.0105});
+  ear = smax(ear, -concha, 0.0025);
+  d = smin(d, ear, 0.005);
+
+  // The neck stub ends in a flat cut.
+  d = smax(d, -(p.z + 0.190), 0.004);
+  return d;
+}
+
+}  // namespace facefarm::anim

@@ -1,0 +1,155 @@
+#include "anim/rig/face_pipeline.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "anim/model/bones.h"
+#include "anim/rig/face_model.h"
+#include "anim/head/head_builder.h"
+#include "anim/import/mesh_io.h"
+#include "anim/rig/rig.h"
+#include "anim/rig/skinning.h"
+#include "anim/rig/subdivision.h"
+#include "anim/model/timeline.h"
+
+namespace facefarm::anim {
+
+namespace {
+
+// Weight 0..1 -> linear RGB on a blue, cyan, green, yellow, red ramp (debug view).
+std::array<float, 3> weight_colour(float w) {
+  static constexpr float stops[5][3] = {
+      {0.02f, 0.04f, 0.40f}, {0.02f, 0.45f, 0.65f}, {0.10f, 0.65f, 0.10f}, {0.90f, 0.75f, 0.02f}, {0.80f, 0.05f, 0.02f}};
+  const float s = std::clamp(w, 0.f, 1.f) * 4.f;
+  const int i = std::min(3, static_cast<int>(s));
+  const float t = s - i;
+  return {stops[i][0] + t * (stops[i + 1][0] - stops[i][0]), stops[i][1] + t * (stops[i + 1][1] - stops[i][1]),
+          stops[i][2] + t * (stops[i + 1][2] - stops[i][2])};
+}
+
+}  // namespace
+
+struct FacePipeline::Impl {
+  Impl(const FaceSpec& f, const AnimationSpec& a) : face(f), animation(a), timeline(a) {}
+  FaceSpec face;
+  AnimationSpec animation;
+  Timeline timeline;
+  FaceModel model;
+  std::unique_ptr<Rig> rig;
+  std::vector<Subdivider> subdividers;   // one per cage
+  std::vector<FrameMesh> rigid_meshes;   // evaluated once; empty FrameMesh for moving cages
+  std::vector<float> debug_colours;      // per output vertex of the skin, when debugging weights
+  SkinningOptions skinning;
+  std::vector<Vec3> scratch;
+
+  void place(FrameMesh& m) const {
+    if (face.position == Vec3{}) return;
+    for (std::size_t v = 0; v < m.vertex_count(); ++v) {
+      m.positions[3 * v] += float(face.position.x);
+      m.positions[3 * v + 1] += float(face.position.y);
+      m.positions[3 * v + 2] += float(face.position.z);
+    }
+  }
+};
+
+FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
+    : impl_(std::make_unique<Impl>(face, animation)) {
+  Impl& I = *impl_;
+  // Once per shot: the face, its rig, the subdivision topology and stencils.
+  I.model = face.source == "builtin" ? build_default_head(face.identity) : import_face(face);
+  if (I.model.meshes.empty()) throw std::runtime_error("the face has no meshes");
+  BoneRadii radii = default_bone_radii();
+  for (const auto& [name, r] : face.bone_radii) {
+    const auto b = bone_index(name);
+    if (!b) throw InputError(face.where, "face.bone_radii." + name, "unknown bone name");
+    radii.radius[*b] = r;
+  }
+  I.rig = std::make_unique<Rig>(I.model, radii);
+  I.skinning.jaw_hinge = face.jaw_hinge;
+  I.rigid_meshes.resize(I.model.meshes.size());
+  for (std::size_t m = 0; m < I.model.meshes.size(); ++m) {
+    const CageMesh& cage = I.model.meshes[m];
+    I.subdividers.emplace_back(cage, face.subdivision_level);
+    if (cage.motion == CageMesh::Motion::Rigid) {
+      I.rigid_meshes[m] = I.subdividers.back().topology();
+      I.subdividers.back().evaluate(cage.positions, I.rigid_meshes[m]);
+      I.place(I.rigid_meshes[m]);
+    }
+  }
+  if (!face.debug_weights_bone.empty()) {
+    const auto bone = bone_index(face.debug_weights_bone);
+    if (!bone) throw InputError(face.where, "face.debug_weights_bone", "unknown bone \"" + face.debug_weights_bone + "\"");
+    const std::size_t n = I.model.meshes[0].positions.size();
+    std::vector<float> w(n);
+    for (std::size_t v = 0; v < n; ++v) w[v] = I.rig->weight(0, static_cast<int>(v), *bone);
+    const std::vector<float> refined = I.subdividers[0].refine_scalar(w);
+    for (float x : refined) {
+      const auto c = weight_colour(x);
+      I.debug_colours.insert(I.debug_colours.end(), c.begin(), c.end());
+    }
+  }
+}
+
+FacePipeline::~FacePipeline() = default;
+
+double FacePipeline::duration_seconds() const { return impl_->timeline.duration_seconds(); }
+TimelineSample FacePipeline::sample(double seconds) const { return impl_->timeline.sample(seconds); }
+const Timeline& FacePipeline::timeline() const { return impl_->timeline; }
+std::string FacePipeline::tables_hash() const { return impl_->timeline.tables_hash(); }
+const FaceModel& FacePipeline::model() const { return impl_->model; }
+int FacePipeline::subdivision_level() const { return impl_->face.subdivision_level; }
+
+FrameGeometry FacePipeline::geometry_at(double seconds) {
+  const double t = std::clamp(seconds, 0.0, duration_seconds());
+  return geometry_for_pose(impl_->timeline.pose_at(t));
+}
+
+FrameGeometry FacePipeline::geometry_for_pose(const BonePose& pose) {
+  Impl& I = *impl_;
+  FrameGeometry g;
+  g.meshes.resize(I.model.meshes.size());
+  // Per frame: skin each moving cage, then refine it to its limit surface.
+  for (std::size_t m = 0; m < I.model.meshes.size(); ++m) {
+    if (I.model.meshes[m].motion == CageMesh::Motion::Rigid) {
+      g.meshes[m] = I.rigid_meshes[m];
+      continue;
+    }
+    skin_mesh(I.model, *I.rig, static_cast<int>(m), pose, I.skinning, I.scratch);
+    g.meshes[m] = I.subdividers[m].topology();
+    I.subdividers[m].evaluate(I.scratch, g.meshes[m]);
+    I.place(g.meshes[m]);
+  }
+  if (!I.debug_colours.empty()) g.meshes[0].vertex_colours = I.debug_colours;
+  return g;
+}
+
+std::vector<CageMesh> FacePipeline::cage_at(double seconds) {
+  const double t = std::clamp(seconds, 0.0, duration_seconds());
+  return cage_for_pose(impl_->timeline.pose_at(t));
+}
+
+std::vector<CageMesh> FacePipeline::cage_for_pose(const BonePose& pose) {
+  Impl& I = *impl_;
+  std::vector<CageMesh> out = I.model.meshes;
+  for (std::size_t m = 0; m < out.size(); ++m) {
+    skin_mesh(I.model, *I.rig, static_cast<int>(m), pose, I.skinning, I.scratch);
+    for (std::size_t v = 0; v < I.scratch.size(); ++v) out[m].positions[v] = I.scratch[v] + I.face.position;
+  }
+  return out;
+}
+
+FaceStats FacePipeline::stats() const {
+  const Impl& I = *impl_;
+  FaceStats st;
+  for (std::size_t m = 0; m < I.model.meshes.size(); ++m) {
+    st.cage_vertices += I.model.meshes[m].positions.size();
+    st.cage_faces += I.model.meshes[m].face_count();
+    st.render_vertices += I.subdividers[m].surface_vertex().size();
+    st.render_triangles += I.subdividers[m].topology().triangle_count();
+  }
+  st.bones = kBoneCount;
+  st.reference_length_m = I.model.reference_length_m;
+  return st;
+}
+
+}  // namespace facefarm::anim

@@ -1,0 +1,57 @@
+#pragma once
+// The scene's [face] section as anim/ consumes it: which head, how it is rigged and
+// subdivided. Positions are in the head file's units unless stated.
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "anim/core/input_error.h"
+#include "anim/core/vec3.h"
+
+namespace facefarm::anim {
+
+// Shape parameters of the built-in head: 1.0 = the Farkas-norm adult.
+struct IdentitySpec {
+  double face_width = 1.0;
+  double face_height = 1.0;
+  double nose_length = 1.0;
+  double nose_width = 1.0;
+  double jaw_width = 1.0;
+  double lip_fullness = 1.0;
+  double eye_spacing = 1.0;
+  double brow_ridge = 1.0;
+};
+
+struct FaceSpec {
+  std::string source = "builtin";   // "builtin" | "obj" | "gltf"
+  std::filesystem::path mesh_path;  // for obj / gltf
+  double units_to_metres = 1.0;     // scale of the file's units (ICT: 0.01)
+  std::string up_axis = "z";        // the file's up axis: "y" or "z"
+  std::string forward_axis = "-y";  // the file's out-of-face axis: "+z", "-y", ...
+  // Landmarks: bone name -> position in file units, or -> vertex index.
+  std::map<std::string, Vec3> landmark_positions;
+  std::map<std::string, int> landmark_vertices;
+  std::filesystem::path landmarks_file;  // optional TOML sidecar with the same keys
+  // File material/group name -> surface part name ("skin", "lips", "sclera", ...), or
+  // "none" to leave those faces out. Empty: every face is skin.
+  std::map<std::string, std::string> part_map;
+  // Face index ranges (0-based, file order, inclusive) whose part overrides the material
+  // map, for files that keep several parts under one material (ICT: the mouth socket).
+  struct PartRange {
+    long first = 0, last = 0;
+    std::string part;  // as in part_map, "none" included
+    SourceLocation where;
+  };
+  std::vector<PartRange> part_ranges;
+  // Bone name -> influence radius, face units; overrides anim/data/bone_radii.toml.
+  std::map<std::string, double> bone_radii;
+  IdentitySpec identity;
+  int subdivision_level = 2;        // 0..4; preview 1, final 2-3
+  bool jaw_hinge = false;           // extension: rotate the jaw about the condyles
+  std::string debug_weights_bone;   // non-empty: colour skin by this bone's weight
+  Vec3 position{0, 0, 0};           // metres: where the head's origin sits in the world
+  SourceLocation where;
+};
+
+}  // namespace facefarm::anim

@@ -1,0 +1,42 @@
+#pragma once
+// Linear skinning with the paper's pure-translation bones: cage' = cage + sum_i w_i * D_i,
+// where D_i = the bone's offset (face units) * the face's reference length (metres).
+// Optional extension (FaceSpec::jaw_hinge, off by default): the jaw bone's vertical
+// offset is turned into a rotation about the condyle axis (parallel to X) that lowers
+// the chin by the same amount, so the chin swings on an arc and the lower teeth rotate
+// with it instead of sliding.
+#include <vector>
+
+#include "anim/rig/face_model.h"
+#include "anim/rig/rig.h"
+#include "anim/model/timeline.h"
+
+namespace facefarm::anim {
+
+struct SkinningOptions {
+  bool jaw_hinge = false;
+  // Condyle axis point, metres, face frame; default: 1.0 face units behind and 0.4
+  // below the eye centres (adult mandibular condyle, in front of the ear canal).
+  Vec3 condyle{0, 0, 0};
+  bool condyle_set = false;
+};
+
+// The jaw's rigid motion for a pose: p -> rotation * (p - pivot) + pivot + translation.
+struct JawTransform {
+  double cos_a = 1, sin_a = 0;  // rotation about +X
+  Vec3 pivot, translation;
+  bool identity = false;        // zero jaw offset: exactly no motion
+  Vec3 apply(const Vec3& p) const {
+    if (identity) return p;
+    const Vec3 q = p - pivot;
+    return Vec3{q.x, cos_a * q.y - sin_a * q.z, sin_a * q.y + cos_a * q.z} + pivot + translation;
+  }
+};
+JawTransform jaw_transform(const FaceModel& model, const BonePose& pose, const SkinningOptions& options);
+
+// Deformed positions (metres) of model.meshes[m] for `pose`. Skinned/JawBlend meshes use
+// the rig's weights, Jaw meshes move rigidly with the jaw, Rigid meshes do not move.
+void skin_mesh(const FaceModel& model, const Rig& rig, int m, const BonePose& pose,
+               const SkinningOptions& options, std::vector<Vec3>& out);
+
+}  // namespace facefarm::anim
