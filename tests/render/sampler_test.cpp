@@ -2,7 +2,10 @@
 // points in every pixel and dimension pair; values are pure functions of their inputs.
 #include <gtest/gtest.h>
 
+#include <array>
+#include <cmath>
 #include <set>
+#include <vector>
 
 #include "renderer/trace/sampler.h"
 
@@ -74,6 +77,126 @@ TEST(Sampler, PureFunctionOfItsInputs) {
   EXPECT_NE(base, first(1, 2, 4, 4, 5));
   EXPECT_NE(base, first(1, 2, 3, 5, 5));
   EXPECT_NE(base, first(1, 2, 3, 4, 6));
+}
+
+// A penumbra-like 2D integrand coupling two padded dimension pairs (the filter's x and a
+// light sample's x): a slanted shadow edge f = [u_b < 0.2 + 0.4 u_a], exact mean 0.4.
+// Padded dimensions are stratified separately and paired by the index shuffle, so the
+// coupled part converges at least at the Monte Carlo rate: squared error over pixels
+// must fall at least like 1/spp.
+double coupled_step_mse(int spp, int light_dimension, int pixels) {
+  double se = 0;
+  for (int p = 0; p < pixels; ++p) {
+    int lit = 0;
+    for (int s = 0; s < spp; ++s) {
+      PixelSampler sampler(7, 3, p % 37, p / 37, s, spp);
+      const float a = sampler.get_2d().x;
+      sampler.set_dimension(light_dimension);
+      const float b = sampler.get_2d().x;
+      lit += b < 0.2f + 0.4f * a;
+    }
+    const double e = static_cast<double>(lit) / spp - 0.4;
+    se += e * e;
+  }
+  return se / pixels;
+}
+
+TEST(Sampler, CoupledDimensionsConvergeAtLeastLikeOneOverSpp) {
+  for (int light_dimension : {2, 6, 11}) {
+    const double mse64 = coupled_step_mse(64, light_dimension, 400);
+    const double mse4096 = coupled_step_mse(4096, light_dimension, 400);
+    // spp grows 64×; allow the estimate's noise (±10 % at 400 pixels).
+    EXPECT_GT(mse64 / mse4096, 64.0 / 1.3)
+        << "light dimension " << light_dimension << ": mse64=" << mse64 << " mse4096=" << mse4096;
+  }
+}
+
+// Every pair of dimensions is uncorrelated within a pixel: which half of [0, 1) a sample
+// falls in must agree between two dimensions in about half of a pixel's samples, and
+// never in all or none of them (probability 2^-63 per pair at 64 spp for independent
+// dimensions); the per-pixel correlation coefficient has the spread of independence.
+TEST(Sampler, EveryDimensionPairIsUncorrelatedOverPixels) {
+  constexpr int kSpp = 64, kPixels = 300, kDims = 16;
+  int degenerate = 0, pairs = 0;
+  double r2_sum = 0;
+  for (int p = 0; p < kPixels; ++p) {
+    std::vector<std::array<float, kDims>> v(kSpp);
+    for (int s = 0; s < kSpp; ++s) {
+      PixelSampler sampler(11, 0, p, 2 * p + 1, s, kSpp);
+      for (int d = 0; d < kDims; d += 2) {
+        const Point2f q = sampler.get_2d();
+        v[s][d] = q.x;
+        v[s][d + 1] = q.y;
+      }
+    }
+    for (int d1 = 0; d1 < kDims; ++d1) {
+      for (int d2 = d1 + 1; d2 < kDims; ++d2) {
+        if (d1 % 2 == 0 && d2 == d1 + 1) continue;  // one Sobol pair: a (0, m, 2)-net, tested above
+        int agree = 0;
+        double sa = 0, sb = 0, sab = 0, saa = 0, sbb = 0;
+        for (int s = 0; s < kSpp; ++s) {
+          const double a = v[s][d1], b = v[s][d2];
+          agree += (a < 0.5) == (b < 0.5);
+          sa += a; sb += b; sab += a * b; saa += a * a; sbb += b * b;
+        }
+        degenerate += agree == 0 || agree == kSpp;
+        const double cov = sab / kSpp - sa * sb / (kSpp * kSpp);
+        const double r = cov / std::sqrt((saa / kSpp - sa * sa / (kSpp * kSpp)) * (sbb / kSpp - sb * sb / (kSpp * kSpp)));
+        r2_sum += r * r;
+        ++pairs;
+      }
+    }
+  }
+  EXPECT_EQ(degenerate, 0) << "of " << pairs << " pixel-dimension pairs";
+  // E[r²] = 1/(n − 1) for independent samples; allow 20 % for the estimate.
+  EXPECT_LT(r2_sum / pairs, 1.2 / (kSpp - 1));
+}
+
+// Prefix stratification (adaptive sampling stops a pixel early): the first 2^k samples of
+// a 1024-spp pixel form a (0, k, 2)-net in every dimension pair, and estimate a 2D step
+// function as well as a 2^k-spp run does.
+TEST(Sampler, EveryPowerOfTwoPrefixIsANet) {
+  constexpr int kMax = 1024;
+  for (int pixel = 0; pixel < 4; ++pixel) {
+    for (int dim = 0; dim < 12; dim += 4) {
+      std::vector<Point2f> pts;
+      for (int s = 0; s < kMax; ++s) {
+        PixelSampler sampler(5, 1, pixel, 3 * pixel, s, kMax);
+        sampler.set_dimension(dim);
+        pts.push_back(sampler.get_2d());
+      }
+      for (int m = 1; m <= 10; ++m) {
+        const int n = 1 << m;
+        for (int a = 0; a <= m; ++a) {
+          std::set<int> cells;
+          for (int s = 0; s < n; ++s)
+            cells.insert(static_cast<int>(pts[s].x * (1 << a)) * (1 << (m - a)) + static_cast<int>(pts[s].y * (1 << (m - a))));
+          ASSERT_EQ(static_cast<int>(cells.size()), n) << "prefix " << n << " a=" << a << " dim=" << dim;
+        }
+      }
+    }
+  }
+}
+
+TEST(Sampler, PrefixEstimatesAsWellAsAShortRun) {
+  // f = [x + y < 0.9] on one 2D dimension, exact mean 0.405.
+  auto rmse = [](int take, int spp) {
+    double se = 0;
+    for (int p = 0; p < 400; ++p) {
+      int in = 0;
+      for (int s = 0; s < take; ++s) {
+        PixelSampler sampler(9, 0, p, 0, s, spp);
+        sampler.set_dimension(4);
+        const Point2f q = sampler.get_2d();
+        in += q.x + q.y < 0.9f;
+      }
+      const double e = static_cast<double>(in) / take - 0.405;
+      se += e * e;
+    }
+    return std::sqrt(se / 400);
+  };
+  const double prefix = rmse(128, 1024), run = rmse(128, 128);
+  EXPECT_LT(prefix, 1.3 * run) << "first 128 of 1024: " << prefix << ", 128-spp run: " << run;
 }
 
 // permutation_element is a permutation of [0, n) for any n, not only powers of two.
