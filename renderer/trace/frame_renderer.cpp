@@ -156,7 +156,7 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
     float best_offset = INFINITY;
     for (int s = 0; s < spp; ++s) {
       ++taken;
-      PixelSampler sampler(rs.seed, frame, x, y, s, spp);
+      PixelSampler sampler(rs.seed, frame, x, y, s);
       const Point2f offset = im.filter.sample(sampler.get_2d());
       const Point2f lens = sampler.get_2d();
       const Ray ray = camera.generate_ray(static_cast<float>(x) + 0.5f + offset.x,

@@ -13,14 +13,17 @@ std::uint32_t reverse_bits(std::uint32_t x) {
   return (x >> 16) | (x << 16);
 }
 
-// Laine-Karras style hash: every step (add; xor with an even multiple) changes a bit only
-// from the bits below it, so it is a bijection on the low m bits for every m.
+// Laine-Karras style hash with Vegdahl's (2021) operations: every step (xor with an even
+// multiple; add; multiply by an odd number) changes a bit only from the bits below it, so
+// it is a bijection on the low m bits for every m. The seed enters twice (added, and as
+// the odd multiplier), which randomises the high bits far better than Burley's 2020
+// constants alone.
 inline std::uint32_t laine_karras(std::uint32_t x, std::uint32_t seed) {
+  x ^= x * 0x3d20adeau;
   x += seed;
-  x ^= x * 0x6c50b47cu;
-  x ^= x * 0xb82f1e52u;
-  x ^= x * 0xc7afe638u;
-  x ^= x * 0x8d22f6e6u;
+  x *= (seed >> 16) | 1u;
+  x ^= x * 0x05526c56u;
+  x ^= x * 0x53a22864u;
   return x;
 }
 
@@ -44,44 +47,29 @@ std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed) {
   return reverse_bits(laine_karras(reverse_bits(x), seed));
 }
 
-std::uint32_t permutation_element(std::uint32_t i, std::uint32_t n, std::uint32_t seed) {
-  if (n <= 1) return 0;
-  std::uint32_t mask = n - 1;
-  mask |= mask >> 1; mask |= mask >> 2; mask |= mask >> 4; mask |= mask >> 8; mask |= mask >> 16;
-  const int bits = 32 - __builtin_clz(mask);
-  const int shift = (bits + 1) / 2;
-  const std::uint32_t seed2 = seed * 0x9e3779b9u + 1u;
-  // A bijection on [0, mask]: the hash mixes low bits into high ones, the masked
-  // xor-shift high into low. Walking its cycle until the value lands in [0, n) keeps it
-  // a bijection on [0, n) (fewer than 2 steps on average).
-  do {
-    i = laine_karras(i, seed) & mask;
-    i ^= i >> shift;
-    i = laine_karras(i, seed2) & mask;
-  } while (i >= n);
-  return i;
-}
-
-PixelSampler::PixelSampler(std::uint64_t seed, int frame, int px, int py, int sample_index, int spp)
+PixelSampler::PixelSampler(std::uint64_t seed, int frame, int px, int py, int sample_index)
     : pixel_key_(hash_values(seed, static_cast<std::uint32_t>(frame), static_cast<std::uint32_t>(px),
                              static_cast<std::uint32_t>(py))),
-      sample_index_(static_cast<std::uint32_t>(sample_index)),
-      spp_(static_cast<std::uint32_t>(spp)) {}
+      sample_index_(static_cast<std::uint32_t>(sample_index)) {}
+
+PixelSampler::Shuffled PixelSampler::next(int width) {
+  const std::uint64_t h = hash_combine(pixel_key_, static_cast<std::uint64_t>(dimension_));
+  dimension_ += width;
+  const std::uint64_t h2 = mix64(h);
+  return {owen_scramble(sample_index_, static_cast<std::uint32_t>(h)), static_cast<std::uint32_t>(h >> 32),
+          static_cast<std::uint32_t>(h2)};
+}
 
 // Owen-scrambled Sobol dimension 0 is reverse(LK(index)): its reversed form is the index.
 float PixelSampler::get_1d() {
-  const std::uint64_t h = hash_combine(pixel_key_, static_cast<std::uint64_t>(dimension_++));
-  const std::uint32_t index = permutation_element(sample_index_, spp_, static_cast<std::uint32_t>(h));
-  return u32_to_unit_float(reverse_bits(laine_karras(index, static_cast<std::uint32_t>(h >> 32))));
+  const Shuffled s = next(1);
+  return u32_to_unit_float(reverse_bits(laine_karras(s.index, s.seed_x)));
 }
 
 Point2f PixelSampler::get_2d() {
-  const std::uint64_t h = hash_combine(pixel_key_, static_cast<std::uint64_t>(dimension_));
-  dimension_ += 2;
-  const std::uint32_t index = permutation_element(sample_index_, spp_, static_cast<std::uint32_t>(h));
-  const std::uint32_t seed_y = static_cast<std::uint32_t>(mix64(h) >> 32);
-  return {u32_to_unit_float(reverse_bits(laine_karras(index, static_cast<std::uint32_t>(h >> 32)))),
-          u32_to_unit_float(reverse_bits(laine_karras(reversed_sobol_dim1(index), seed_y)))};
+  const Shuffled s = next(2);
+  return {u32_to_unit_float(reverse_bits(laine_karras(s.index, s.seed_x))),
+          u32_to_unit_float(reverse_bits(laine_karras(reversed_sobol_dim1(s.index), s.seed_y)))};
 }
 
 }  // namespace facefarm

@@ -1,10 +1,15 @@
 #pragma once
-// Owen-scrambled Sobol sampler, "padded" per dimension pair (Burley 2020; pbrt-v4's
-// PaddedSobolSampler): each 1D/2D request uses the first two Sobol dimensions, Owen
-// scrambled by a hash of (seed, frame, pixel, dimension), with the sample order permuted
-// per (pixel, dimension) so successive dimension pairs are decorrelated. Every number is
-// a pure function of (seed, frame, pixel, sample index, dimension): no state is shared
-// between pixels, so images do not depend on thread count or tile order.
+// Owen-scrambled Sobol sampler, "padded" per dimension pair with a shuffled index (Burley
+// 2020, "Practical Hash-based Owen Scrambling"): each 1D/2D request takes Sobol
+// dimensions 0 and 1 of a point whose index is the sample index under a nested uniform
+// (Owen) scramble keyed by (seed, frame, pixel, dimension), and Owen scrambles the point
+// with further keys. The index scramble maps every prefix [0, 2^k) of sample indices onto
+// one aligned block of 2^k Sobol indices, so every power-of-two prefix of a pixel's
+// samples is a (0, k, 2)-net in every dimension pair (a pixel stopped early by adaptive
+// sampling keeps its stratification); independent keys per dimension decorrelate the
+// pairs. Every number is a pure function of (seed, frame, pixel, sample index,
+// dimension): no state is shared between pixels, so images do not depend on thread count
+// or tile order, and a pixel's first N samples do not depend on how many follow.
 #include <cstdint>
 
 #include "renderer/core/sampling.h"
@@ -14,17 +19,15 @@ namespace facefarm {
 // Sobol dimensions 0 and 1 of point `index`, as 32-bit fixed-point fractions.
 std::uint32_t sobol_dim0(std::uint32_t index);
 std::uint32_t sobol_dim1(std::uint32_t index);
-// Nested uniform (Owen) scramble of a 32-bit fraction, keyed by seed (Laine-Karras hash
-// in bit-reversed order, as improved by Vegdahl).
+// Nested uniform (Owen) scramble of a 32-bit fraction, keyed by seed: each bit is flipped
+// by a hash of the bits above it (a Laine-Karras style hash with Vegdahl's 2021
+// operations, applied in bit-reversed order).
 std::uint32_t owen_scramble(std::uint32_t x, std::uint32_t seed);
-// Element i of a pseudo-random permutation of [0, n), keyed by seed (cycle walking
-// over a bijective hash on the next power of two).
-std::uint32_t permutation_element(std::uint32_t i, std::uint32_t n, std::uint32_t seed);
 
 class PixelSampler {
  public:
-  // spp: samples per pixel (the permutation domain); sample_index in [0, spp).
-  PixelSampler(std::uint64_t seed, int frame, int px, int py, int sample_index, int spp);
+  // Sample `sample_index` (0, 1, 2, ...) of pixel (px, py) of `frame`.
+  PixelSampler(std::uint64_t seed, int frame, int px, int py, int sample_index);
   float get_1d();
   Point2f get_2d();
   int dimension() const { return dimension_; }
@@ -32,8 +35,15 @@ class PixelSampler {
   void set_dimension(int d) { dimension_ = d; }
 
  private:
+  // The shuffled Sobol index and the point-scramble keys of the next request, which
+  // consumes `width` dimensions.
+  struct Shuffled {
+    std::uint32_t index, seed_x, seed_y;
+  };
+  Shuffled next(int width);
+
   std::uint64_t pixel_key_;
-  std::uint32_t sample_index_, spp_;
+  std::uint32_t sample_index_;
   int dimension_ = 0;
 };
 

@@ -36,7 +36,7 @@ TEST(Sampler, ScrambledPointsAreNetsInEveryPixelAndDimension) {
         std::vector<Point2f> pts;
         std::vector<float> ones;
         for (int s = 0; s < spp; ++s) {
-          PixelSampler sampler(42, 7, pixel * 13, pixel, s, spp);
+          PixelSampler sampler(42, 7, pixel * 13, pixel, s);
           sampler.set_dimension(dim);
           pts.push_back(sampler.get_2d());
           ones.push_back(sampler.get_1d());
@@ -65,7 +65,7 @@ TEST(Sampler, ScrambledPointsAreNetsInEveryPixelAndDimension) {
 // the same numbers; changing any one input changes them.
 TEST(Sampler, PureFunctionOfItsInputs) {
   auto first = [](std::uint64_t seed, int frame, int x, int y, int s) {
-    PixelSampler p(seed, frame, x, y, s, 16);
+    PixelSampler p(seed, frame, x, y, s);
     p.set_dimension(4);
     const Point2f a = p.get_2d();
     return std::pair<float, float>{a.x, a.y};
@@ -89,7 +89,7 @@ double coupled_step_mse(int spp, int light_dimension, int pixels) {
   for (int p = 0; p < pixels; ++p) {
     int lit = 0;
     for (int s = 0; s < spp; ++s) {
-      PixelSampler sampler(7, 3, p % 37, p / 37, s, spp);
+      PixelSampler sampler(7, 3, p % 37, p / 37, s);
       const float a = sampler.get_2d().x;
       sampler.set_dimension(light_dimension);
       const float b = sampler.get_2d().x;
@@ -118,11 +118,11 @@ TEST(Sampler, CoupledDimensionsConvergeAtLeastLikeOneOverSpp) {
 TEST(Sampler, EveryDimensionPairIsUncorrelatedOverPixels) {
   constexpr int kSpp = 64, kPixels = 300, kDims = 16;
   int degenerate = 0, pairs = 0;
-  double r2_sum = 0;
+  double r_sum = 0, r2_sum = 0;
   for (int p = 0; p < kPixels; ++p) {
     std::vector<std::array<float, kDims>> v(kSpp);
     for (int s = 0; s < kSpp; ++s) {
-      PixelSampler sampler(11, 0, p, 2 * p + 1, s, kSpp);
+      PixelSampler sampler(11, 0, p, 2 * p + 1, s);
       for (int d = 0; d < kDims; d += 2) {
         const Point2f q = sampler.get_2d();
         v[s][d] = q.x;
@@ -142,26 +142,33 @@ TEST(Sampler, EveryDimensionPairIsUncorrelatedOverPixels) {
         degenerate += agree == 0 || agree == kSpp;
         const double cov = sab / kSpp - sa * sb / (kSpp * kSpp);
         const double r = cov / std::sqrt((saa / kSpp - sa * sa / (kSpp * kSpp)) * (sbb / kSpp - sb * sb / (kSpp * kSpp)));
+        r_sum += r;
         r2_sum += r * r;
         ++pairs;
       }
     }
   }
   EXPECT_EQ(degenerate, 0) << "of " << pairs << " pixel-dimension pairs";
-  // E[r²] = 1/(n − 1) for independent samples; allow 20 % for the estimate.
-  EXPECT_LT(r2_sum / pairs, 1.2 / (kSpp - 1));
+  // Correlation over pixels averages out: |mean r| within 4 standard errors of 0.
+  EXPECT_LT(std::abs(r_sum / pairs), 4 * std::sqrt(r2_sum / pairs / pairs));
+  // Spread of r: E[r²] = 1/(n − 1) for a uniformly random pairing of two stratified
+  // dimensions; a nested uniform (Owen) pairing keeps the finest strata matched and has
+  // E[r²] ≈ 1.55/(n − 1) (measured with an ideal per-node scramble, 4000 pixels). The old
+  // permutation had 2.2/(n − 1).
+  EXPECT_LT(r2_sum / pairs, 1.7 / (kSpp - 1));
 }
 
 // Prefix stratification (adaptive sampling stops a pixel early): the first 2^k samples of
 // a 1024-spp pixel form a (0, k, 2)-net in every dimension pair, and estimate a 2D step
-// function as well as a 2^k-spp run does.
+// function as well as a 2^k-spp run does (the old sampler, whose permutation spanned the
+// pixel's spp: RMSE 0.033 for the first 128 of 1024 against 0.010 for a 128-spp run).
 TEST(Sampler, EveryPowerOfTwoPrefixIsANet) {
   constexpr int kMax = 1024;
   for (int pixel = 0; pixel < 4; ++pixel) {
     for (int dim = 0; dim < 12; dim += 4) {
       std::vector<Point2f> pts;
       for (int s = 0; s < kMax; ++s) {
-        PixelSampler sampler(5, 1, pixel, 3 * pixel, s, kMax);
+        PixelSampler sampler(5, 1, pixel, 3 * pixel, s);
         sampler.set_dimension(dim);
         pts.push_back(sampler.get_2d());
       }
@@ -179,39 +186,23 @@ TEST(Sampler, EveryPowerOfTwoPrefixIsANet) {
 }
 
 TEST(Sampler, PrefixEstimatesAsWellAsAShortRun) {
-  // f = [x + y < 0.9] on one 2D dimension, exact mean 0.405.
-  auto rmse = [](int take, int spp) {
-    double se = 0;
-    for (int p = 0; p < 400; ++p) {
-      int in = 0;
-      for (int s = 0; s < take; ++s) {
-        PixelSampler sampler(9, 0, p, 0, s, spp);
-        sampler.set_dimension(4);
-        const Point2f q = sampler.get_2d();
-        in += q.x + q.y < 0.9f;
-      }
-      const double e = static_cast<double>(in) / take - 0.405;
-      se += e * e;
+  // f = [x + y < 0.9] on one 2D dimension, exact mean 0.405. A (0, 7, 2)-net of 128
+  // points has RMSE ≈ 0.010 here (measured with the 128-spp domain of the old sampler);
+  // uniform random points sqrt(0.405 · 0.595 / 128) = 0.043. The sampler has no spp
+  // domain any more: the first 128 samples are the same whatever the pixel's spp.
+  double se = 0;
+  for (int p = 0; p < 400; ++p) {
+    int in = 0;
+    for (int s = 0; s < 128; ++s) {
+      PixelSampler sampler(9, 0, p, 0, s);
+      sampler.set_dimension(4);
+      const Point2f q = sampler.get_2d();
+      in += q.x + q.y < 0.9f;
     }
-    return std::sqrt(se / 400);
-  };
-  const double prefix = rmse(128, 1024), run = rmse(128, 128);
-  EXPECT_LT(prefix, 1.3 * run) << "first 128 of 1024: " << prefix << ", 128-spp run: " << run;
-}
-
-// permutation_element is a permutation of [0, n) for any n, not only powers of two.
-TEST(Sampler, PermutationIsBijective) {
-  for (std::uint32_t n : {1u, 2u, 3u, 7u, 16u, 100u, 1000u}) {
-    for (std::uint32_t seed : {0u, 1u, 0xdeadbeefu}) {
-      std::set<std::uint32_t> seen;
-      for (std::uint32_t i = 0; i < n; ++i) {
-        const std::uint32_t v = permutation_element(i, n, seed);
-        ASSERT_LT(v, n);
-        seen.insert(v);
-      }
-      EXPECT_EQ(seen.size(), n);
-    }
+    const double e = static_cast<double>(in) / 128 - 0.405;
+    se += e * e;
   }
+  EXPECT_LT(std::sqrt(se / 400), 0.013);
 }
 
 }  // namespace
