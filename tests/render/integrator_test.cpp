@@ -171,6 +171,43 @@ TEST(Integrator, SphereLightInsideDiffuseSphereMatchesClosedForm) {
   }
 }
 
+// Adaptive sampling must not bias the image. A closed diffuse sphere (R = 1, ρ = 0.5) lit
+// only by a small emissive mesh sphere at its centre (r = 0.1, Le = 40, black): no light
+// sampling reaches it, so most paths carry nothing and many pixels see a run of zero
+// samples before the first hit. Closed form as above: L = ρ Le s / (1 − ρ(1 − s)),
+// s = (r/R)² = 0.01: 0.39604 (tessellation shrinks the lamp's area ~1 %, the same for
+// both runs). Adaptive and uniform sampling must agree within their errors, and with it.
+TEST(Integrator, AdaptiveSamplingIsUnbiasedUnderASmallEmitter) {
+  anim::FrameGeometry g = test::single(test::uv_sphere(1.0f, {0, 0, 0}, 48, 24, true));
+  g.meshes.push_back(test::uv_sphere(0.1f, {0, 0, 0}, 32, 16, false, anim::SurfacePart::Teeth));
+  const double expected = 0.5 * 40 * 0.01 / (1 - 0.5 * 0.99);
+  Measured m[2];
+  for (int adaptive : {0, 1}) {
+    SceneSpec s = bare_scene(48, 48, 256);
+    s.render.max_depth = 16;
+    s.render.adaptive_threshold = adaptive ? 0.05 : 0.0;
+    s.materials["lamp"].type = "diffuse";
+    s.materials["lamp"].albedo = {0, 0, 0};
+    s.materials["lamp"].emission = {40, 40, 40};
+    s.part_materials["teeth"] = "lamp";
+    s.camera.position = {0, -0.5, 0};
+    s.camera.look_at = {0, -1, 0};
+    RenderStats stats;
+    const Image img = render(s, g, &stats);
+    m[adaptive] = measure(img);
+    int zero = 0;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) zero += img.at(x, y, 1) == 0.0f;
+    report(adaptive ? "small emitter, adaptive" : "small emitter, uniform", m[adaptive], expected);
+    std::printf("    %d of %d pixels exactly 0, %.1f samples per pixel\n", zero, img.width * img.height,
+                static_cast<double>(stats.camera_samples) / (img.width * img.height));
+    if (adaptive) EXPECT_LT(stats.camera_samples, 48u * 48u * 256u) << "adaptive sampling stopped no pixel early";
+  }
+  const double sigma = std::hypot(m[0].sigma, m[1].sigma);
+  EXPECT_NEAR(m[1].mean, m[0].mean, 4 * sigma) << "adaptive " << m[1].mean << " uniform " << m[0].mean;
+  EXPECT_NEAR(m[1].mean, expected, 4 * m[1].sigma + 0.015 * expected);
+}
+
 // Direct light on a diffuse floor (albedo ρ = 0.5, the plane z = 0) from one light above
 // the viewed point at height h = 0.5, looking straight down; a long lens (2000 mm) at 45°
 // sees only a ±5 mm patch, where irradiance varies by < 0.05 %. Floor radiance ρE/π with
