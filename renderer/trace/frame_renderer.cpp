@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <mutex>
 
@@ -45,6 +46,21 @@ Material make_material(const MaterialSpec& spec) {
 
 // How many non-finite samples are reported individually before only being counted.
 constexpr int kNonfiniteLogLimit = 5;
+
+// Adaptive sampling's second estimate: the luminance means of a pixel's even and odd
+// samples, and how many of each were non-zero.
+constexpr int kAdaptiveMinNonzero = 4;
+struct AdaptiveHalves {
+  double mean[2] = {0, 0};
+  int count[2] = {0, 0}, nonzero[2] = {0, 0};
+  void add(int sample_index, double lum) {
+    const int h = sample_index & 1;
+    ++count[h];
+    mean[h] += (lum - mean[h]) / count[h];
+    nonzero[h] += lum != 0.0;
+  }
+  bool enough_nonzero() const { return nonzero[0] >= kAdaptiveMinNonzero && nonzero[1] >= kAdaptiveMinNonzero; }
+};
 
 }  // namespace
 
@@ -128,9 +144,16 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
   settings.mis = rs.mis;
   const Integrator integrator(im.embree, im.lights, im.environment, im.materials, settings);
   const float clamp_luminance = static_cast<float>(rs.clamp);
-  // Adaptive sampling: after min_samples, every 8 samples, a pixel stops once the
-  // standard error of its mean luminance is below threshold × (mean + 0.01). The
-  // decision uses the pixel's own samples only, so determinism is kept.
+  // Adaptive sampling: after min_samples, every 8 samples, a pixel stops once its error
+  // estimate is below threshold × (mean + 0.01). The estimate is the larger of the
+  // standard error of the mean luminance and half the difference between the means of
+  // the even and the odd samples (Cycles' half buffer: for symmetric noise that
+  // difference is independent of the pixel's mean, so stopping on it does not pull the
+  // mean). A pixel never stops before each half has kAdaptiveMinNonzero samples with
+  // non-zero luminance: a run of zeros (a small emitter not yet found) estimates no
+  // error at all. The decision uses the pixel's own samples only, so determinism is kept;
+  // the sampler's prefixes are stratified, so a pixel stopped at N samples is as good
+  // as an N-spp render.
   const double adaptive_threshold = rs.adaptive_threshold;
   const int min_samples = std::min(spp, std::max(16, spp / 8));
 
@@ -149,6 +172,7 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
     Rgbf sum;
     double coverage = 0, lum_mean = 0, lum_m2 = 0;
     int accepted = 0, taken = 0;
+    AdaptiveHalves halves;
     Rgbf albedo_sum;
     Vec3f normal_sum, position_sum;
     double depth_sum = 0;
@@ -185,9 +209,14 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
       lum_mean += delta / accepted;
       lum_m2 += delta * (lum - lum_mean);
       if (primary.surface || primary.light) coverage += 1;
-      const bool converged = adaptive_threshold > 0 && s + 1 >= min_samples && (s + 1) % 8 == 0 &&
-                             accepted > 1 &&
-                             std::sqrt(lum_m2 / (accepted - 1) / accepted) <= adaptive_threshold * (lum_mean + 0.01);
+      halves.add(s, lum);
+      // The error estimate: the larger of the standard error of the mean and Cycles'
+      // half-buffer difference |mean − mean of the even samples| = |even − odd| / 2.
+      const double error =
+          std::max(std::sqrt(lum_m2 / (accepted - 1) / accepted), 0.5 * std::abs(halves.mean[0] - halves.mean[1]));
+      const bool converged =
+          adaptive_threshold > 0 && s + 1 >= min_samples && (s + 1) % 8 == 0 && accepted > 1 &&
+          halves.enough_nonzero() && error <= adaptive_threshold * (lum_mean + 0.01);
       if (primary.surface) {
         ++surface_hits;
         albedo_sum += primary.albedo;

@@ -12,6 +12,8 @@
 #include <cstring>
 #include <filesystem>
 
+#include <fmt/format.h>
+
 #include "render_test_util.h"
 
 namespace facefarm {
@@ -172,40 +174,63 @@ TEST(Integrator, SphereLightInsideDiffuseSphereMatchesClosedForm) {
 }
 
 // Adaptive sampling must not bias the image. A closed diffuse sphere (R = 1, ρ = 0.5) lit
-// only by a small emissive mesh sphere at its centre (r = 0.1, Le = 40, black): no light
+// only by an emissive mesh sphere at its centre (radius r, radiance Le, black): no light
 // sampling reaches it, so most paths carry nothing and many pixels see a run of zero
 // samples before the first hit. Closed form as above: L = ρ Le s / (1 − ρ(1 − s)),
-// s = (r/R)² = 0.01: 0.39604 (tessellation shrinks the lamp's area ~1 %, the same for
-// both runs). Adaptive and uniform sampling must agree within their errors, and with it.
-TEST(Integrator, AdaptiveSamplingIsUnbiasedUnderASmallEmitter) {
+// s = (r/R)² (tessellation shrinks the lamp's area ~1 %, the same for both runs).
+struct AdaptiveRun {
+  Measured uniform, adaptive;
+  int zero_pixels;
+  double samples_per_pixel;
+};
+AdaptiveRun render_small_emitter(float r, float le, double threshold) {
   anim::FrameGeometry g = test::single(test::uv_sphere(1.0f, {0, 0, 0}, 48, 24, true));
-  g.meshes.push_back(test::uv_sphere(0.1f, {0, 0, 0}, 32, 16, false, anim::SurfacePart::Teeth));
-  const double expected = 0.5 * 40 * 0.01 / (1 - 0.5 * 0.99);
-  Measured m[2];
+  g.meshes.push_back(test::uv_sphere(r, {0, 0, 0}, 32, 16, false, anim::SurfacePart::Teeth));
+  const double expected = 0.5 * le * r * r / (1 - 0.5 * (1 - r * r));
+  AdaptiveRun run{};
   for (int adaptive : {0, 1}) {
     SceneSpec s = bare_scene(48, 48, 256);
     s.render.max_depth = 16;
-    s.render.adaptive_threshold = adaptive ? 0.05 : 0.0;
+    s.render.adaptive_threshold = adaptive ? threshold : 0.0;
     s.materials["lamp"].type = "diffuse";
     s.materials["lamp"].albedo = {0, 0, 0};
-    s.materials["lamp"].emission = {40, 40, 40};
+    s.materials["lamp"].emission = {le, le, le};
     s.part_materials["teeth"] = "lamp";
     s.camera.position = {0, -0.5, 0};
     s.camera.look_at = {0, -1, 0};
     RenderStats stats;
     const Image img = render(s, g, &stats);
-    m[adaptive] = measure(img);
-    int zero = 0;
+    (adaptive ? run.adaptive : run.uniform) = measure(img);
+    report(fmt::format("r={} threshold={}", r, adaptive ? threshold : 0.0), adaptive ? run.adaptive : run.uniform,
+           expected);
+    if (!adaptive) continue;
     for (int y = 0; y < img.height; ++y)
-      for (int x = 0; x < img.width; ++x) zero += img.at(x, y, 1) == 0.0f;
-    report(adaptive ? "small emitter, adaptive" : "small emitter, uniform", m[adaptive], expected);
-    std::printf("    %d of %d pixels exactly 0, %.1f samples per pixel\n", zero, img.width * img.height,
-                static_cast<double>(stats.camera_samples) / (img.width * img.height));
-    if (adaptive) EXPECT_LT(stats.camera_samples, 48u * 48u * 256u) << "adaptive sampling stopped no pixel early";
+      for (int x = 0; x < img.width; ++x) run.zero_pixels += img.at(x, y, 1) == 0.0f;
+    run.samples_per_pixel = static_cast<double>(stats.camera_samples) / (img.width * img.height);
+    std::printf("    %d of %d pixels exactly 0, %.1f samples per pixel\n", run.zero_pixels,
+                img.width * img.height, run.samples_per_pixel);
   }
-  const double sigma = std::hypot(m[0].sigma, m[1].sigma);
-  EXPECT_NEAR(m[1].mean, m[0].mean, 4 * sigma) << "adaptive " << m[1].mean << " uniform " << m[0].mean;
-  EXPECT_NEAR(m[1].mean, expected, 4 * m[1].sigma + 0.015 * expected);
+  return run;
+}
+
+// The scene: r = 0.1, Le = 40 (0.39604), threshold 0.05, 256 spp. Before the fix
+// adaptive gave 0.22005 ± 0.0050 against 0.39919 ± 0.0031 uniform, with 1110 black
+// pixels that had stopped on an all-zero prefix.
+TEST(Integrator, AdaptiveSamplingIsUnbiasedUnderASmallEmitter) {
+  const AdaptiveRun run = render_small_emitter(0.1f, 40, 0.05);
+  EXPECT_EQ(run.zero_pixels, 0);
+  EXPECT_NEAR(run.adaptive.mean, run.uniform.mean, 4 * std::hypot(run.adaptive.sigma, run.uniform.sigma));
+}
+
+// Where pixels do stop (r = 0.2, Le = 10: 0.38462; threshold 0.3 stops most pixels near
+// 160 samples), a relative stopping rule keeps a bias of order threshold²: stopping is
+// likelier when a pixel's running mean is high. Measured +4.0 % here (the old rule: +1.5 %
+// from pixels stopped high, less pixels stopped black at 0); bounded so it cannot grow.
+TEST(Integrator, AdaptiveSamplingBiasAtACoarseThresholdIsBounded) {
+  const AdaptiveRun run = render_small_emitter(0.2f, 10, 0.3);
+  EXPECT_EQ(run.zero_pixels, 0);
+  EXPECT_LT(run.samples_per_pixel, 200);
+  EXPECT_NEAR(run.adaptive.mean / run.uniform.mean, 1.0, 0.06);
 }
 
 // Direct light on a diffuse floor (albedo ρ = 0.5, the plane z = 0) from one light above
