@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include <OpenImageIO/imageio.h>
@@ -64,6 +65,34 @@ TEST(Lights, SphereSamplingMatchesPdfOutsideAndInside) {
   expect_light_sampling_matches_pdf(AreaLight(spec("sphere", {0, 0, 0.5}, {0, 0, 0})), {0, 0, 0}, "sphere outside");
   expect_light_sampling_matches_pdf(AreaLight(spec("sphere", {0, 0, 0.5}, {0, 0, 0})), {0.05f, 0.1f, 0.45f},
                                     "sphere inside");
+}
+
+// A small sphere light seen from distance d subtends the solid angle 2π(1 − cos θmax),
+// sin²θmax = (r/d)²; in float, 1 − sqrt(1 − r²/d²) cancels (+7 % at r/d = 1e-3, nothing
+// at 1e-4). Checked against the closed form in double down to r/d = 1e-5: the pdf of a
+// sample, and the irradiance estimate Σ Le cos θ / pdf / n against E = π Le (r/d)² on a
+// surface facing the light.
+TEST(Lights, SmallSphereLightMatchesClosedForm) {
+  for (double ratio : {1e-1, 1e-2, 3e-3, 1e-3, 3e-4, 1e-4, 3e-5, 1e-5}) {
+    LightSpec l = spec("sphere", {0, 0, 2}, {0, 0, 0});
+    l.radius_m = 2 * ratio;
+    const AreaLight light(l);
+    const double x = ratio * ratio;
+    const double solid_angle = 2 * M_PI * x / (1 + std::sqrt(1 - x));
+    double e = 0, worst_pdf = 0, worst_pdf_eval = 0;
+    const int n = 256;
+    for (int i = 0; i < n; ++i) {
+      LightSample s;
+      if (!light.sample({0, 0, 0}, test::hashed_pair(5, i), &s)) continue;  // contributes 0
+      worst_pdf = std::max(worst_pdf, std::abs(1.0 / s.pdf / solid_angle - 1));
+      worst_pdf_eval = std::max(worst_pdf_eval, std::abs(light.pdf({0, 0, 0}, s.wi, s.distance) / s.pdf - 1.0));
+      e += s.radiance.y * s.wi.z / s.pdf / n;
+    }
+    const double exact = M_PI * 2 * x;  // intensity 2
+    EXPECT_LT(worst_pdf, 1e-5) << "r/d=" << ratio << ": 1/pdf off the solid angle";
+    EXPECT_LT(worst_pdf_eval, 1e-6) << "r/d=" << ratio << ": pdf() disagrees with sample()";
+    EXPECT_NEAR(e / exact, 1.0, 1e-4) << "r/d=" << ratio << ": irradiance";
+  }
 }
 
 // One-sided rect lights emit only toward look_at; two-sided both ways. Area and power
