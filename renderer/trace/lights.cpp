@@ -39,6 +39,12 @@ Rgbf AreaLight::emitted(const Vec3f& light_normal, const Vec3f& toward_receiver)
   return {};
 }
 
+float cone_one_minus_cos(float sin2_max) {
+  // 1 − sqrt(1 − x) = x / (1 + sqrt(1 − x)): no cancellation for small x (in float the
+  // direct form is +7 % off at r/d = 1e-3 and 0 below 1e-4).
+  return sin2_max / (1.0f + safe_sqrt(1.0f - sin2_max));
+}
+
 bool AreaLight::sample(const Vec3f& ref, Point2f u, LightSample* out) const {
   Vec3f p, n;
   if (type_ == LightType::Sphere) {
@@ -48,10 +54,13 @@ bool AreaLight::sample(const Vec3f& ref, Point2f u, LightSample* out) const {
     if (d2 > r2 * 1.0001f) {
       // Outside: uniform in the cone the sphere subtends (exact solid-angle density).
       const float d = std::sqrt(d2);
-      const float sin2_max = r2 / d2;
-      const float cos_max = safe_sqrt(1.0f - sin2_max);
+      const float one_minus_cos_max = cone_one_minus_cos(r2 / d2);
       const Frame frame(to_centre / d);
-      const Vec3f wi = frame.to_world(square_to_uniform_cone(u, cos_max));
+      // Uniform in the cone, from 1 − cos θ = u (1 − cos θmax) without forming cos θ
+      // (sin²θ = (1 − cos θ)(1 + cos θ)), so tiny cones keep their spread.
+      const float omc = u.x * one_minus_cos_max;
+      const float sin_theta = safe_sqrt(omc * (2.0f - omc)), phi = 2.0f * kPi * u.y;
+      const Vec3f wi = frame.to_world({sin_theta * std::cos(phi), sin_theta * std::sin(phi), 1.0f - omc});
       // Distance to the near intersection; at the silhouette use the tangent point.
       const float b = dot(wi, to_centre);
       const float disc = b * b - (d2 - r2);
@@ -59,7 +68,7 @@ bool AreaLight::sample(const Vec3f& ref, Point2f u, LightSample* out) const {
       out->wi = wi;
       out->distance = t;
       out->radiance = radiance_;
-      out->pdf = uniform_cone_pdf(cos_max);
+      out->pdf = 1.0f / (2.0f * kPi * one_minus_cos_max);
       return out->pdf > 0 && std::isfinite(out->pdf);
     }
     // Inside: uniform over the area, converted to solid angle.
@@ -93,8 +102,7 @@ float AreaLight::pdf(const Vec3f& ref, const Vec3f& wi, float distance) const {
     const float d2 = length_squared(to_centre);
     const float r2 = radius_ * radius_;
     if (d2 > r2 * 1.0001f) {
-      const float cos_max = safe_sqrt(1.0f - r2 / d2);
-      return uniform_cone_pdf(cos_max);
+      return 1.0f / (2.0f * kPi * cone_one_minus_cos(r2 / d2));
     }
     const Vec3f p = ref + wi * distance;
     const Vec3f n = normalize(p - centre_);

@@ -22,6 +22,10 @@ struct LightSample {
   float pdf = 0;     // per solid angle at the reference point
 };
 
+// 1 − cos θmax of the cone a sphere subtends, from sin²θmax = r²/d² (dimensionless),
+// accurate down to tiny cones.
+float cone_one_minus_cos(float sin2_max);
+
 class AreaLight {
  public:
   explicit AreaLight(const LightSpec& spec);
