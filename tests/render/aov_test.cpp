@@ -5,9 +5,15 @@
 // material's albedo; off the sphere all surface AOVs are 0 and A = 0.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdio>
+#include <filesystem>
+
+#include <OpenImageIO/imageio.h>
 
 #include "render_test_util.h"
+#include "renderer/io/exr_writer.h"
 #include "renderer/core/math.h"
 
 namespace facefarm {
@@ -88,6 +94,48 @@ TEST(Aovs, VarianceBoundsThePixelSpread) {
   EXPECT_GE(mean_variance, 0.75 * spread);
   EXPECT_LE(mean_variance, 10 * spread);
   std::printf("  variance AOV mean %.5f, pixel spread %.5f (ratio %.2f)\n", mean_variance, spread, mean_variance / spread);
+}
+
+}  // namespace
+}  // namespace facefarm
+
+namespace facefarm {
+namespace {
+
+// Through the EXR writer with its default (half) option: colour channels (R G B A,
+// albedo) are half floats, data AOVs (Z, P, N, samples, variance, material) 32-bit
+// floats, so a sample count above 65504 survives and depth keeps float precision.
+TEST(Aovs, DataAovsAreFloat32InTheExr) {
+  Image img(2, 1, {"R", "G", "B", "A", "albedo.R", "albedo.G", "albedo.B", "N.X", "N.Y", "N.Z", "Z", "P.X", "P.Y",
+                   "P.Z", "material", "samples", "variance"});
+  for (int c = 0; c < static_cast<int>(img.channel_count()); ++c) img.at(0, 0, c) = 0.7123457f;
+  img.at(1, 0, img.channel("samples")) = 1048576.0f;  // render.spp may go to 2^20
+  img.at(1, 0, img.channel("variance")) = 3.3e-9f;     // below half's smallest normal
+  const auto path = std::filesystem::temp_directory_path() / ("facefarm_aov_" + std::to_string(::getpid()) + ".exr");
+  write_exr_atomic(path, img, ExrOptions{});
+  auto in = OIIO::ImageInput::open(path.string());
+  ASSERT_TRUE(in);
+  const OIIO::ImageSpec& spec = in->spec();
+  ASSERT_EQ(spec.nchannels, 17);
+  for (int c = 0; c < spec.nchannels; ++c) {
+    const std::string& name = spec.channelnames[c];
+    const bool colour = name == "R" || name == "G" || name == "B" || name == "A" || name.rfind("albedo.", 0) == 0;
+    EXPECT_EQ(spec.channelformat(c), colour ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT) << name;
+  }
+  std::vector<float> px(2 * 17);
+  ASSERT_TRUE(in->read_image(0, 0, 0, 17, OIIO::TypeDesc::FLOAT, px.data()));
+  in->close();
+  std::filesystem::remove(path);
+  // The file's channel order (OpenEXR sorts names) is looked up, not assumed.
+  auto at = [&](int x, const char* name) { return px[x * 17 + spec.channelindex(name)]; };
+  EXPECT_EQ(at(0, "Z"), 0.7123457f);  // half would give 0.7124 (0.5 mm steps)
+  EXPECT_EQ(at(0, "P.Y"), 0.7123457f);
+  EXPECT_EQ(at(0, "N.Z"), 0.7123457f);
+  EXPECT_EQ(at(0, "material"), 0.7123457f);
+  EXPECT_EQ(at(1, "samples"), 1048576.0f);  // half: inf
+  EXPECT_EQ(at(1, "variance"), 3.3e-9f);
+  EXPECT_NEAR(at(0, "R"), 0.7123457f, 4e-4f);  // half: 11 significant bits
+  EXPECT_NEAR(at(0, "albedo.G"), 0.7123457f, 4e-4f);
 }
 
 }  // namespace
