@@ -18,6 +18,10 @@ std::filesystem::path temporary_path_for(const std::filesystem::path& final_path
          ("." + final_path.filename().string() + ".tmp-" + std::to_string(::getpid()));
 }
 
+bool is_colour_channel(const std::string& name) {
+  return name == "R" || name == "G" || name == "B" || name == "A" || name.rfind("albedo.", 0) == 0;
+}
+
 void write_exr_atomic(const std::filesystem::path& final_path, const Image& image,
                       const ExrOptions& options) {
   const std::filesystem::path tmp = temporary_path_for(final_path);
@@ -32,6 +36,13 @@ void write_exr_atomic(const std::filesystem::path& final_path, const Image& imag
   OIIO_NS::ImageSpec spec(image.width, image.height, static_cast<int>(image.channel_count()),
                           options.half ? OIIO_NS::TypeDesc::HALF : OIIO_NS::TypeDesc::FLOAT);
   spec.channelnames = image.channels;
+  if (options.half) {
+    // Half for colour only: data AOVs would lose depth precision (0.5 mm steps at
+    // 0.7 m) and sample counts above 65504.
+    spec.channelformats.clear();
+    for (const std::string& name : image.channels)
+      spec.channelformats.push_back(is_colour_channel(name) ? OIIO_NS::TypeDesc::HALF : OIIO_NS::TypeDesc::FLOAT);
+  }
   spec.alpha_channel = image.channel("A");
   spec.z_channel = image.channel("Z");
   spec.attribute("compression", options.compression);

@@ -13,10 +13,15 @@ namespace facefarm {
 
 struct ExrOptions {
   std::string compression = "zip";  // "zip" | "piz" | "dwaa" | "none"
-  bool half = true;                 // half-float channels (else float32)
+  // Colour channels (R G B A, albedo.*) as half floats, data AOVs (N, Z, P, material,
+  // samples, variance) always float32; false: every channel float32.
+  bool half = true;
   // String metadata, written as EXR header attributes ("facefarm:frame", ...).
   std::vector<std::pair<std::string, std::string>> metadata;
 };
+
+// R, G, B, A and albedo.*: the channels written as half when ExrOptions::half is set.
+bool is_colour_channel(const std::string& name);
 
 // The temporary name used while `final_path` (an EXR or any other output) is written.
 std::filesystem::path temporary_path_for(const std::filesystem::path& final_path);
