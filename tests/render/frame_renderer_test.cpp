@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include <filesystem>
+#include <fstream>
 
 #include <OpenImageIO/imageio.h>
 
@@ -220,6 +221,128 @@ TEST(FrameRenderer, AdaptiveSamplingStopsConvergedPixels) {
     for (int x = 0; x < 12; ++x) total += adaptive.at(x, y, c);
   EXPECT_EQ(static_cast<double>(stats.camera_samples), total);
   EXPECT_LT(stats.camera_samples, 12u * 12u * 64u);
+}
+
+}  // namespace
+}  // namespace facefarm
+
+namespace facefarm {
+namespace {
+
+// A frame depends only on (scene, geometry, seed, frame), not on the BVH's history: the
+// geometry of frame 30 rendered after frames 10 and 20 (BVH refit twice) and by a fresh
+// renderer (BVH built once) gives bit-identical EXR pixels, as a farm job gives the same
+// frames however it is chunked or resumed. Hits tied at exactly the same distance (shared
+// edges between triangles and parts) must not be broken by traversal order.
+void expect_history_independent(const SceneSpec& s, const std::string& what) {
+  anim::FacePipeline pipeline(s.face, s.animation);
+  const double fps = s.animation.fps;
+  std::vector<anim::FrameGeometry> g;
+  for (int f : {10, 20, 30}) g.push_back(pipeline.geometry_at(f / fps));
+  const auto dir = std::filesystem::temp_directory_path() / ("facefarm_history_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  RenderStats stats;
+  FrameRenderer refit(s);
+  for (const auto& geometry : g) refit.set_geometry(geometry);
+  write_exr_atomic(dir / "refit.exr", refit.render(30, {}, &stats), ExrOptions{});
+  EXPECT_TRUE(stats.refit) << what;
+  FrameRenderer fresh(s);
+  fresh.set_geometry(g[2]);
+  write_exr_atomic(dir / "fresh.exr", fresh.render(30), ExrOptions{});
+  FrameRenderer chunked(s);  // "--frames 20-30": one refit
+  chunked.set_geometry(g[1]);
+  chunked.set_geometry(g[2]);
+  write_exr_atomic(dir / "chunked.exr", chunked.render(30), ExrOptions{});
+  int ca = 0, cb = 0, cc = 0;
+  const auto a = read_exr_pixels(dir / "refit.exr", &ca), b = read_exr_pixels(dir / "fresh.exr", &cb),
+             c = read_exr_pixels(dir / "chunked.exr", &cc);
+  std::filesystem::remove_all(dir);
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.size(), c.size());
+  ASSERT_FALSE(a.empty());
+  int differ = 0, differ_chunked = 0;
+  float worst = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    differ += a[i] != b[i];
+    differ_chunked += c[i] != b[i];
+    worst = std::max(worst, std::abs(a[i] - b[i]));
+  }
+  EXPECT_EQ(differ, 0) << what << ": refit vs fresh build, largest difference " << worst;
+  EXPECT_EQ(differ_chunked, 0) << what << ": one refit vs fresh build";
+}
+
+TEST(FrameRenderer, FrameDoesNotDependOnBvhHistoryDefaultHead) {
+  expect_history_independent(small_head_scene(100, 125, 16, {"render.aovs=[\"N\",\"Z\",\"material\"]"}),
+                             "default head");
+}
+
+TEST(FrameRenderer, FrameDoesNotDependOnBvhHistoryIctHead) {
+  const std::filesystem::path scene = std::filesystem::path(FACEFARM_SOURCE_DIR) / "scenes" / "ict.toml";
+  const std::filesystem::path obj = std::filesystem::path(FACEFARM_SHARED_DIR) / "assets/ict-facekit/generic_neutral_mesh.obj";
+  if (!std::filesystem::exists(obj)) GTEST_SKIP() << "ICT-FaceKit head not found at " << obj;
+  std::ifstream in(scene);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const SceneSpec s = parse_scene(text, scene.string(), scene.parent_path(),
+                                  {"render.resolution=[100,125]", "render.spp=16", "render.aovs=[\"N\",\"Z\",\"material\"]"});
+  expect_history_independent(s, "ICT head");
+}
+
+}  // namespace
+}  // namespace facefarm
+
+namespace facefarm {
+namespace {
+
+// Exact ties on purpose: one deforming mesh holds a grid of quads twice, copy A as skin,
+// copy B as lips. At "frame 10" copy B lies 0.5 m behind copy A (the BVH groups the
+// copies apart); at "frame 30" both coincide, so every ray hitting the grid finds two
+// triangles at exactly the same distance. Which part is seen must not depend on whether
+// the BVH was refit from frame 10 or built at frame 30.
+anim::FrameGeometry doubled_grid(float offset_of_copy_b) {
+  anim::FrameMesh m;
+  m.name = "grid";
+  constexpr int kN = 24;
+  for (int copy = 0; copy < 2; ++copy) {
+    const std::uint32_t base = static_cast<std::uint32_t>(m.positions.size() / 3);
+    for (int j = 0; j <= kN; ++j)
+      for (int i = 0; i <= kN; ++i) {
+        m.positions.insert(m.positions.end(), {-0.1f + 0.2f * i / kN, (copy ? offset_of_copy_b : 0.0f),
+                                               -0.08f + 0.2f * j / kN});
+        m.normals.insert(m.normals.end(), {0, -1, 0});
+      }
+    for (int j = 0; j < kN; ++j)
+      for (int i = 0; i < kN; ++i) {
+        const std::uint32_t a = base + j * (kN + 1) + i, b = a + 1, c = a + kN + 1, d = c + 1;
+        m.triangles.insert(m.triangles.end(), {a, b, c, b, d, c});
+        const auto part = copy ? anim::SurfacePart::Lips : anim::SurfacePart::Skin;
+        m.parts.insert(m.parts.end(), {part, part});
+      }
+  }
+  return test::single(std::move(m));
+}
+
+TEST(FrameRenderer, ExactTiesDoNotDependOnBvhHistory) {
+  SceneSpec s = small_head_scene(48, 48, 4, {"render.aovs=[\"material\"]"});
+  s.materials["lips"].albedo = {0.9, 0.1, 0.1};
+  s.materials["skin"].albedo = {0.1, 0.9, 0.1};
+  FrameRenderer refit(s), fresh(s);
+  refit.set_geometry(doubled_grid(0.5f));
+  refit.set_geometry(doubled_grid(0.0f));
+  fresh.set_geometry(doubled_grid(0.0f));
+  RenderStats stats;
+  const Image a = refit.render(30, {}, &stats);
+  ASSERT_TRUE(stats.refit);
+  const Image b = fresh.render(30);
+  int differ = 0, lips = 0;
+  const int mc = a.channel("material");
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      differ += a.at(x, y, mc) != b.at(x, y, mc);
+      lips += b.at(x, y, mc) == static_cast<float>(std::distance(s.materials.begin(), s.materials.find("lips")));
+    }
+  EXPECT_EQ(differ, 0) << "pixels whose material differs between refit and fresh build (" << lips
+                       << " show lips in the fresh build)";
+  EXPECT_EQ(std::memcmp(a.data.data(), b.data.data(), a.data.size() * sizeof(float)), 0);
 }
 
 }  // namespace
