@@ -1,5 +1,6 @@
 #include "renderer/trace/embree_scene.h"
 
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -19,6 +20,30 @@ const char* error_name(RTCError code) {
     case RTC_ERROR_CANCELLED: return "cancelled";
   }
   return "error";
+}
+// The tie query: every triangle hit at exactly distance t is rejected (so traversal goes
+// on to the others) and the one with the lowest (geometry id, primitive id) remembered.
+struct TieContext {
+  RTCIntersectContext context;  // first member: Embree passes its address back
+  float t;
+  unsigned geometry, primitive;
+  float u, v;
+};
+
+void collect_exact_ties(const RTCFilterFunctionNArguments* args) {
+  auto* tie = reinterpret_cast<TieContext*>(args->context);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    args->valid[i] = 0;
+    if (RTCRayN_tfar(args->ray, args->N, i) != tie->t) continue;
+    const unsigned g = RTCHitN_geomID(args->hit, args->N, i), p = RTCHitN_primID(args->hit, args->N, i);
+    if (g < tie->geometry || (g == tie->geometry && p < tie->primitive)) {
+      tie->geometry = g;
+      tie->primitive = p;
+      tie->u = RTCHitN_u(args->hit, args->N, i);
+      tie->v = RTCHitN_v(args->hit, args->N, i);
+    }
+  }
 }
 }  // namespace
 
@@ -47,7 +72,8 @@ EmbreeScene::EmbreeScene() {
                                          error_name(rtcGetDeviceError(nullptr))));
   rtcSetDeviceErrorFunction(device_, &EmbreeScene::error_callback, this);
   scene_ = rtcNewScene(device_);
-  rtcSetSceneFlags(scene_, static_cast<RTCSceneFlags>(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC));
+  rtcSetSceneFlags(scene_, static_cast<RTCSceneFlags>(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC |
+                                                      RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION));
   // LOW selects the two-level structure, the only mode in which Embree honours the
   // per-geometry quality (REFIT for deforming meshes, HIGH for static ones).
   rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_LOW);
@@ -188,6 +214,28 @@ bool EmbreeScene::intersect(const Ray& ray, SurfaceHit* hit) const {
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(scene_, &context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+
+  // Triangles hit at exactly the same distance (a shared edge or vertex, coincident
+  // surfaces) are found in traversal order, which depends on how the BVH was built or
+  // refit. A second query over [t, t] sees all of them and keeps the lowest (geometry,
+  // primitive) id, so the hit is a function of the geometry alone.
+  TieContext tie;
+  rtcInitIntersectContext(&tie.context);
+  tie.context.filter = &collect_exact_ties;
+  tie.t = rh.ray.tfar;
+  tie.geometry = rh.hit.geomID;
+  tie.primitive = rh.hit.primID;
+  tie.u = rh.hit.u;
+  tie.v = rh.hit.v;
+  RTCRayHit probe = rh;
+  probe.ray.tnear = std::nextafter(tie.t, 0.0f);
+  probe.ray.tfar = std::nextafter(tie.t, INFINITY);
+  probe.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scene_, &tie.context, &probe);
+  rh.hit.geomID = tie.geometry;
+  rh.hit.primID = tie.primitive;
+  rh.hit.u = tie.u;
+  rh.hit.v = tie.v;
 
   const Mesh& m = meshes_[mesh_of_geometry_[rh.hit.geomID]];
   const std::uint32_t prim = rh.hit.primID;
