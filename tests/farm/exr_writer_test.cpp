@@ -34,8 +34,10 @@ TEST(ExrWriter, RoundTripsPixelsChannelsAndMetadata) {
   const OIIO::ImageSpec& spec = in->spec();
   EXPECT_EQ(spec.width, 5);
   EXPECT_EQ(spec.height, 3);
-  EXPECT_EQ(spec.format, OIIO::TypeDesc::HALF);
   EXPECT_EQ(spec.channelnames, img.channels);
+  // Colour half, data (Z) float32.
+  for (int c = 0; c < 4; ++c) EXPECT_EQ(spec.channelformat(c), OIIO::TypeDesc::HALF) << c;
+  EXPECT_EQ(spec.channelformat(4), OIIO::TypeDesc::FLOAT);
   EXPECT_EQ(spec.get_string_attribute("compression"), "zip");
   EXPECT_EQ(spec.get_string_attribute("facefarm:frame"), "12");
   EXPECT_EQ(spec.get_string_attribute("facefarm:seed"), "99");
