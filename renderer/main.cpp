@@ -8,6 +8,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include "anim/calibrate/calibrate.h"
 #include "anim/core/input_error.h"
 #include "anim/import/mesh_export.h"
 #include <toml++/toml.h>
@@ -20,7 +21,7 @@
 namespace {
 
 struct Options {
-  std::string command;                // "render" | "info" | "trajectory" | "mesh"
+  std::string command;                // "render" | "info" | "trajectory" | "mesh" | "calibrate"
   std::string scene;
   std::vector<std::string> sets;      // --set key=value, in order
   facefarm::RenderJobOptions job;
@@ -34,6 +35,9 @@ struct Options {
   // mesh: which frame, which surface (-1 = the scene's level, 0 = the cage), where.
   int mesh_frame = 0, mesh_level = -1;
   std::string mesh_out;
+  // calibrate: expression shapes, AU -> shapes mapping, base table, output table.
+  std::string shapes, mapping, base_table, table_out;
+  bool no_symmetrize = false;
 };
 
 // Shorthand flags become scene overrides, applied after the user's --set values.
@@ -103,6 +107,16 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 4));
   mesh->add_option("--out", o.mesh_out, "Output .obj file")->required();
 
+  auto* calibrate = app.add_subcommand("calibrate", "Measure an AU table from expression shapes of the scene's head");
+  calibrate->add_option("scene", o.scene, "Scene file (TOML) whose [face] is the shapes' head")->required();
+  calibrate->add_option("--set", o.sets, "Override a scene key: key.path=value (repeatable)")->take_all();
+  calibrate->add_option("--shapes", o.shapes, "Folder of NAME.obj with the head's topology, or a .gltf/.glb with morph targets "
+                                              "(default: the head's own morph targets)");
+  calibrate->add_option("--map", o.mapping, "AU -> shapes mapping (TOML; default: ICT-FaceKit's table)");
+  calibrate->add_option("--base", o.base_table, "AU table for AUs without shapes (default: the built-in table)");
+  calibrate->add_flag("--no-symmetrize", o.no_symmetrize, "Keep the scans' left/right asymmetry");
+  calibrate->add_option("--out", o.table_out, "Output AU table (.toml)")->required();
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -115,12 +129,22 @@ int main(int argc, char** argv) {
     std::cerr << "facefarm: error: " << e.what() << " (see facefarm --help)\n";
     return 2;
   }
-  o.command = render->parsed() ? "render" : info->parsed() ? "info" : trajectory->parsed() ? "trajectory" : "mesh";
+  o.command = render->parsed() ? "render" : info->parsed() ? "info" : trajectory->parsed() ? "trajectory"
+              : calibrate->parsed() ? "calibrate" : "mesh";
   o.job.command_line = quoted_command_line(argc, argv);
 
   try {
     const facefarm::SceneSpec scene = facefarm::load_scene(o.scene, scene_overrides(o));
-    if (o.command == "info") {
+    if (o.command == "calibrate") {
+      facefarm::anim::CalibrationOptions c;
+      c.face = scene.face;
+      c.shapes = o.shapes;
+      if (!o.mapping.empty()) c.mapping = o.mapping;
+      if (!o.base_table.empty()) c.base_table = o.base_table;
+      c.symmetrize = !o.no_symmetrize;
+      c.command_line = o.job.command_line;
+      facefarm::anim::run_calibrate(c, o.table_out, std::cout);
+    } else if (o.command == "info") {
       facefarm::print_scene_info(scene, o.job, std::cout);
     } else if (o.command == "mesh") {
       facefarm::anim::export_mesh_obj(scene.face, scene.animation, o.mesh_frame / scene.animation.fps,

@@ -7,5 +7,7 @@ namespace facefarm {
 // Distance from p to the triangle (a, b, c): the closest point by the Voronoi regions of
 // the triangle's vertices, edges and face (Ericson, Real-Time Collision Detection 5.1.5).
 double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+// The same closest point as barycentric weights (wa, wb, wc) of a, b, c (sum 1).
+Vec3 closest_point_barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 
 }  // namespace facefarm

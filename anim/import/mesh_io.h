@@ -31,6 +31,14 @@ struct ImportedMesh {
   // glTF only: index of each file vertex (all primitives concatenated, in order) in the
   // welded `positions` (glTF splits vertices at UV seams; the rig needs them joined).
   std::vector<int> file_vertex_to_welded;
+  // glTF only: the meshes' morph targets (blendshapes), named by the mesh's
+  // extras.targetNames (or "target<i>"), as position deltas per welded vertex in file
+  // units with the node transform's linear part applied (zero where a target is silent).
+  struct MorphTarget {
+    std::string name;
+    std::vector<Vec3> deltas;
+  };
+  std::vector<MorphTarget> morph_targets;
 };
 
 // OBJ: v, vt, vn, f (polygons; a, a/b, a//c, a/b/c; negative = relative), usemtl, g, o.

@@ -1,0 +1,320 @@
+// `facefarm calibrate`: known displacements of a synthetic head are recovered exactly
+// (OBJ shapes and glTF morph targets, vertex and surface-point sites, weights, mirror
+// symmetrisation); bad shapes, mappings and topologies are located input errors with
+// exit code 2 and nothing written; the shipped AU table is what calibrate measures from
+// the ICT-FaceKit scans.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "anim/calibrate/calibrate.h"
+#include "anim/model/bones.h"
+#include "anim/model/facs.h"
+#include "tests/rig/rig_test_util.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace fa = facefarm::anim;
+using facefarm::InputError;
+using facefarm::Vec3;
+
+// A flat 11 x 11 grid of 1 cm quads at z = 10 cm (file: cm, +Y up, +Z out of the face),
+// vertex j * 11 + i at (i - 5, j - 5); the landmarks sit on grid vertices (cm).
+constexpr int kN = 11;
+int grid_vertex(int x, int y) { return (y + 5) * kN + (x + 5); }
+const std::map<std::string, std::pair<int, int>> kSites = {
+    {"brow.inner.l", {1, 4}},  {"brow.inner.r", {-1, 4}}, {"brow.outer.l", {4, 4}},  {"brow.outer.r", {-4, 4}},
+    {"upperlid.l", {3, 2}},    {"upperlid.r", {-3, 2}},   {"lowerlid.l", {3, 1}},    {"lowerlid.r", {-3, 1}},
+    {"cheek1.l", {3, 0}},      {"cheek1.r", {-3, 0}},     {"cheek2.l", {3, -2}},     {"cheek2.r", {-3, -2}},
+    {"lip.corner.l", {2, -3}}, {"lip.corner.r", {-2, -3}}, {"lip.upper.l", {1, -2}}, {"lip.upper", {0, -2}},
+    {"lip.upper.r", {-1, -2}}, {"lip.bottom.l", {1, -4}}, {"lip.bottom", {0, -4}},   {"lip.bottom.r", {-1, -4}}};
+// The jaw is given as a position: the centre of the quad (2..3, -5..-4), on its diagonal
+// (no other site is a corner of that quad).
+const Vec3 kJawPosition{2.5, -4.5, 10.0};
+// The face unit: the lid midpoints are 6 cm apart (no eyeballs: centres behind the lids).
+constexpr double kIpdM = 0.06;
+
+std::vector<Vec3> grid_positions() {
+  std::vector<Vec3> p;
+  for (int j = 0; j < kN; ++j)
+    for (int i = 0; i < kN; ++i) p.push_back({i - 5.0, j - 5.0, 10.0});
+  return p;
+}
+
+std::string obj_text(const std::vector<Vec3>& p, int drop_faces = 0) {
+  std::string s;
+  for (const auto& v : p) s += fmt::format("v {} {} {}\n", v.x, v.y, v.z);
+  int faces = 0;
+  for (int j = 0; j + 1 < kN; ++j)
+    for (int i = 0; i + 1 < kN; ++i) {
+      if (faces++ >= (kN - 1) * (kN - 1) - drop_faces) break;
+      const int a = j * kN + i + 1;
+      s += fmt::format("f {} {} {} {}\n", a, a + 1, a + 1 + kN, a + kN);
+    }
+  return s;
+}
+
+// A shape: the grid with `moves` (vertex -> file-unit delta) applied.
+std::vector<Vec3> moved(const std::map<int, Vec3>& moves) {
+  auto p = grid_positions();
+  for (const auto& [v, d] : moves) p[v] += d;
+  return p;
+}
+
+// The face frame of this file: X = x, Y = -z (out of the face is -Y), Z = y; cm -> face units.
+Vec3 face_units(const Vec3& file_cm) { return Vec3{file_cm.x, -file_cm.z, file_cm.y} * (0.01 / kIpdM); }
+
+class Calibrate : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("facefarm_calibrate_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
+            "_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_ / "shapes");
+    write("head.obj", obj_text(grid_positions()));
+    std::string scene = "[face]\nsource = \"obj\"\nmesh = \"head.obj\"\nunits_to_metres = 0.01\nup_axis = \"y\"\n"
+                        "forward_axis = \"+z\"\n[face.landmarks]\n";
+    for (const auto& [bone, xy] : kSites) scene += fmt::format("\"{}\" = {}\n", bone, grid_vertex(xy.first, xy.second));
+    scene += fmt::format("jaw = [{}, {}, {}]\n", kJawPosition.x, kJawPosition.y, kJawPosition.z);
+    write("head.toml", scene);
+    // Smile: both corners out, up and back; the right one is the mirror image of the left.
+    write("shapes/smile_L.obj", obj_text(moved({{grid_vertex(2, -3), {0.8, 0.6, -0.5}}})));
+    write("shapes/smile_R.obj", obj_text(moved({{grid_vertex(-2, -3), {-0.8, 0.6, -0.5}}})));
+    // Chin: the four corners of the jaw's quad move together (so any surface point does).
+    std::map<int, Vec3> chin;
+    for (int v : {grid_vertex(2, -5), grid_vertex(3, -5), grid_vertex(2, -4), grid_vertex(3, -4)}) chin[v] = {0, 0.4, 0.3};
+    write("shapes/chin.obj", obj_text(moved(chin)));
+    write("map.toml",
+          "[AU12]\nname = \"Lip Corner Puller\"\nsided = true\nshapes = { smile_L = 1.0, smile_R = 1.0 }\n"
+          "[AU17]\nname = \"Chin Raiser\"\nsided = false\nshapes = { chin = 0.5 }\n");
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  void write(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
+  fs::path path(const std::string& name) const { return dir_ / name; }
+
+  fa::CalibrationOptions options() {
+    std::ifstream in(path("head.toml"));
+    std::stringstream ss;
+    ss << in.rdbuf();
+    fa::CalibrationOptions o;
+    o.face = facefarm::parse_scene(ss.str(), path("head.toml").string(), dir_, {}).face;
+    o.shapes = path("shapes");
+    o.mapping = path("map.toml");
+    return o;
+  }
+
+  // Runs the facefarm binary; returns the exit code, stderr in err_.
+  int run(const std::string& args) {
+    const std::string cmd = fmt::format("cd '{}' && '{}' {} >'{}' 2>'{}'", dir_.string(), FACEFARM_BINARY, args,
+                                        (dir_ / "stdout").string(), (dir_ / "stderr").string());
+    const int status = std::system(cmd.c_str());
+    std::ifstream e(dir_ / "stderr");
+    std::stringstream ss;
+    ss << e.rdbuf();
+    err_ = ss.str();
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  // A bad input: exit 2, one line on stderr containing `located`, no table written.
+  void expect_input_error(const std::string& args, const std::string& located) {
+    EXPECT_EQ(run(args + " --out out.toml"), 2) << err_;
+    EXPECT_NE(err_.find(located), std::string::npos) << err_;
+    EXPECT_EQ(std::count(err_.begin(), err_.end(), '\n'), 1) << err_;
+    EXPECT_FALSE(fs::exists(path("out.toml")));
+    for (const auto& e : fs::directory_iterator(dir_))
+      EXPECT_EQ(e.path().filename().string().find("out.toml"), std::string::npos) << e.path();
+  }
+
+  fs::path dir_;
+  std::string err_;
+};
+
+const fa::AuMeasurement& unit(const fa::Calibration& c, int number) {
+  for (const auto& u : c.units)
+    if (u.number == number) return u;
+  throw std::runtime_error("no AU" + std::to_string(number));
+}
+int bone(const char* name) { return *fa::bone_index(name); }
+
+void expect_vec(const Vec3& got, const Vec3& want, const std::string& what) {
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[c], 1e-12) << what << " component " << c;
+}
+
+TEST_F(Calibrate, RecoversKnownDisplacementsAtVertexAndSurfaceSites) {
+  const fa::Calibration c = fa::calibrate(options());
+  EXPECT_NEAR(c.reference_length_m, kIpdM, 1e-12);
+  const auto& au12 = unit(c, 12);
+  EXPECT_TRUE(au12.measured);
+  expect_vec(au12.displacement[bone("lip.corner.l")], face_units({0.8, 0.6, -0.5}), "AU12 lip.corner.l");
+  expect_vec(au12.displacement[bone("lip.corner.r")], face_units({-0.8, 0.6, -0.5}), "AU12 lip.corner.r");
+  EXPECT_NEAR(au12.asymmetry, 0.0, 1e-12);  // the two shapes are mirror images
+  for (int b = 0; b < facefarm::anim::kBoneCount; ++b)
+    if (b != bone("lip.corner.l") && b != bone("lip.corner.r"))
+      expect_vec(au12.displacement[b], {}, std::string("AU12 still bone ") + std::string(fa::kBoneNames[b]));
+  // The jaw's site is a surface point inside a quad: all its corners move by (0, .4, .3),
+  // at weight 0.5.
+  expect_vec(unit(c, 17).displacement[bone("jaw")], face_units({0, 0.2, 0.15}), "AU17 jaw");
+  expect_vec(unit(c, 17).displacement[bone("lip.bottom")], {}, "AU17 lip.bottom");
+  // AUs the mapping does not measure are the base table's.
+  const auto& au23 = unit(c, 23);
+  EXPECT_FALSE(au23.measured);
+  EXPECT_EQ(au23.displacement, fa::ActionUnitTable::builtin().find(23)->displacement);
+}
+
+TEST_F(Calibrate, SymmetrisesByDefaultAndKeepsAsymmetryOnRequest) {
+  // Only the left corner moves: symmetrised, each corner gets half, mirrored.
+  write("map.toml", "[AU12]\nname = \"Lip Corner Puller\"\nshapes = { smile_L = 1.0 }\n");
+  auto o = options();
+  const auto& sym = unit(fa::calibrate(o), 12);
+  expect_vec(sym.displacement[bone("lip.corner.l")], face_units({0.4, 0.3, -0.25}), "symmetrised left");
+  expect_vec(sym.displacement[bone("lip.corner.r")], face_units({-0.4, 0.3, -0.25}), "symmetrised right");
+  EXPECT_NEAR(sym.asymmetry, 1.0 / std::sqrt(2.0), 1e-12);  // |d - M d| / 2|d| for one-sided d
+  o.symmetrize = false;
+  const auto asym = fa::calibrate(o);
+  expect_vec(unit(asym, 12).displacement[bone("lip.corner.l")], face_units({0.8, 0.6, -0.5}), "raw left");
+  expect_vec(unit(asym, 12).displacement[bone("lip.corner.r")], {}, "raw right");
+}
+
+TEST_F(Calibrate, WrittenTableLoadsWithTheMeasuredValues) {
+  ASSERT_EQ(run("calibrate head.toml --shapes shapes --map map.toml --out table.toml"), 0) << err_;
+  const auto t = fa::ActionUnitTable::load(path("table.toml"));
+  const Vec3 want = face_units({0.8, 0.6, -0.5});
+  const Vec3 got = t.find(12)->displacement[bone("lip.corner.l")];
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c], want[c], 0.5e-4);  // printed to 1e-4 face units
+  EXPECT_TRUE(t.find(12)->sided);
+  EXPECT_FALSE(t.find(17)->sided);
+  EXPECT_TRUE(t.find(26));  // kept from the built-in table
+  // The report names every measured AU and its source.
+  std::ifstream out(path("stdout"));
+  std::stringstream ss;
+  ss << out.rdbuf();
+  EXPECT_NE(ss.str().find("smile_L + smile_R"), std::string::npos) << ss.str();
+  EXPECT_NE(ss.str().find("0.5 x chin"), std::string::npos) << ss.str();
+}
+
+TEST_F(Calibrate, GltfMorphTargetsGiveTheSameTable) {
+  // The grid as one glTF triangle mesh with the two smile shapes as morph targets.
+  const auto p = grid_positions();
+  std::vector<float> pos, dl(p.size() * 3, 0.f), dr(p.size() * 3, 0.f);
+  for (const auto& v : p) pos.insert(pos.end(), {float(v.x), float(v.y), float(v.z)});
+  const int l = grid_vertex(2, -3), r = grid_vertex(-2, -3);
+  dl[3 * l] = 0.8f, dl[3 * l + 1] = 0.6f, dl[3 * l + 2] = -0.5f;
+  dr[3 * r] = -0.8f, dr[3 * r + 1] = 0.6f, dr[3 * r + 2] = -0.5f;
+  std::vector<std::uint32_t> idx;
+  for (int j = 0; j + 1 < kN; ++j)
+    for (int i = 0; i + 1 < kN; ++i) {
+      const std::uint32_t a = j * kN + i;
+      idx.insert(idx.end(), {a, a + 1, a + 1 + kN, a, a + 1 + kN, a + kN});
+    }
+  std::string bytes;
+  const auto append = [&](const void* d, std::size_t n) { bytes.append(static_cast<const char*>(d), n); };
+  append(pos.data(), pos.size() * 4);
+  append(dl.data(), dl.size() * 4);
+  append(dr.data(), dr.size() * 4);
+  append(idx.data(), idx.size() * 4);
+  std::ofstream(path("head.bin"), std::ios::binary) << bytes;
+  const std::size_t vb = pos.size() * 4, ib = idx.size() * 4, n = p.size();
+  write("head.gltf", fmt::format(R"({{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],
+    "nodes":[{{"mesh":0}}],
+    "meshes":[{{"extras":{{"targetNames":["smile_L","smile_R"]}},"primitives":[{{"attributes":{{"POSITION":0}},"indices":3,
+      "targets":[{{"POSITION":1}},{{"POSITION":2}}]}}]}}],
+    "buffers":[{{"byteLength":{},"uri":"head.bin"}}],
+    "bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":{}}},{{"buffer":0,"byteOffset":{},"byteLength":{}}},
+                   {{"buffer":0,"byteOffset":{},"byteLength":{}}},{{"buffer":0,"byteOffset":{},"byteLength":{}}}],
+    "accessors":[{{"bufferView":0,"componentType":5126,"count":{},"type":"VEC3","min":[-5,-5,10],"max":[5,5,10]}},
+                 {{"bufferView":1,"componentType":5126,"count":{},"type":"VEC3"}},
+                 {{"bufferView":2,"componentType":5126,"count":{},"type":"VEC3"}},
+                 {{"bufferView":3,"componentType":5125,"count":{},"type":"SCALAR"}}]}})",
+                                 bytes.size(), vb, vb, vb, 2 * vb, vb, 3 * vb, ib, n, n, n, idx.size()));
+  write("map.toml", "[AU12]\nname = \"Lip Corner Puller\"\nshapes = { smile_L = 1.0, smile_R = 1.0 }\n");
+  auto o = options();
+  o.face.source = "gltf";
+  o.face.mesh_path = path("head.gltf");
+  o.shapes.clear();  // the head's own morph targets
+  const auto c = fa::calibrate(o);
+  // glTF stores floats: the deltas are exactly 0.8f, ...
+  const Vec3 left{double(0.8f), double(0.6f), double(-0.5f)};
+  expect_vec(unit(c, 12).displacement[bone("lip.corner.l")], face_units(left), "glTF AU12 left");
+  expect_vec(unit(c, 12).displacement[bone("lip.corner.r")], face_units({-left.x, left.y, left.z}), "glTF AU12 right");
+  // A target the mapping names but the file lacks is located in the mapping.
+  write("map.toml", "[AU12]\nname = \"Lip Corner Puller\"\nshapes = { smile_L = 1.0, grin = 1.0 }\n");
+  try {
+    fa::calibrate(o);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where().line, 3);
+    EXPECT_NE(e.what_expected().find("smile_L, smile_R"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(Calibrate, TopologyMismatchIsALocatedInputError) {
+  auto p = grid_positions();
+  p.pop_back();
+  write("shapes/smile_R.obj", obj_text(p, 1));
+  expect_input_error("calibrate head.toml --shapes shapes --map map.toml", "smile_R.obj: topology: 120 vertices");
+  write("shapes/smile_R.obj", obj_text(grid_positions(), 1));  // same vertices, one face fewer
+  expect_input_error("calibrate head.toml --shapes shapes --map map.toml", "smile_R.obj: topology: face 99");
+}
+
+TEST_F(Calibrate, MissingShapeIsLocatedInTheMapping) {
+  fs::remove(path("shapes/smile_R.obj"));
+  expect_input_error("calibrate head.toml --shapes shapes --map map.toml",
+                     "map.toml:4:37: shapes.smile_R: no shape \"smile_R\"");
+}
+
+TEST_F(Calibrate, BadMappingIsLocated) {
+  write("map.toml", "[AU12]\nname = \"Lip Corner Puller\"\nshape = { smile_L = 1.0 }\n");
+  expect_input_error("calibrate head.toml --shapes shapes --map map.toml", "map.toml:3:9: AU12.shape: unknown key");
+  write("map.toml", "[AU12]\nname = \"Lip Corner Puller\"\nshapes = { smile_L = \"one\" }\n");
+  expect_input_error("calibrate head.toml --shapes shapes --map map.toml", "map.toml:3:22: AU12.shapes.smile_L");
+  write("map.toml", "[Smile]\nname = \"Lip Corner Puller\"\n");
+  expect_input_error("calibrate head.toml --shapes shapes --map map.toml", "map.toml:1:1: Smile: expected an action unit");
+  write("map.toml", "[AU12]\nname = \"Lip Corner Puller\"\n");
+  expect_input_error("calibrate head.toml --shapes shapes --map map.toml", "map.toml:1:1: AU12: expected either shapes");
+  write("shapes/smile_L.obj", "v 1 2\n");
+  write("map.toml", "[AU12]\nname = \"Lip Corner Puller\"\nshapes = { smile_L = 1.0 }\n");
+  expect_input_error("calibrate head.toml --shapes shapes --map map.toml", "smile_L.obj:1");
+}
+
+TEST_F(Calibrate, BuiltInHeadIsRefused) {
+  write("builtin.toml", "[face]\nsource = \"builtin\"\n");
+  expect_input_error("calibrate builtin.toml --shapes shapes --map map.toml", "face.source");
+}
+
+// ---------------------------------------------------------------------------------------
+// The shipped table against the scans
+
+fs::path ict_shapes() { return fs::path(FACEFARM_SHARED_DIR) / "assets/ict-facekit/expressions"; }
+
+TEST(CalibrateIct, ShippedTableIsWhatCalibrateMeasuresFromTheScans) {
+  FACEFARM_REQUIRE_ICT();
+  if (!fs::exists(ict_shapes() / "mouthSmile_L.obj")) GTEST_SKIP() << "ICT expression shapes not found at " << ict_shapes();
+  fa::CalibrationOptions o;
+  o.face = facefarm::test::ict_face_spec();
+  o.shapes = ict_shapes();
+  const fa::Calibration c = fa::calibrate(o);
+  const fa::ActionUnitTable written = fa::ActionUnitTable::parse(fa::format_action_unit_table(c, o), "calibrated");
+  const fa::ActionUnitTable& shipped = fa::ActionUnitTable::builtin();
+  ASSERT_EQ(written.units().size(), shipped.units().size());
+  for (const auto& [n, au] : written.units()) {
+    const fa::ActionUnit* s = shipped.find(n);
+    ASSERT_TRUE(s) << "AU" << n;
+    EXPECT_EQ(s->name, au.name) << "AU" << n;
+    EXPECT_EQ(s->sided, au.sided) << "AU" << n;
+    for (int b = 0; b < fa::kBoneCount; ++b)
+      EXPECT_EQ(s->displacement[b], au.displacement[b]) << "AU" << n << " " << fa::kBoneNames[b]
+                                                        << ": regenerate anim/data/action_units.toml (see its header)";
+  }
+}
+
+}  // namespace
