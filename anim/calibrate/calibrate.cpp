@@ -344,7 +344,7 @@ std::string format_action_unit_table(const Calibration& c, const CalibrationOpti
   out += "# of a head (regenerate it with the command below; comments are the mapping's notes).\n#\n";
   if (!o.command_line.empty()) out += "# Command: " + o.command_line + "\n";
   out += fmt::format("# Head:    {} ({} mm between the eyeball centres = 1 face unit)\n",
-                     o.face.mesh_path.generic_string(), fmt::format("{:.2f}", c.reference_length_m * 1000));
+                     o.face.mesh_path.lexically_normal().generic_string(), fmt::format("{:.2f}", c.reference_length_m * 1000));
   out += "# Shapes:  " + c.shapes_description + "\n";
   out += "# Mapping: " + c.mapping_file + " (AU -> shapes and weights)\n";
   out += "# Base:    " + c.base_file + " (AUs without a scan are kept from it)\n";

@@ -55,12 +55,16 @@ TEST(Emotions, EveryEmotionsUIsItsAUSum) {
         EXPECT_DOUBLE_EQ(e.coord[b][k].u, sum) << coordinate_field(name, b, k);
       }
   }
-  // One value by hand: joy = 6C 12E 25B, lip.corner.l.z = 0.6*0 + 1.0*0.10 + 0.4*(-0.005).
-  EXPECT_DOUBLE_EQ(builtin_emotions().find("joy")->coord[bone("lip.corner.l")][2].u, 0.10 - 0.002);
+  // One value by hand: joy = 6C 12D 25B, lip.corner.l.z = 0.6*0.0087 + 0.8*0.1661 + 0.4*(-0.005).
+  EXPECT_DOUBLE_EQ(builtin_emotions().find("joy")->coord[bone("lip.corner.l")][2].u,
+                   0.6 * 0.0087 + 0.8 * 0.1661 + 0.4 * -0.005);
 }
 
-// Paper: "the coordinate of depth (in our case Y) has very small value".
-TEST(Emotions, DepthMovesLittle) {
+// The paper found "very small" depth (Y) values in its tracked markers; the light-stage
+// scans behind the AU table show real depth: the smile's corners slide back around the
+// teeth arch (~7 mm at 12D), the lower lip of disgust's AU16 moves back with the jaw,
+// and no emotion moves a bone mostly in depth.
+TEST(Emotions, DepthFollowsTheScans) {
   for (const auto& name : kSix) {
     double max_y = 0, max_xz = 0;
     for (const auto& row : builtin_emotions().find(name)->coord) {
@@ -68,8 +72,9 @@ TEST(Emotions, DepthMovesLittle) {
       max_xz = std::max({max_xz, std::abs(row[0].u), std::abs(row[2].u)});
     }
     EXPECT_GT(max_xz, 0.05) << name;
-    EXPECT_LE(max_y, 0.5 * max_xz) << name;
+    EXPECT_LE(max_y, max_xz) << name;
   }
+  EXPECT_GT(builtin_emotions().find("joy")->coord[bone("lip.corner.l")][1].u, 0.1);  // > 6 mm back
 }
 
 TEST(Emotions, RegionsFollowTheGroups) {
@@ -102,7 +107,7 @@ timing = [
   EXPECT_DOUBLE_EQ(e.coord[bone("lip.corner.r")][2].t_s, 0.3);
   EXPECT_DOUBLE_EQ(e.coord[bone("lip.corner.r")][0].t_s, 0.2);
   EXPECT_DOUBLE_EQ(e.coord[bone("lip.corner.r")][0].t_d, 0.0);
-  EXPECT_DOUBLE_EQ(e.coord[bone("lip.corner.r")][0].u, -0.6 * 0.12);
+  EXPECT_DOUBLE_EQ(e.coord[bone("lip.corner.r")][0].u, -0.6 * 0.1118);
   EXPECT_NE(t.find("neutral"), nullptr);  // implicit rest pose
 }
 
@@ -129,7 +134,7 @@ TEST(Emotions, TableErrorsNameEmotionBoneAndCoordinate) {
             "t_s = inf, u = 0");
   EXPECT_EQ(parse("[joy]\naction_units = [\"13\"]\nt_d = 0.1\nt_s = 0.2\n"),
             "emotions.toml:2:16: joy.action_units: unknown action unit 13 in \"13\"; action_units.toml defines AUs "
-            "1 2 4 5 6 7 9 12 15 17 20 23 24 25 26");
+            "1 2 4 5 6 7 9 10 11 12 14 15 16 17 18 20 22 23 24 25 26 27 28 29 33 45");
   EXPECT_EQ(parse("[joy]\naction_units = []\nt_d = 0.1\n"),
             "emotions.toml:1:1: joy.t_s: every emotion needs default t_d and t_s (normalised segment time)");
   EXPECT_EQ(parse("[joy]\naction_units = []\nt_d = 0.1\nt_s = 0.1\nspeed = 2\n"),

@@ -14,11 +14,13 @@ namespace {
 using test::bone;
 using test::error_of;
 
-TEST(Facs, BuiltinHasThePapersFifteenAUs) {
+// The paper's 15 AUs, and the other AUs ICT-FaceKit's scans measure (anim/data/ict_au_shapes.toml).
+TEST(Facs, BuiltinHasThePapersFifteenAUsAndTheScannedOnes) {
   const auto& t = ActionUnitTable::builtin();
   std::set<int> numbers;
   for (const auto& [n, au] : t.units()) numbers.insert(n);
-  EXPECT_EQ(numbers, (std::set<int>{1, 2, 4, 5, 6, 7, 9, 12, 15, 17, 20, 23, 24, 25, 26}));
+  EXPECT_EQ(numbers, (std::set<int>{1, 2, 4, 5, 6, 7, 9, 10, 11, 12, 14, 15, 16, 17, 18, 20, 22, 23, 24, 25, 26, 27,
+                                    28, 29, 33, 45}));
   EXPECT_EQ(t.find(12)->name, "Lip Corner Puller");
   EXPECT_EQ(t.find(26)->name, "Jaw Drop");
   EXPECT_FALSE(t.find(26)->sided);
@@ -57,7 +59,7 @@ TEST(Facs, ParsesCodes) {
 
 TEST(Facs, UnknownAndUnsidedAUsAreRejected) {
   const auto& t = ActionUnitTable::builtin();
-  EXPECT_NE(error_of([&] { t.action_unit("10"); }).find("unknown action unit 10"), std::string::npos);
+  EXPECT_NE(error_of([&] { t.action_unit("13"); }).find("unknown action unit 13"), std::string::npos);
   EXPECT_NE(error_of([&] { t.action_unit("L26"); }).find("AU26 (Jaw Drop) acts on the midline"),
             std::string::npos);
 }
@@ -94,9 +96,9 @@ TEST(Facs, EveryAUIsMirrorSymmetric) {
 TEST(Facs, DirectionsFollowFacsDescriptions) {
   const auto& t = ActionUnitTable::builtin();
   const auto d = [&](int au, std::string_view b) { return t.find(au)->displacement[bone(b)]; };
-  EXPECT_GT(d(1, "brow.inner.l").z, 0.1);                 // inner brow up
+  EXPECT_GT(d(1, "brow.inner.l").z, 0.08);                // inner brow up (scan: 5.7 mm)
   EXPECT_GT(d(1, "brow.inner.l").z, 3 * d(1, "brow.outer.l").z);
-  EXPECT_GT(d(2, "brow.outer.l").z, 3 * d(2, "brow.inner.l").z);  // outer brow up
+  EXPECT_GT(d(2, "brow.outer.l").z, 1.5 * d(2, "brow.inner.l").z);  // outer brow up (the scan drags the inner half as far)
   EXPECT_LT(d(4, "brow.inner.l").z, 0);                   // brow down ...
   EXPECT_LT(d(4, "brow.inner.l").x, 0);                   // ... and medial
   EXPECT_GT(d(5, "upperlid.l").z, 0);                     // lid up
@@ -109,7 +111,8 @@ TEST(Facs, DirectionsFollowFacsDescriptions) {
   EXPECT_LT(d(15, "lip.corner.l").z, 0);                  // corner down
   EXPECT_GT(d(17, "lip.bottom").z, 0);                    // lower lip up ...
   EXPECT_LT(d(17, "lip.bottom").y, 0);                    // ... and out
-  EXPECT_GT(d(20, "lip.corner.l").x, 5 * std::abs(d(20, "lip.corner.l").z));  // sideways, not up
+  EXPECT_GT(d(20, "lip.corner.l").x, 2 * std::abs(d(20, "lip.corner.l").z));  // sideways ...
+  EXPECT_LT(d(20, "lip.corner.l").z, 0);                  // ... not up
   EXPECT_LT(d(23, "lip.corner.l").x, 0);                  // mouth narrows
   EXPECT_LT(d(24, "lip.upper").z, 0);                     // lips pressed together
   EXPECT_GT(d(24, "lip.bottom").z, 0);

@@ -318,3 +318,120 @@ TEST(CalibrateIct, ShippedTableIsWhatCalibrateMeasuresFromTheScans) {
 }
 
 }  // namespace
+
+namespace {
+
+// Every emotion apex of the built-in table moves its key bones the way FACS describes the
+// prototype, and in the direction the raw scans (unsymmetrised, the FACS-only AUs 23 and
+// 25 left out) move them at the same intensities: cosine >= 0.9 per key bone.
+TEST(CalibrateIct, EveryEmotionApexMovesItsKeyBonesInTheScansDirections) {
+  FACEFARM_REQUIRE_ICT();
+  if (!fs::exists(ict_shapes() / "mouthSmile_L.obj")) GTEST_SKIP() << "ICT expression shapes not found at " << ict_shapes();
+  fa::CalibrationOptions o;
+  o.face = facefarm::test::ict_face_spec();
+  o.shapes = ict_shapes();
+  o.symmetrize = false;
+  const fa::Calibration raw = fa::calibrate(o);
+  const fa::EmotionTable emotions = fa::EmotionTable::builtin(fa::ActionUnitTable::builtin());
+  // (emotion, bone, coordinate, sign): FACS appearance changes (+x lateral on .l, +z up, +y back).
+  struct Expect {
+    const char* emotion;
+    const char* bone;
+    int coordinate, sign;
+  };
+  const std::vector<Expect> facs = {
+      {"joy", "lip.corner.l", 0, +1},      {"joy", "lip.corner.l", 2, +1},     {"joy", "lip.corner.l", 1, +1},
+      {"joy", "cheek1.l", 2, +1},          {"sadness", "brow.inner.l", 2, +1}, {"sadness", "lip.corner.l", 2, -1},
+      {"surprise", "brow.inner.l", 2, +1}, {"surprise", "brow.outer.l", 2, +1}, {"surprise", "upperlid.l", 2, +1},
+      {"surprise", "jaw", 2, -1},          {"fear", "brow.inner.l", 2, +1},    {"fear", "upperlid.l", 2, +1},
+      {"fear", "lip.corner.l", 0, +1},     {"fear", "jaw", 2, -1},             {"anger", "brow.inner.l", 2, -1},
+      {"anger", "brow.inner.l", 0, -1},    {"anger", "lip.upper", 2, -1},      {"disgust", "lip.upper", 2, +1},
+      {"disgust", "cheek2.l", 2, +1},      {"disgust", "brow.inner.l", 2, -1}, {"disgust", "lip.bottom", 2, -1}};
+  for (const auto& e : facs) {
+    const fa::Emotion* em = emotions.find(e.emotion);
+    ASSERT_TRUE(em) << e.emotion;
+    const int b = bone(e.bone);
+    Vec3 apex, scan;
+    for (int k = 0; k < 3; ++k) apex[k] = em->coord[b][k].u;
+    for (const auto& r : em->action_units)
+      for (const auto& u : raw.units)
+        if (u.number == r.number && u.measured) scan += u.displacement[b] * r.fraction();
+    EXPECT_GT(e.sign * apex[e.coordinate], 0.004) << e.emotion << " " << e.bone << " coordinate " << e.coordinate
+                                                  << " (0.25 mm in the FACS direction)";
+    EXPECT_GT(facefarm::dot(apex, scan) / (facefarm::length(apex) * facefarm::length(scan)), 0.9)
+        << e.emotion << " " << e.bone;
+  }
+}
+
+}  // namespace
+
+#include "anim/import/mesh_io.h"
+#include "anim/rig/rig.h"
+#include "anim/rig/skinning.h"
+
+namespace {
+
+// The rig against the scans on the ICT head: each measured AU of the shipped table is
+// skinned (the bones at the table's offsets) and compared with the scanned shape, at the
+// 21 landmarks (cosine and size ratio of the skin's motion there) and over the face's
+// 9,409 vertices (RMS of skinned - scanned, relative to the scanned RMS). Printed as a
+// table (docs/calibrate.md); the assertion is the least a rig must do: every AU's
+// skinned motion is closer to the scan than the rest pose is (relative RMS < 1).
+TEST(CalibrateIct, SkinnedActionUnitsAgainstTheScans) {
+  FACEFARM_REQUIRE_ICT();
+  if (!fs::exists(ict_shapes() / "mouthSmile_L.obj")) GTEST_SKIP() << "ICT expression shapes not found at " << ict_shapes();
+  const fa::FaceSpec spec = facefarm::test::ict_face_spec();
+  const fa::FaceModel head = fa::import_face(spec);
+  const fa::Rig rig(head, fa::default_bone_radii());
+  const fa::ImportedMesh raw = fa::read_obj(spec.mesh_path);
+  const fa::AxisConversion axes = fa::axis_conversion(spec);
+  const fa::LandmarkSource lm = fa::read_landmarks(spec);
+  // File vertex -> skin cage vertex, by the cage's face-frame positions (same arithmetic).
+  const auto& skin = head.meshes[0];
+  const Vec3 origin = axes.apply(raw.positions[lm.vertex[0]]) - head.landmarks[0];
+  std::map<std::tuple<double, double, double>, int> at;
+  for (std::size_t v = 0; v < skin.positions.size(); ++v)
+    at[{skin.positions[v].x, skin.positions[v].y, skin.positions[v].z}] = static_cast<int>(v);
+  constexpr int kFace = 9409;  // ICT: the face is the first 9,409 vertices of the file
+  std::vector<int> cage(kFace, -1);
+  for (int v = 0; v < kFace; ++v) {
+    const Vec3 p = axes.apply(raw.positions[v]) - origin;
+    if (auto it = at.find({p.x, p.y, p.z}); it != at.end()) cage[v] = it->second;
+  }
+  ASSERT_GT(std::count_if(cage.begin(), cage.end(), [](int c) { return c >= 0; }), kFace * 9 / 10);
+  const fa::ShapeMapping& mapping = fa::ict_shape_mapping();
+  std::string table = "AU   sites cos  sites ratio  face rel. RMS\n";
+  std::vector<Vec3> out;
+  for (const auto& e : mapping.entries) {
+    if (e.from_base) continue;
+    // The scanned displacement of every face vertex, metres, face frame.
+    std::vector<Vec3> scan(kFace);
+    for (const auto& s : e.shapes) {
+      const fa::ImportedMesh shape = fa::read_obj(ict_shapes() / (s.name + ".obj"));
+      for (int v = 0; v < kFace; ++v) scan[v] += axes.apply(shape.positions[v] - raw.positions[v]) * s.weight;
+    }
+    fa::BonePose pose;
+    pose.offset = fa::ActionUnitTable::builtin().find(e.number)->displacement;
+    fa::skin_mesh(head, rig, 0, pose, {}, out);
+    double err2 = 0, ref2 = 0, dot_sites = 0, skinned2 = 0, scanned2 = 0;
+    for (int v = 0; v < kFace; ++v) {
+      if (cage[v] < 0) continue;
+      const Vec3 d = out[cage[v]] - skin.positions[cage[v]];
+      err2 += dot(d - scan[v], d - scan[v]);
+      ref2 += dot(scan[v], scan[v]);
+    }
+    for (int b = 0; b < fa::kBoneCount; ++b) {
+      const int v = lm.vertex[b];
+      if (v >= kFace || cage[v] < 0) continue;
+      const Vec3 d = out[cage[v]] - skin.positions[cage[v]];
+      dot_sites += dot(d, scan[v]), skinned2 += dot(d, d), scanned2 += dot(scan[v], scan[v]);
+    }
+    const double rel = std::sqrt(err2 / ref2);
+    table += fmt::format("AU{:<3} {:9.3f} {:12.2f} {:14.2f}\n", e.number, dot_sites / std::sqrt(skinned2 * scanned2),
+                         std::sqrt(skinned2 / scanned2), rel);
+    EXPECT_LT(rel, 1.0) << "AU" << e.number;
+  }
+  std::cout << table;
+}
+
+}  // namespace
