@@ -66,6 +66,8 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
   }
   I.rig = std::make_unique<Rig>(I.model, radii);
   I.skinning.jaw_hinge = face.jaw_hinge;
+  // The landmarks move along their trajectories (q-hat is marker motion): issue 8, defect 1.
+  I.skinning.landmarks_follow_bones = true;
   I.rigid_meshes.resize(I.model.meshes.size());
   for (std::size_t m = 0; m < I.model.meshes.size(); ++m) {
     const CageMesh& cage = I.model.meshes[m];

@@ -443,6 +443,13 @@ Rig::Rig(const FaceModel& model, const BoneRadii& radii) {
   }
   for (int v = 0; v < nv; ++v) normalise(&w[static_cast<std::size_t>(v) * kBoneCount]);
 
+  for (int b = 0; b < kBoneCount; ++b) {
+    double best = std::numeric_limits<double>::infinity();
+    for (int s = 0; s < nv; ++s) {
+      const Vec3 d = skin.positions[s] - model.landmarks[b];
+      if (dot(d, d) < best) best = dot(d, d), landmark_vertex_[b] = s;
+    }
+  }
   for (std::size_t m = 1; m < model.meshes.size(); ++m) {
     const CageMesh& mesh = model.meshes[m];
     const std::size_t n = mesh.positions.size();

@@ -82,11 +82,14 @@ class Rig {
   }
   double radius_m(int bone) const { return radius_m_[bone]; }
   const std::vector<SeamSide>& seam_sides() const { return sides_; }  // of meshes[0]
+  // The skin vertex nearest each landmark (meshes[0]), where the landmark's motion is read.
+  const std::array<int, kBoneCount>& landmark_vertices() const { return landmark_vertex_; }
 
  private:
   std::vector<std::vector<float>> weights_;
   std::array<double, kBoneCount> radius_m_{};
   std::vector<SeamSide> sides_;
+  std::array<int, kBoneCount> landmark_vertex_{};
 };
 
 }  // namespace facefarm::anim

@@ -32,14 +32,47 @@ JawTransform jaw_transform(const FaceModel& model, const BonePose& pose, const S
   return t;
 }
 
+BonePose landmark_following_offsets(const Rig& rig, const BonePose& pose) {
+  const int jaw = *bone_index("jaw");
+  constexpr int n = kBoneCount - 1;
+  // Rows/columns: the bones except the jaw, in index order.
+  std::array<int, n> bone{};
+  for (int b = 0, k = 0; b < kBoneCount; ++b)
+    if (b != jaw) bone[k++] = b;
+  std::array<std::array<double, n + 3>, n> a{};  // [W | q - w_jaw q_jaw]
+  for (int r = 0; r < n; ++r) {
+    const int v = rig.landmark_vertices()[bone[r]];
+    for (int c = 0; c < n; ++c) a[r][c] = rig.weight(0, v, bone[c]);
+    const Vec3 rhs = pose.offset[bone[r]] - pose.offset[jaw] * rig.weight(0, v, jaw);
+    for (int k = 0; k < 3; ++k) a[r][n + k] = rhs[k];
+  }
+  // Gaussian elimination with partial pivoting; a landmark no bone reaches keeps its q.
+  for (int c = 0; c < n; ++c) {
+    int p = c;
+    for (int r = c + 1; r < n; ++r)
+      if (std::abs(a[r][c]) > std::abs(a[p][c])) p = r;
+    std::swap(a[c], a[p]);
+    if (std::abs(a[c][c]) < 1e-9) return pose;  // singular: no exact solution, plain skinning
+    for (int r = 0; r < n; ++r) {
+      if (r == c || a[r][c] == 0) continue;
+      const double f = a[r][c] / a[c][c];
+      for (int k = c; k < n + 3; ++k) a[r][k] -= f * a[c][k];
+    }
+  }
+  BonePose out = pose;
+  for (int r = 0; r < n; ++r) out.offset[bone[r]] = Vec3{a[r][n], a[r][n + 1], a[r][n + 2]} / a[r][r];
+  return out;
+}
+
 void skin_mesh(const FaceModel& model, const Rig& rig, int m, const BonePose& pose,
                const SkinningOptions& options, std::vector<Vec3>& out) {
   const CageMesh& mesh = model.meshes[m];
   const std::size_t n = mesh.positions.size();
   out.resize(n);
   const int jaw = *bone_index("jaw");
+  const BonePose solved = options.landmarks_follow_bones ? landmark_following_offsets(rig, pose) : pose;
   std::array<Vec3, kBoneCount> delta;
-  for (int b = 0; b < kBoneCount; ++b) delta[b] = pose.offset[b] * model.reference_length_m;
+  for (int b = 0; b < kBoneCount; ++b) delta[b] = solved.offset[b] * model.reference_length_m;
   const JawTransform jt = jaw_transform(model, pose, options);
   switch (mesh.motion) {
     case CageMesh::Motion::Rigid:

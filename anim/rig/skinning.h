@@ -19,7 +19,18 @@ struct SkinningOptions {
   // below the eye centres (adult mandibular condyle, in front of the ear canal).
   Vec3 condyle{0, 0, 0};
   bool condyle_set = false;
+  // Landmarks follow their bones (issue 8, defect 1): the paper's q-hat is marker motion,
+  // but overlapping falloffs make the skin at a landmark move sum_i w_i(l_j) D_i, not
+  // D_j. With this on, the 20 non-jaw bones' offsets are solved so that the skin vertex
+  // nearest each landmark moves by exactly its bone's offset (the jaw keeps its own: it
+  // also drives the rigid lower teeth).
+  bool landmarks_follow_bones = false;
 };
+
+// The bone offsets (face units) that make each landmark's skin vertex move by `pose`'s
+// offset of its bone: solves W D = q over the 20 non-jaw bones, W[j][i] = bone i's weight
+// at landmark j's vertex, with the jaw's share moved to the right-hand side.
+BonePose landmark_following_offsets(const Rig& rig, const BonePose& pose);
 
 // The jaw's rigid motion for a pose: p -> rotation * (p - pivot) + pivot + translation.
 struct JawTransform {

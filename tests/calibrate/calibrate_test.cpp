@@ -16,8 +16,13 @@
 #include <fmt/format.h>
 
 #include "anim/calibrate/calibrate.h"
+#include "anim/head/head_builder.h"
+#include "anim/import/mesh_io.h"
 #include "anim/model/bones.h"
+#include "anim/model/emotions.h"
 #include "anim/model/facs.h"
+#include "anim/rig/rig.h"
+#include "anim/rig/skinning.h"
 #include "tests/rig/rig_test_util.h"
 
 namespace {
@@ -365,10 +370,6 @@ TEST(CalibrateIct, EveryEmotionApexMovesItsKeyBonesInTheScansDirections) {
 
 }  // namespace
 
-#include "anim/import/mesh_io.h"
-#include "anim/rig/rig.h"
-#include "anim/rig/skinning.h"
-
 namespace {
 
 // The rig against the scans on the ICT head: each measured AU of the shipped table is
@@ -400,8 +401,9 @@ TEST(CalibrateIct, SkinnedActionUnitsAgainstTheScans) {
   }
   ASSERT_GT(std::count_if(cage.begin(), cage.end(), [](int c) { return c >= 0; }), kFace * 9 / 10);
   const fa::ShapeMapping& mapping = fa::ict_shape_mapping();
-  std::string table = "AU   sites cos  sites ratio  face rel. RMS\n";
+  std::string table = "AU   skinning   sites cos  sites ratio  face rel. RMS\n";
   std::vector<Vec3> out;
+  for (bool follow : {false, true})
   for (const auto& e : mapping.entries) {
     if (e.from_base) continue;
     // The scanned displacement of every face vertex, metres, face frame.
@@ -412,7 +414,9 @@ TEST(CalibrateIct, SkinnedActionUnitsAgainstTheScans) {
     }
     fa::BonePose pose;
     pose.offset = fa::ActionUnitTable::builtin().find(e.number)->displacement;
-    fa::skin_mesh(head, rig, 0, pose, {}, out);
+    fa::SkinningOptions opt;
+    opt.landmarks_follow_bones = follow;
+    fa::skin_mesh(head, rig, 0, pose, opt, out);
     double err2 = 0, ref2 = 0, dot_sites = 0, skinned2 = 0, scanned2 = 0;
     for (int v = 0; v < kFace; ++v) {
       if (cage[v] < 0) continue;
@@ -427,11 +431,60 @@ TEST(CalibrateIct, SkinnedActionUnitsAgainstTheScans) {
       dot_sites += dot(d, scan[v]), skinned2 += dot(d, d), scanned2 += dot(scan[v], scan[v]);
     }
     const double rel = std::sqrt(err2 / ref2);
-    table += fmt::format("AU{:<3} {:9.3f} {:12.2f} {:14.2f}\n", e.number, dot_sites / std::sqrt(skinned2 * scanned2),
+    table += fmt::format("AU{:<3} {:>9} {:9.3f} {:12.2f} {:14.2f}\n", e.number, follow ? "follow" : "plain", dot_sites / std::sqrt(skinned2 * scanned2),
                          std::sqrt(skinned2 / scanned2), rel);
     EXPECT_LT(rel, 1.0) << "AU" << e.number;
   }
   std::cout << table;
+}
+
+}  // namespace
+
+namespace {
+
+// Issue 8, defect 1: the paper's q-hat is marker motion, so at every emotion apex (alpha 1
+// and 0.6) the skin at each landmark must move by its bone's offset within 5 % (bones
+// moving at least 0.01 face units, ~0.6 mm), on both heads. Plain linear skinning misses
+// it (overlapping falloffs share the motion); landmarks_follow_bones solves the offsets.
+void expect_landmarks_follow(const fa::FaceModel& head, bool follow, bool expect_within) {
+  const fa::Rig rig(head, fa::default_bone_radii());
+  fa::SkinningOptions opt;
+  opt.landmarks_follow_bones = follow;
+  const fa::EmotionTable& emotions = fa::EmotionTable::builtin(fa::ActionUnitTable::builtin());
+  double worst = 0;
+  std::string where;
+  std::vector<Vec3> out;
+  for (const char* emotion : {"joy", "sadness", "surprise", "fear", "anger", "disgust"})
+    for (double alpha : {1.0, 0.6}) {
+      fa::BonePose pose;
+      for (int b = 0; b < fa::kBoneCount; ++b)
+        for (int k = 0; k < 3; ++k) pose.offset[b][k] = alpha * emotions.find(emotion)->coord[b][k].u;
+      fa::skin_mesh(head, rig, 0, pose, opt, out);
+      for (int b = 0; b < fa::kBoneCount; ++b) {
+        if (b == bone("jaw") || facefarm::length(pose.offset[b]) < 0.01) continue;
+        const int v = rig.landmark_vertices()[b];
+        const Vec3 want = pose.offset[b] * head.reference_length_m;
+        const double err = facefarm::length(out[v] - head.meshes[0].positions[v] - want) / facefarm::length(want);
+        if (err > worst) worst = err, where = fmt::format("{} alpha {} {}", emotion, alpha, fa::kBoneNames[b]);
+      }
+    }
+  std::cout << (follow ? "landmarks_follow_bones" : "plain skinning") << ": worst landmark error " << 100 * worst
+            << " % of the bone offset (" << where << ")\n";
+  if (expect_within) EXPECT_LE(worst, 0.05) << where;
+  else EXPECT_GT(worst, 0.05) << "plain skinning was expected to miss (the defect this option fixes)";
+}
+
+TEST(LandmarksFollowBones, BuiltinHead) {
+  const fa::FaceModel head = fa::build_default_head({});
+  expect_landmarks_follow(head, false, false);
+  expect_landmarks_follow(head, true, true);
+}
+
+TEST(LandmarksFollowBones, IctHead) {
+  FACEFARM_REQUIRE_ICT();
+  const fa::FaceModel head = fa::import_face(facefarm::test::ict_face_spec());
+  expect_landmarks_follow(head, false, false);
+  expect_landmarks_follow(head, true, true);
 }
 
 }  // namespace
