@@ -12,6 +12,7 @@
 #include "anim/import/mesh_export.h"
 #include <toml++/toml.h>
 
+#include "renderer/farm/fit_command.h"
 #include "renderer/farm/render_job.h"
 #include "renderer/farm/scene_info.h"
 #include "renderer/farm/trajectory_export.h"
@@ -34,6 +35,7 @@ struct Options {
   // mesh: which frame, which surface (-1 = the scene's level, 0 = the cage), where.
   int mesh_frame = 0, mesh_level = -1;
   std::string mesh_out;
+  facefarm::FitCommandOptions fit;    // fit: tracks -> emotion table (renderer/farm/fit_command.h)
 };
 
 // Shorthand flags become scene overrides, applied after the user's --set values.
@@ -103,6 +105,18 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 4));
   mesh->add_option("--out", o.mesh_out, "Output .obj file")->required();
 
+  auto* fit = app.add_subcommand("fit", "Fit the trajectory model (t_d, t_s, u) to recorded face tracks");
+  fit->add_option("tracks", o.fit.tracks, "OpenFace CSV, bones CSV or facefarm trajectory CSV")->required();
+  fit->add_option("--emotion", o.fit.emotion, "Name of the fitted emotion in the table")->required();
+  fit->add_option("--format", o.fit.format, "openface | bones | facefarm (default: from the header)");
+  fit->add_option("--per", o.fit.per, "bone (t_d, t_s per coordinate) | group (per Fig. 5 group)");
+  fit->add_option("--segment", o.fit.segment, "Onset-to-apex T0,T1 in seconds (default: detected)");
+  fit->add_option("--out", o.fit.out, "Emotion table to write (.toml)")->required();
+  fit->add_option("--report", o.fit.report, "Per-coordinate report CSV");
+  fit->add_option("--plot", o.fit.plot, "Measured-vs-fitted plot (.png, plus .pdf)");
+  fit->add_option("--ipd", o.fit.ipd, "bones CSV: inter-pupillary distance in the file's units (default 1)");
+  fit->add_option("--min-confidence", o.fit.min_confidence, "OpenFace rows below are dropped (default 0.8)");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -115,10 +129,14 @@ int main(int argc, char** argv) {
     std::cerr << "facefarm: error: " << e.what() << " (see facefarm --help)\n";
     return 2;
   }
-  o.command = render->parsed() ? "render" : info->parsed() ? "info" : trajectory->parsed() ? "trajectory" : "mesh";
+  o.command = fit->parsed() ? "fit" : render->parsed() ? "render" : info->parsed() ? "info" : trajectory->parsed() ? "trajectory" : "mesh";
   o.job.command_line = quoted_command_line(argc, argv);
 
   try {
+    if (o.command == "fit") {
+      facefarm::run_fit_command(o.fit, std::cout);
+      return 0;
+    }
     const facefarm::SceneSpec scene = facefarm::load_scene(o.scene, scene_overrides(o));
     if (o.command == "info") {
       facefarm::print_scene_info(scene, o.job, std::cout);

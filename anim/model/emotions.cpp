@@ -108,6 +108,7 @@ struct TimingRule {
   std::optional<int> side;   // +1 left, -1 right, 0 midline
   int coordinate = -1;
   std::optional<double> t_d, t_s;
+  std::optional<double> u;  // face units; replaces the AU sum (fitted tables set it)
   SourceLocation where;
 
   bool selects(int b, int k) const {
@@ -158,11 +159,13 @@ TimingRule parse_rule(const toml::table& t, const std::string& file, const std::
       if (r.coordinate < 0) throw InputError(at, field, "expected \"x\", \"y\" or \"z\", got \"" + v + "\"");
     } else if (k == "t_d" || k == "t_s") {
       (k == "t_d" ? r.t_d : r.t_s) = tt::number(value, file, field);
+    } else if (k == "u") {
+      r.u = tt::number(value, file, field);
     } else {
-      throw InputError(at, field, "unknown key; expected region, group, bone, side, coordinate, t_d, t_s");
+      throw InputError(at, field, "unknown key; expected region, group, bone, side, coordinate, t_d, t_s, u");
     }
   }
-  if (!r.t_d && !r.t_s) throw InputError(r.where, prefix, "a timing rule needs t_d and/or t_s");
+  if (!r.t_d && !r.t_s && !r.u) throw InputError(r.where, prefix, "a timing rule needs t_d, t_s and/or u");
   return r;
 }
 
@@ -223,6 +226,7 @@ Emotion parse_emotion(const std::string& name, const toml::table& t, const std::
         ++selected;
         if (r.t_d) e.coord[b][k].t_d = *r.t_d;
         if (r.t_s) e.coord[b][k].t_s = *r.t_s;
+        if (r.u) e.coord[b][k].u = *r.u;
         e.where[b][k] = r.where;
       }
     if (selected == 0)

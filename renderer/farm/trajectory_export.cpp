@@ -55,9 +55,9 @@ std::vector<double> sample_times(const anim::Timeline& tl, int samples) {
   return t;
 }
 
-// Writes via `emit` into a temporary beside `file`, then renames: no half-written CSV survives a crash.
-template <class Emit>
-void write_atomically(const std::filesystem::path& file, Emit emit) {
+}  // namespace
+
+void write_text_atomically(const std::filesystem::path& file, const std::function<void(std::ostream&)>& emit) {
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
   // Hidden and tagged with the pid (as for frames), so two processes writing the same
   // CSV — farm tasks, parallel tests — never share a temporary.
@@ -71,8 +71,6 @@ void write_atomically(const std::filesystem::path& file, Emit emit) {
   }
   std::filesystem::rename(tmp, file);
 }
-
-}  // namespace
 
 void write_trajectory_csv(const anim::Timeline& tl, const TrajectorySelection& sel, std::ostream& out,
                           int samples) {
@@ -94,7 +92,7 @@ void write_trajectory_csv(const anim::Timeline& tl, const TrajectorySelection& s
 void write_trajectory_csv(const anim::Timeline& tl, const TrajectorySelection& sel,
                           const std::filesystem::path& file, int samples) {
   resolve_trajectory_bones(sel);  // bad selections fail before any file is touched
-  write_atomically(file, [&](std::ostream& o) { write_trajectory_csv(tl, sel, o, samples); });
+  write_text_atomically(file, [&](std::ostream& o) { write_trajectory_csv(tl, sel, o, samples); });
 }
 
 void write_segment_table_csv(const anim::Timeline& tl, const TrajectorySelection& sel, std::ostream& out) {
@@ -121,7 +119,7 @@ void write_segment_table_csv(const anim::Timeline& tl, const TrajectorySelection
 void write_segment_table_csv(const anim::Timeline& tl, const TrajectorySelection& sel,
                              const std::filesystem::path& file) {
   resolve_trajectory_bones(sel);
-  write_atomically(file, [&](std::ostream& o) { write_segment_table_csv(tl, sel, o); });
+  write_text_atomically(file, [&](std::ostream& o) { write_segment_table_csv(tl, sel, o); });
 }
 
 namespace {
@@ -134,6 +132,24 @@ std::string shell_quote(const std::string& s) {
 
 }  // namespace
 
+std::string run_python_script(const std::string& name, const std::vector<std::string>& args) {
+  // Scripts live with the sources; an absolute name is used as it is.
+  std::string dir = std::string(FACEFARM_SOURCE_DIR) + "/scripts";
+  if (const char* env = std::getenv("FACEFARM_PLOT_SCRIPT_DIR")) dir = env;
+  const std::string script = std::filesystem::path(name).is_absolute() ? name : dir + "/" + name;
+  if (!std::filesystem::exists(script)) return script + " not found";
+  // matplotlib comes from Debian (python3-matplotlib), i.e. with /usr/bin/python3,
+  // which may not be the first python3 on PATH (pyenv, venvs).
+  std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  if (const char* env = std::getenv("FACEFARM_PYTHON")) python = env;
+  std::string cmd = shell_quote(python) + " " + shell_quote(script);
+  for (const auto& a : args) cmd += " " + shell_quote(a);
+  cmd += " > /dev/null 2>&1";
+  if (std::system(cmd.c_str()) != 0)
+    return "`" + python + " " + script + "` failed (is python3-matplotlib installed?)";
+  return "";
+}
+
 TrajectoryExportResult export_job_trajectories(const anim::Timeline& tl, const std::filesystem::path& dir,
                                                const std::string& title) {
   TrajectoryExportResult r;
@@ -142,24 +158,14 @@ TrajectoryExportResult export_job_trajectories(const anim::Timeline& tl, const s
   write_trajectory_csv(tl, {}, csv);
   write_segment_table_csv(tl, {}, seg);
   r.files = {csv, seg};
-  // The plotting script lives with the sources (or where FACEFARM_PLOT_SCRIPT says).
-  std::string script = std::string(FACEFARM_SOURCE_DIR) + "/scripts/plot_trajectories.py";
-  if (const char* env = std::getenv("FACEFARM_PLOT_SCRIPT")) script = env;
-  if (!std::filesystem::exists(script)) {
-    r.warning = "trajectory plots skipped: " + script + " not found";
-    return r;
-  }
-  // matplotlib comes from Debian (python3-matplotlib), i.e. with /usr/bin/python3,
-  // which may not be the first python3 on PATH (pyenv, venvs).
-  std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  if (const char* env = std::getenv("FACEFARM_PYTHON")) python = env;
   const auto prefix = dir / "trajectory";
-  const std::string cmd = fmt::format("{} {} {} --segments {} --out {} --title {} > /dev/null 2>&1",
-                                      shell_quote(python), shell_quote(script), shell_quote(csv.string()), shell_quote(seg.string()),
-                                      shell_quote(prefix.string()), shell_quote(title));
-  if (std::system(cmd.c_str()) != 0) {
-    r.warning = "trajectory plots skipped: `" + python + " " + script +
-                "` failed (is python3-matplotlib installed?); the CSVs are written";
+  // FACEFARM_PLOT_SCRIPT names the trajectory script itself (older key, kept).
+  std::string script = "plot_trajectories.py";
+  if (const char* env = std::getenv("FACEFARM_PLOT_SCRIPT")) script = env;
+  const std::string failed = run_python_script(
+      script, {csv.string(), "--segments", seg.string(), "--out", prefix.string(), "--title", title});
+  if (!failed.empty()) {
+    r.warning = "trajectory plots skipped: " + failed + "; the CSVs are written";
     return r;
   }
   r.files.push_back(prefix.string() + ".png");

@@ -3,6 +3,7 @@
 // to a job's frames): offsets from rest in face units (1 = inter-pupillary distance),
 // face frame (+X subject's left, -Y out of the face, +Z up), time in seconds.
 #include <filesystem>
+#include <functional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -10,6 +11,15 @@
 #include "anim/model/timeline.h"
 
 namespace facefarm {
+
+// Writes a text file through `emit` into a pid-tagged temporary beside `file`, then
+// renames it: no half-written file survives a crash. Throws std::runtime_error.
+void write_text_atomically(const std::filesystem::path& file, const std::function<void(std::ostream&)>& emit);
+
+// Runs scripts/<name> from the source tree (FACEFARM_PLOT_SCRIPT_DIR overrides the
+// folder) with Debian's /usr/bin/python3 (FACEFARM_PYTHON overrides), its output
+// discarded. Returns "" on success, else why it failed (missing script, exit status).
+std::string run_python_script(const std::string& name, const std::vector<std::string>& args);
 
 // Which bones an export writes: names, or one group of Fig. 5; neither = all 21.
 struct TrajectorySelection {
