@@ -172,15 +172,19 @@ Segment detect_segment(const std::vector<double>& time, const std::vector<Bones>
         "no movement found: the largest offset from the first frames is {:.3g} face units against a noise of {:.3g}; "
         "give the segment with --segment T0,T1",
         peak - base, noise));
-  const double margin = std::max(0.02 * (peak - base), 3 * noise);
+  // Thresholds just outside the noise, then a pad of 10 % of the span on both sides:
+  // a segment a little too wide costs nothing (q̂ is 0 before t_d and u after 1 - t_s,
+  // so the fit takes the extra frames into t_d and t_s); one too narrow cuts motion off.
+  const double margin = std::max(0.005 * (peak - base), 4 * noise);
   std::size_t i1 = 0;
   while (ms[i1] < peak - margin) ++i1;
   std::size_t i0 = i1;
   while (i0 > 0 && ms[i0] > base + margin) --i0;
-  Segment s{time[i0], time[i1], true};
   if (i1 - i0 < 3)
     throw std::runtime_error(fmt::format("the detected movement {:.3f}..{:.3f} s spans fewer than 4 frames; "
-                                         "give the segment with --segment T0,T1", s.t0, s.t1));
+                                         "give the segment with --segment T0,T1", time[i0], time[i1]));
+  const double pad = 0.1 * (time[i1] - time[i0]);
+  Segment s{std::max(time.front(), time[i0] - pad), std::min(time.back(), time[i1] + pad), true};
   return s;
 }
 
