@@ -13,6 +13,7 @@
 #include <toml++/toml.h>
 
 #include "renderer/farm/fit_command.h"
+#include "renderer/farm/landmark_finder.h"
 #include "renderer/farm/render_job.h"
 #include "renderer/farm/scene_info.h"
 #include "renderer/farm/trajectory_export.h"
@@ -36,6 +37,7 @@ struct Options {
   int mesh_frame = 0, mesh_level = -1;
   std::string mesh_out;
   facefarm::FitCommandOptions fit;    // fit: tracks -> emotion table (renderer/farm/fit_command.h)
+  facefarm::LandmarkFinderOptions landmarks;  // landmarks: found on an imported head (landmark_finder.h)
 };
 
 // Shorthand flags become scene overrides, applied after the user's --set values.
@@ -117,6 +119,15 @@ int main(int argc, char** argv) {
   fit->add_option("--ipd", o.fit.ipd, "bones CSV: inter-pupillary distance in the file's units (default 1)");
   fit->add_option("--min-confidence", o.fit.min_confidence, "OpenFace rows below are dropped (default 0.8)");
 
+  auto* landmarks = app.add_subcommand("landmarks", "Find the 21 bone landmarks of an imported head (renders, detects)");
+  landmarks->add_option("scene", o.landmarks.scene, "Scene with the imported head (TOML)")->required();
+  landmarks->add_option("--set", o.landmarks.sets, "Override a scene key: key.path=value (repeatable)")->take_all();
+  landmarks->add_option("--out", o.landmarks.out, "Landmarks file to write (.toml)")->required();
+  landmarks->add_option("--report", o.landmarks.report, "Per-bone agreement report (CSV)");
+  landmarks->add_option("--images", o.landmarks.images, "Keep the rendered views in this folder");
+  landmarks->add_option("--res", o.landmarks.resolution, "View size in pixels (square, default 400)");
+  landmarks->add_option("--spp", o.landmarks.spp, "Samples per pixel of the views (default 16)")->check(CLI::Range(1, 4096));
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -129,12 +140,13 @@ int main(int argc, char** argv) {
     std::cerr << "facefarm: error: " << e.what() << " (see facefarm --help)\n";
     return 2;
   }
-  o.command = fit->parsed() ? "fit" : render->parsed() ? "render" : info->parsed() ? "info" : trajectory->parsed() ? "trajectory" : "mesh";
+  o.command = fit->parsed() ? "fit" : landmarks->parsed() ? "landmarks" : render->parsed() ? "render" : info->parsed() ? "info" : trajectory->parsed() ? "trajectory" : "mesh";
   o.job.command_line = quoted_command_line(argc, argv);
 
   try {
-    if (o.command == "fit") {
-      facefarm::run_fit_command(o.fit, std::cout);
+    if (o.command == "fit" || o.command == "landmarks") {
+      if (o.command == "fit") facefarm::run_fit_command(o.fit, std::cout);
+      else facefarm::run_landmark_finder(o.landmarks, std::cout);
       return 0;
     }
     const facefarm::SceneSpec scene = facefarm::load_scene(o.scene, scene_overrides(o));
