@@ -74,7 +74,7 @@ def main():
         ax.set_title(bone, fontsize=8, pad=2)
         ax.tick_params(labelsize=7)
         ax.grid(alpha=0.25)
-        ax.legend(fontsize=5.5, loc="best", frameon=False, handlelength=1.2)
+        ax.legend(fontsize=5.5, loc="upper left", frameon=False, handlelength=1.2)  # "best" costs seconds
     for ax in axes.flat[len(bones):]:
         ax.axis("off")
     for ax in axes[-1]:

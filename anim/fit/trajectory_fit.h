@@ -32,7 +32,9 @@ struct CoordinateFit {
 
 struct FitOptions {
   double min_amplitude = 0.003;  // face units (0.2 mm on a 63 mm IPD)
-  double min_movement = 0.02;    // smallest movement time t_c = 1 - t_d - t_s
+  // Smallest movement time t_c = 1 - t_d - t_s: a face does not jump; on noisy tracks a
+  // shorter t_c fits the noise with a step (seen on face-api tracks, docs/fitting.md).
+  double min_movement = 0.1;
 };
 
 // Best (t_d, t_s, u) for one coordinate.

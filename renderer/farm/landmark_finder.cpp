@@ -239,6 +239,14 @@ void run_landmark_finder(const LandmarkFinderOptions& o, std::ostream& log) {
   const fs::path dir = o.images.empty() ? fs::temp_directory_path() / fmt::format("facefarm_landmarks_{}", ::getpid())
                                         : fs::path(o.images);
   fs::create_directories(dir);
+  // The views are scratch files unless --images keeps them: removed on every exit path.
+  struct RemoveScratch {
+    fs::path dir;
+    ~RemoveScratch() {
+      std::error_code ec;
+      if (!dir.empty()) fs::remove_all(dir, ec);
+    }
+  } scratch{o.images.empty() ? dir : fs::path()};
   auto render_view = [&](const Vec3& look_at, double distance, double yaw, const fs::path& png) {
     const double a = yaw * std::numbers::pi / 180;
     scene.camera.look_at = look_at;
@@ -266,7 +274,7 @@ void run_landmark_finder(const LandmarkFinderOptions& o, std::ostream& log) {
                                     std::abs(d.landmarks[bottom][1] - d.landmarks[top][1]));
     if (ctr) look_at = Vec3{0, 0, ctr->z};  // pivot inside the head at nose height: side views stay framed
     const double face_m = face_px / o.resolution * 2 * distance * tan_half_fov;
-    distance = face_m / (0.9 * tan_half_fov);
+    if (face_px >= 8) distance = face_m / (0.9 * tan_half_fov);  // else keep the overview framing
   }
   std::vector<Image> views;
   std::vector<fs::path> pngs;
@@ -358,7 +366,6 @@ void run_landmark_finder(const LandmarkFinderOptions& o, std::ostream& log) {
   }
   if (!o.report.empty()) write_text_atomically(o.report, [&](std::ostream& s) { s << csv.str(); });
   write_text_atomically(o.out, [&](std::ostream& s) { s << toml.str(); });
-  if (o.images.empty()) fs::remove_all(dir);
   log << fmt::format("wrote {}: views agree within {:.1f} mm (worst bone)", o.out, max_spread);
   if (existing)
     log << fmt::format("; distance to the scene's landmarks: mean {:.1f} mm, max {:.1f} mm", sum_d / anim::kBoneCount,
