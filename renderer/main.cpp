@@ -107,26 +107,8 @@ int main(int argc, char** argv) {
       ->check(CLI::Range(0, 4));
   mesh->add_option("--out", o.mesh_out, "Output .obj file")->required();
 
-  auto* fit = app.add_subcommand("fit", "Fit the trajectory model (t_d, t_s, u) to recorded face tracks");
-  fit->add_option("tracks", o.fit.tracks, "OpenFace CSV, bones CSV or facefarm trajectory CSV")->required();
-  fit->add_option("--emotion", o.fit.emotion, "Name of the fitted emotion in the table")->required();
-  fit->add_option("--format", o.fit.format, "openface | bones | facefarm (default: from the header)");
-  fit->add_option("--per", o.fit.per, "bone (t_d, t_s per coordinate) | group (per Fig. 5 group)");
-  fit->add_option("--segment", o.fit.segment, "Onset-to-apex T0,T1 in seconds (default: detected)");
-  fit->add_option("--out", o.fit.out, "Emotion table to write (.toml)")->required();
-  fit->add_option("--report", o.fit.report, "Per-coordinate report CSV");
-  fit->add_option("--plot", o.fit.plot, "Measured-vs-fitted plot (.png, plus .pdf)");
-  fit->add_option("--ipd", o.fit.ipd, "bones CSV: inter-pupillary distance in the file's units (default 1)");
-  fit->add_option("--min-confidence", o.fit.min_confidence, "OpenFace rows below are dropped (default 0.8)");
-
-  auto* landmarks = app.add_subcommand("landmarks", "Find the 21 bone landmarks of an imported head (renders, detects)");
-  landmarks->add_option("scene", o.landmarks.scene, "Scene with the imported head (TOML)")->required();
-  landmarks->add_option("--set", o.landmarks.sets, "Override a scene key: key.path=value (repeatable)")->take_all();
-  landmarks->add_option("--out", o.landmarks.out, "Landmarks file to write (.toml)")->required();
-  landmarks->add_option("--report", o.landmarks.report, "Per-bone agreement report (CSV)");
-  landmarks->add_option("--images", o.landmarks.images, "Keep the rendered views in this folder");
-  landmarks->add_option("--res", o.landmarks.resolution, "View size in pixels (square, default 400)");
-  landmarks->add_option("--spp", o.landmarks.spp, "Samples per pixel of the views (default 16)")->check(CLI::Range(1, 4096));
+  auto* fit = facefarm::add_fit_subcommand(app, o.fit);
+  auto* landmarks = facefarm::add_landmarks_subcommand(app, o.landmarks);
 
   try {
     app.parse(argc, argv);

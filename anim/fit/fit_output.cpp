@@ -44,8 +44,11 @@ void write_emotion_table(std::ostream& out, const std::string& emotion, const Fi
          "# -Y out of the face, +Z up). Coordinates marked static barely moved: their timing\n"
          "# is the default below (the median of the moving ones), their u the fitted value.\n\n";
   out << fmt::format("[{}]\n", emotion);
-  out << fmt::format("description = \"Fitted from {} ({:.3f} s onset)\"\n",
-                     std::string(from.tracks_file.substr(from.tracks_file.find_last_of('/') + 1)), duration);
+  // A TOML basic string: the file name may hold quotes or backslashes.
+  std::string name = from.tracks_file.substr(from.tracks_file.find_last_of('/') + 1);
+  std::string quoted;
+  for (char ch : name) quoted += (ch == '"' || ch == '\\') ? std::string("\\") + ch : std::string(1, ch);
+  out << fmt::format("description = \"Fitted from {} ({:.3f} s onset)\"\n", quoted, duration);
   out << "action_units = []\n";
   out << fmt::format("t_d = {:.6g}\nt_s = {:.6g}\ntiming = [\n", t_d, t_s);
   for (int b = 0; b < anim::kBoneCount; ++b)

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
 #include "anim/core/input_error.h"
@@ -134,6 +135,21 @@ void run_fit_command(const FitCommandOptions& o, std::ostream& log) {
     log << fmt::format("; per bone: RMSE {:.4g}, R2 {:.4f} (group fit RMSE x{:.2f})", result.rmse_per_bone,
                        result.r2_per_bone, result.rmse / std::max(1e-300, result.rmse_per_bone));
   log << fmt::format("\nwrote {} (segment duration {:.4f} s)\n", o.out, track.segment.t1 - track.segment.t0);
+}
+
+CLI::App* add_fit_subcommand(CLI::App& app, FitCommandOptions& o) {
+  auto* fit = app.add_subcommand("fit", "Fit the trajectory model (t_d, t_s, u) to recorded face tracks");
+  fit->add_option("tracks", o.tracks, "OpenFace CSV, bones CSV or facefarm trajectory CSV")->required();
+  fit->add_option("--emotion", o.emotion, "Name of the fitted emotion in the table")->required();
+  fit->add_option("--format", o.format, "openface | bones | facefarm (default: from the header)");
+  fit->add_option("--per", o.per, "bone (t_d, t_s per coordinate) | group (per Fig. 5 group)");
+  fit->add_option("--segment", o.segment, "Onset-to-apex T0,T1 in seconds (default: detected)");
+  fit->add_option("--out", o.out, "Emotion table to write (.toml)")->required();
+  fit->add_option("--report", o.report, "Per-coordinate report CSV");
+  fit->add_option("--plot", o.plot, "Measured-vs-fitted plot (.png, plus .pdf)");
+  fit->add_option("--ipd", o.ipd, "bones CSV: inter-pupillary distance in the file's units (default 1)");
+  fit->add_option("--min-confidence", o.min_confidence, "OpenFace rows below are dropped (default 0.8)");
+  return fit;
 }
 
 }  // namespace facefarm

@@ -7,6 +7,10 @@
 #include <ostream>
 #include <string>
 
+namespace CLI {
+class App;
+}
+
 namespace facefarm {
 
 struct FitCommandOptions {
@@ -25,5 +29,8 @@ struct FitCommandOptions {
 // Validates, fits and writes. Bad input: InputError (nothing written); a failing plot
 // script: std::runtime_error (nothing written). A summary goes to `log`.
 void run_fit_command(const FitCommandOptions& options, std::ostream& log);
+
+// Registers `fit` and its options on the command line, parsing into `options`.
+CLI::App* add_fit_subcommand(CLI::App& app, FitCommandOptions& options);
 
 }  // namespace facefarm

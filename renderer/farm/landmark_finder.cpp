@@ -10,6 +10,7 @@
 #include <numbers>
 #include <sstream>
 
+#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
@@ -98,6 +99,7 @@ struct NeutralHead {
   std::vector<Vec3> world;       // per welded vertex, metres, centred
   std::vector<bool> skin;        // vertex on a skin / lips face
   std::vector<int> file_vertex;  // welded -> file vertex index (landmark files use file order)
+  std::vector<int> welded;       // file vertex -> welded (glTF; empty for OBJ: identity)
   anim::AxisConversion axes;
   Vec3 centre;                   // subtracted from the converted positions, metres
   double extent = 0;             // largest bounding-box side, metres
@@ -167,6 +169,7 @@ NeutralHead build_neutral_head(const anim::FaceSpec& spec) {
   // glTF files are welded at load; landmark files count the file's own vertices.
   h.file_vertex.resize(nv);
   for (std::size_t v = 0; v < nv; ++v) h.file_vertex[v] = static_cast<int>(v);
+  h.welded = m.file_vertex_to_welded;
   if (!m.file_vertex_to_welded.empty())
     for (int i = static_cast<int>(m.file_vertex_to_welded.size()) - 1; i >= 0; --i)
       h.file_vertex[m.file_vertex_to_welded[i]] = i;
@@ -331,10 +334,12 @@ void run_landmark_finder(const LandmarkFinderOptions& o, std::ostream& log) {
     std::array<Vec3, anim::kBoneCount> e{};
     for (int b = 0; b < anim::kBoneCount; ++b) {
       if (src.vertex[b] >= 0) {
-        int v = src.vertex[b];
-        for (std::size_t w = 0; w < head.file_vertex.size(); ++w)
-          if (head.file_vertex[w] == v) v = static_cast<int>(w);
-        e[b] = head.world.at(v);
+        const std::size_t count = head.welded.empty() ? head.world.size() : head.welded.size();
+        if (static_cast<std::size_t>(src.vertex[b]) >= count)
+          throw InputError(src.where[b], "landmarks." + std::string(anim::kBoneNames[b]),
+                           fmt::format("vertex index {} out of range (the mesh has {} vertices, 0-based)",
+                                       src.vertex[b], count));
+        e[b] = head.world[head.welded.empty() ? src.vertex[b] : head.welded[src.vertex[b]]];
       } else {
         e[b] = head.axes.apply(src.position[b]) - head.centre;
       }
@@ -371,6 +376,18 @@ void run_landmark_finder(const LandmarkFinderOptions& o, std::ostream& log) {
     log << fmt::format("; distance to the scene's landmarks: mean {:.1f} mm, max {:.1f} mm", sum_d / anim::kBoneCount,
                        max_d);
   log << "\n";
+}
+
+CLI::App* add_landmarks_subcommand(CLI::App& app, LandmarkFinderOptions& o) {
+  auto* lm = app.add_subcommand("landmarks", "Find the 21 bone landmarks of an imported head (renders, detects)");
+  lm->add_option("scene", o.scene, "Scene with the imported head (TOML)")->required();
+  lm->add_option("--set", o.sets, "Override a scene key: key.path=value (repeatable)")->take_all();
+  lm->add_option("--out", o.out, "Landmarks file to write (.toml)")->required();
+  lm->add_option("--report", o.report, "Per-bone agreement report (CSV)");
+  lm->add_option("--images", o.images, "Keep the rendered views in this folder");
+  lm->add_option("--res", o.resolution, "View size in pixels (square, default 400)");
+  lm->add_option("--spp", o.spp, "Samples per pixel of the views (default 16)")->check(CLI::Range(1, 4096));
+  return lm;
 }
 
 }  // namespace facefarm

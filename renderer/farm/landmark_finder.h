@@ -17,6 +17,10 @@
 
 #include "anim/core/vec3.h"
 
+namespace CLI {
+class App;
+}
+
 namespace facefarm {
 
 // One image's detection (scripts/face-api/detect): pixels, origin top-left.
@@ -45,5 +49,8 @@ struct LandmarkFinderOptions {
 };
 
 void run_landmark_finder(const LandmarkFinderOptions& options, std::ostream& log);
+
+// Registers `landmarks` and its options on the command line, parsing into `options`.
+CLI::App* add_landmarks_subcommand(CLI::App& app, LandmarkFinderOptions& options);
 
 }  // namespace facefarm
