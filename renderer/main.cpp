@@ -13,6 +13,8 @@
 #include "anim/import/mesh_export.h"
 #include <toml++/toml.h>
 
+#include "renderer/farm/fit_command.h"
+#include "renderer/farm/landmark_finder.h"
 #include "renderer/farm/render_job.h"
 #include "renderer/farm/scene_info.h"
 #include "renderer/farm/trajectory_export.h"
@@ -38,6 +40,8 @@ struct Options {
   // calibrate: expression shapes, AU -> shapes mapping, base table, output table.
   std::string shapes, mapping, base_table, table_out;
   bool no_symmetrize = false;
+  facefarm::FitCommandOptions fit;    // fit: tracks -> emotion table (renderer/farm/fit_command.h)
+  facefarm::LandmarkFinderOptions landmarks;  // landmarks: found on an imported head (landmark_finder.h)
 };
 
 // Shorthand flags become scene overrides, applied after the user's --set values.
@@ -116,6 +120,8 @@ int main(int argc, char** argv) {
   calibrate->add_option("--base", o.base_table, "AU table for AUs without shapes (default: the built-in table)");
   calibrate->add_flag("--no-symmetrize", o.no_symmetrize, "Keep the scans' left/right asymmetry");
   calibrate->add_option("--out", o.table_out, "Output AU table (.toml)")->required();
+  auto* fit = facefarm::add_fit_subcommand(app, o.fit);
+  auto* landmarks = facefarm::add_landmarks_subcommand(app, o.landmarks);
 
   try {
     app.parse(argc, argv);
@@ -129,11 +135,16 @@ int main(int argc, char** argv) {
     std::cerr << "facefarm: error: " << e.what() << " (see facefarm --help)\n";
     return 2;
   }
-  o.command = render->parsed() ? "render" : info->parsed() ? "info" : trajectory->parsed() ? "trajectory"
-              : calibrate->parsed() ? "calibrate" : "mesh";
+  o.command = fit->parsed() ? "fit" : landmarks->parsed() ? "landmarks" : render->parsed() ? "render"
+              : info->parsed() ? "info" : trajectory->parsed() ? "trajectory" : calibrate->parsed() ? "calibrate" : "mesh";
   o.job.command_line = quoted_command_line(argc, argv);
 
   try {
+    if (o.command == "fit" || o.command == "landmarks") {
+      if (o.command == "fit") facefarm::run_fit_command(o.fit, std::cout);
+      else facefarm::run_landmark_finder(o.landmarks, std::cout);
+      return 0;
+    }
     const facefarm::SceneSpec scene = facefarm::load_scene(o.scene, scene_overrides(o));
     if (o.command == "calibrate") {
       facefarm::anim::CalibrationOptions c;
