@@ -13,6 +13,10 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 
 option(FACEFARM_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(FACEFARM_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+# Reliability builds (README "Guarantees"): the whole suite under ASan + UBSan
+# (scripts/test-sanitizers), and libFuzzer targets of every input reader (scripts/fuzz).
+option(FACEFARM_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer" OFF)
+option(FACEFARM_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang; implies ASan + UBSan)" OFF)
 
 # Dependencies: Debian packages only (see README "Dependencies").
 # OpenSubdiv's and OpenImageIO's CMake configs are broken in Debian 12, hence
@@ -30,6 +34,18 @@ find_library(OSD_CPU osdCPU REQUIRED)
 find_path(OSD_INCLUDE opensubdiv/version.h REQUIRED)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-restrict)
+if(FACEFARM_SANITIZE OR FACEFARM_FUZZ)
+  # Any UB report fails the run (no recovery), with full stacks.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined
+                      -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(FACEFARM_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "FACEFARM_FUZZ needs clang (-DCMAKE_CXX_COMPILER=clang++-14)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
 
 add_subdirectory(anim)
 add_subdirectory(renderer)
@@ -38,4 +54,7 @@ if(FACEFARM_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED)
   add_subdirectory(tests)
+endif()
+if(FACEFARM_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

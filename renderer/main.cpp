@@ -1,5 +1,6 @@
 // facefarm command line: parse into one Options struct, validate, dispatch.
-// Exit codes: 0 success, 2 bad input (one line on stderr, nothing written), 1 failure.
+// Exit codes: 0 success, 2 bad input (one line on stderr, nothing written), 1 failure,
+// 130 / 143 interrupted by SIGINT / SIGTERM (the frame in progress abandoned).
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -12,6 +13,7 @@
 #include "anim/import/mesh_export.h"
 #include <toml++/toml.h>
 
+#include "renderer/farm/interrupt.h"
 #include "renderer/farm/render_job.h"
 #include "renderer/farm/scene_info.h"
 #include "renderer/farm/trajectory_export.h"
@@ -135,6 +137,9 @@ int main(int argc, char** argv) {
   } catch (const facefarm::InputError& e) {
     std::cerr << "facefarm: error: " << e.what() << "\n";
     return 2;
+  } catch (const facefarm::Interrupted& e) {
+    std::cerr << "facefarm: " << e.what() << "\n";
+    return e.exit_code();
   } catch (const std::exception& e) {
     std::cerr << "facefarm: failed: " << e.what() << "\n";
     return 1;

@@ -6,31 +6,26 @@
 
 #include <fmt/format.h>
 
+#include "anim/core/atomic_file.h"
 #include "anim/rig/face_pipeline.h"
 
 namespace facefarm::anim {
 
 namespace {
 
-// Writes through a temporary file so a failed export never leaves a half file.
+// Through a temporary (anim/core/atomic_file.h): a failed export never leaves a half file.
 template <class Body>
 void write_atomically(const std::filesystem::path& out, Body body) {
-  const std::filesystem::path tmp = out.string() + ".tmp";
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    if (!f) throw std::runtime_error("cannot write " + tmp.string());
+  write_file_atomically(out, [&](std::ostream& f) {
     f << "# facefarm mesh export: metres, face frame (+X subject's left, -Y out of the face, +Z up)\n";
     body(f);
-    f.flush();
-    if (!f) throw std::runtime_error("write failed: " + tmp.string());
-  }
-  std::filesystem::rename(tmp, out);
+  });
 }
 
 }  // namespace
 
 void write_obj(const FrameGeometry& geometry, const std::filesystem::path& out) {
-  write_atomically(out, [&](std::ofstream& f) {
+  write_atomically(out, [&](std::ostream& f) {
     std::size_t base = 1;
     std::string buf;
     for (const FrameMesh& m : geometry.meshes) {
@@ -70,7 +65,7 @@ void write_obj(const FrameGeometry& geometry, const std::filesystem::path& out) 
 }
 
 void write_obj(const std::vector<CageMesh>& cages, const std::filesystem::path& out) {
-  write_atomically(out, [&](std::ofstream& f) {
+  write_atomically(out, [&](std::ostream& f) {
     std::size_t vbase = 1, tbase = 1;
     std::string buf;
     for (const CageMesh& c : cages) {

@@ -1,13 +1,20 @@
 #include "renderer/farm/render_job.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 
 #include <fmt/format.h>
 
 #include "anim/rig/face_pipeline.h"
 #include "anim/model/timeline.h"
 #include "renderer/core/progress.h"
+#include "renderer/farm/interrupt.h"
 #include "renderer/farm/trajectory_export.h"
 #include "renderer/io/exr_writer.h"
 #include "renderer/io/preview.h"
@@ -52,6 +59,36 @@ void export_trajectories_if_wanted(const SceneSpec& scene, const RenderJobOption
   if (!result.warning.empty()) std::fprintf(stderr, "facefarm: warning: %s\n", result.warning.c_str());
 }
 
+// A shot folder that is a symbolic link must stay inside the output root: a link planted
+// in a shared output tree must not redirect a job's frames elsewhere (InputError).
+void check_shot_folder_confined(const SceneSpec& scene) {
+  namespace fs = std::filesystem;
+  const fs::path root = scene.output.directory, dir = root / scene.output.shot;
+  std::error_code ec;
+  if (!fs::is_symlink(fs::symlink_status(dir, ec))) return;
+  const fs::path target = fs::weakly_canonical(dir, ec), real_root = fs::weakly_canonical(root, ec);
+  const auto [root_end, target_it] = std::mismatch(real_root.begin(), real_root.end(), target.begin(), target.end());
+  if (root_end != real_root.end() || target == real_root)
+    throw InputError({dir.string(), 0, 0}, "output.shot",
+                     "the shot folder is a symbolic link to \"" + target.string() + "\", outside the output root \"" +
+                         real_root.string() + "\"; refusing to write there");
+}
+
+// Creates the shot folder and proves it writable before any rendering work, so a
+// read-only or missing mount fails in a second, not after the first frame's render.
+void prepare_shot_folder(const std::filesystem::path& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error("cannot create the output folder " + dir.string() + ": " + ec.message());
+  const std::filesystem::path probe = dir / (".facefarm-write-test-" + std::to_string(::getpid()));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  const bool ok = fd >= 0 && ::write(fd, "x", 1) == 1;
+  const int err = errno;
+  if (fd >= 0) ::close(fd);
+  ::unlink(probe.c_str());
+  if (!ok) throw std::runtime_error("cannot write to the output folder " + dir.string() + ": " + std::strerror(err));
+}
+
 }  // namespace
 
 int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
@@ -59,6 +96,8 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
   const std::vector<int> frames = job_frames(scene, options);
   anim::FacePipeline face(scene.face, scene.animation);
   FrameRenderer renderer(scene);
+  check_shot_folder_confined(scene);
+  const InterruptGuard interrupt_guard;  // SIGINT/SIGTERM: abandon the frame, unwind
 
   std::vector<int> todo;
   ProgressReporter progress(static_cast<int>(frames.size()));
@@ -68,26 +107,36 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
     else
       todo.push_back(f);
   }
+  const std::filesystem::path dir = scene.output.directory / scene.output.shot;
   if (todo.empty()) {
+    if (options.export_trajectories) prepare_shot_folder(dir);
     export_trajectories_if_wanted(scene, options, face, /*only_if_missing=*/true);
     return 0;
   }
 
-  const std::filesystem::path dir = scene.output.directory / scene.output.shot;
-  std::filesystem::create_directories(dir);
+  prepare_shot_folder(dir);
   remove_stale_temporaries(dir, scene.output.name);
 
   ProgressReporter render_progress(static_cast<int>(todo.size()));
+  const int total = static_cast<int>(todo.size());
   for (std::size_t i = 0; i < todo.size(); ++i) {
-    const int f = todo[i];
+    const int f = todo[i], finished = static_cast<int>(i);
+    throw_if_interrupted(-1, finished, total);
     const double t = f / scene.animation.fps;
     render_progress.begin_frame(static_cast<int>(i + 1), f);
     const auto start = std::chrono::steady_clock::now();
 
     renderer.set_geometry(face.geometry_at(t));
     RenderStats stats;
+    // Polled once per finished tile: the exception cancels the other tiles and unwinds.
     Image image = renderer.render(
-        f, [&](int done, int total) { render_progress.tiles(done, total); }, &stats);
+        f,
+        [&](int done, int tiles) {
+          throw_if_interrupted(f, finished, total);
+          render_progress.tiles(done, tiles);
+        },
+        &stats);
+    throw_if_interrupted(f, finished, total);  // last poll: from here the frame is written whole
 
     const anim::TimelineSample s = face.sample(t);
     ExrOptions exr;
@@ -123,6 +172,7 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
     render_progress.end_frame(secs, frame_path(scene, f).string());
   }
   render_progress.finish();
+  throw_if_interrupted(-1, total, total);  // a rerun restores the trajectory files
   export_trajectories_if_wanted(scene, options, face, /*only_if_missing=*/false);
   return static_cast<int>(todo.size());
 }

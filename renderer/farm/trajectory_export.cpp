@@ -1,7 +1,7 @@
 #include "renderer/farm/trajectory_export.h"
 
 #include "renderer/farm/frame_range.h"
-#include "renderer/io/exr_writer.h"
+#include "anim/core/atomic_file.h"
 
 #include <cmath>
 #include <cstdlib>
@@ -55,23 +55,6 @@ std::vector<double> sample_times(const anim::Timeline& tl, int samples) {
   return t;
 }
 
-// Writes via `emit` into a temporary beside `file`, then renames: no half-written CSV survives a crash.
-template <class Emit>
-void write_atomically(const std::filesystem::path& file, Emit emit) {
-  if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
-  // Hidden and tagged with the pid (as for frames), so two processes writing the same
-  // CSV — farm tasks, parallel tests — never share a temporary.
-  const std::filesystem::path tmp = temporary_path_for(file);
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-    emit(out);
-    out.flush();
-    if (!out) throw std::runtime_error("error while writing " + tmp.string());
-  }
-  std::filesystem::rename(tmp, file);
-}
-
 }  // namespace
 
 void write_trajectory_csv(const anim::Timeline& tl, const TrajectorySelection& sel, std::ostream& out,
@@ -94,7 +77,7 @@ void write_trajectory_csv(const anim::Timeline& tl, const TrajectorySelection& s
 void write_trajectory_csv(const anim::Timeline& tl, const TrajectorySelection& sel,
                           const std::filesystem::path& file, int samples) {
   resolve_trajectory_bones(sel);  // bad selections fail before any file is touched
-  write_atomically(file, [&](std::ostream& o) { write_trajectory_csv(tl, sel, o, samples); });
+  write_file_atomically(file, [&](std::ostream& o) { write_trajectory_csv(tl, sel, o, samples); });
 }
 
 void write_segment_table_csv(const anim::Timeline& tl, const TrajectorySelection& sel, std::ostream& out) {
@@ -121,7 +104,7 @@ void write_segment_table_csv(const anim::Timeline& tl, const TrajectorySelection
 void write_segment_table_csv(const anim::Timeline& tl, const TrajectorySelection& sel,
                              const std::filesystem::path& file) {
   resolve_trajectory_bones(sel);
-  write_atomically(file, [&](std::ostream& o) { write_segment_table_csv(tl, sel, o); });
+  write_file_atomically(file, [&](std::ostream& o) { write_segment_table_csv(tl, sel, o); });
 }
 
 namespace {

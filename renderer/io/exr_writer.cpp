@@ -5,6 +5,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <stdexcept>
 
@@ -12,18 +13,9 @@ namespace facefarm {
 
 namespace OIIO_NS = OIIO;
 
-std::filesystem::path temporary_path_for(const std::filesystem::path& final_path) {
-  // Hidden, pid-tagged, and not ending in ".exr": never mistaken for a finished frame.
-  return final_path.parent_path() /
-         ("." + final_path.filename().string() + ".tmp-" + std::to_string(::getpid()));
-}
-
 void write_exr_atomic(const std::filesystem::path& final_path, const Image& image,
                       const ExrOptions& options) {
-  const std::filesystem::path tmp = temporary_path_for(final_path);
   auto fail = [&](const std::string& why) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
     throw std::runtime_error("cannot write " + final_path.string() + ": " + why);
   };
   auto out = OIIO_NS::ImageOutput::create("openexr");
@@ -37,19 +29,15 @@ void write_exr_atomic(const std::filesystem::path& final_path, const Image& imag
   spec.attribute("compression", options.compression);
   for (const auto& [key, value] : options.metadata) spec.attribute(key, value);
 
-  if (!out->open(tmp.string(), spec)) fail(out->geterror());
+  // Encoded in memory, then written by one checked path: OpenImageIO's own file output
+  // does not report short writes, and would rename a truncated frame into place.
+  std::vector<unsigned char> bytes;
+  OIIO_NS::Filesystem::IOVecOutput memory(bytes);
+  if (!out->set_ioproxy(&memory)) fail("the OpenEXR writer cannot write to memory");
+  if (!out->open(final_path.string(), spec)) fail(out->geterror());
   if (!out->write_image(OIIO_NS::TypeDesc::FLOAT, image.data.data())) fail(out->geterror());
   if (!out->close()) fail(out->geterror());
-
-  // Flush to disk before the rename so a power cut cannot leave a renamed empty file.
-  const int fd = ::open(tmp.c_str(), O_RDONLY);
-  if (fd >= 0) {
-    ::fsync(fd);
-    ::close(fd);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, final_path, ec);
-  if (ec) fail(ec.message());
+  write_bytes_atomically(final_path, bytes.data(), bytes.size());
 }
 
 void remove_stale_temporaries(const std::filesystem::path& dir, const std::string& stem) {

@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "anim/core/atomic_file.h"  // temporary_path_for
 #include "renderer/core/image.h"
 
 namespace facefarm {
@@ -17,9 +18,6 @@ struct ExrOptions {
   // String metadata, written as EXR header attributes ("facefarm:frame", ...).
   std::vector<std::pair<std::string, std::string>> metadata;
 };
-
-// The temporary name used while `final_path` (an EXR or any other output) is written.
-std::filesystem::path temporary_path_for(const std::filesystem::path& final_path);
 
 // Throws std::runtime_error when the file cannot be written (disk full, permissions);
 // the temporary is removed and `final_path` is left as it was.

@@ -2,6 +2,7 @@
 
 #include "renderer/io/exr_writer.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <algorithm>
 #include <cmath>
@@ -38,19 +39,18 @@ Image tone_map_to_display(const Image& image, const ToneMapping& tm) {
 
 void write_png_preview(const std::filesystem::path& path, const Image& linear, const ToneMapping& tm) {
   const Image display = tone_map_to_display(linear, tm);
-  const std::filesystem::path tmp = temporary_path_for(path);
   auto out = OIIO::ImageOutput::create("png");
   // Opaque RGB: the background is the rendered environment, as a viewer expects.
   OIIO::ImageSpec spec(display.width, display.height, 3, OIIO::TypeDesc::UINT8);
   const OIIO::stride_t pixel_stride = 4 * sizeof(float);
-  if (!out || !out->open(tmp.string(), spec) ||
-      !out->write_image(OIIO::TypeDesc::FLOAT, display.data.data(), pixel_stride) || !out->close()) {
-    std::error_code ec;
-    std::filesystem::remove(tmp, ec);
+  // Encoded in memory and written by the checked atomic path (as the EXR frames).
+  std::vector<unsigned char> bytes;
+  OIIO::Filesystem::IOVecOutput memory(bytes);
+  if (!out || !out->set_ioproxy(&memory) || !out->open(path.string(), spec) ||
+      !out->write_image(OIIO::TypeDesc::FLOAT, display.data.data(), pixel_stride) || !out->close())
     throw std::runtime_error("cannot write preview " + path.string() + ": " +
                              (out ? out->geterror() : OIIO::geterror()));
-  }
-  std::filesystem::rename(tmp, path);
+  write_bytes_atomically(path, bytes.data(), bytes.size());
 }
 
 }  // namespace facefarm

@@ -120,13 +120,46 @@ void parse_render_section(TomlReader& r, RenderSpec& s) {
 }
 
 // [output]
+namespace {
+
+// The first control character (NUL, newline, escape, DEL, ...) in `s`, or -1.
+int first_control_character(const std::string& s) {
+  for (unsigned char c : s)
+    if (c < 0x20 || c == 0x7f) return c;
+  return -1;
+}
+
+// A scene file writes only below the working folder: output.directory from a file is a
+// relative path without "..". The command line (--out, --set) may point anywhere.
+void check_output_directory(const TomlReader& r, const std::filesystem::path& dir) {
+  const std::string text = dir.string();
+  if (const int c = first_control_character(text); c >= 0)
+    r.fail("directory", fmt::format("expected a path without control characters, got byte 0x{:02x}", c));
+  if (r.location("directory").file == "--set") return;
+  if (dir.is_absolute())
+    r.fail("directory", "expected a folder relative to the working folder (a scene file writes only below it; "
+                        "use --out for another place), got \"" + text + "\"");
+  for (const auto& part : dir)
+    if (part == "..")
+      r.fail("directory", "expected a folder without \"..\" (a scene file writes only below the working folder; "
+                          "use --out for another place), got \"" + text + "\"");
+}
+
+}  // namespace
+
 void parse_output_section(TomlReader& r, OutputSpec& o) {
-  if (r.has("directory")) o.directory = r.string("directory", "");
+  if (r.has("directory")) {
+    o.directory = r.string("directory", "");
+    if (o.directory.empty()) r.fail("directory", "expected a non-empty folder");
+    check_output_directory(r, o.directory);
+  }
   o.shot = r.string("shot", o.shot);
   o.name = r.string("name", o.name);
   for (const auto* key : {"shot", "name"}) {
     const std::string& v = std::string(key) == "shot" ? o.shot : o.name;
     // A file-name component that stays inside the output folder and is not hidden.
+    if (const int c = first_control_character(v); c >= 0)
+      r.fail(key, fmt::format("expected a name without control characters, got byte 0x{:02x}", c));
     if (v.empty() || v.front() == '.' || v.find_first_of("/\\ ") != std::string::npos)
       r.fail(key, "expected a non-empty name without spaces or slashes, not starting with '.'");
   }
