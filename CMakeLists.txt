@@ -33,7 +33,10 @@ find_package(nlohmann_json REQUIRED)
 find_library(OSD_CPU osdCPU REQUIRED)
 find_path(OSD_INCLUDE opensubdiv/version.h REQUIRED)
 
-add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-restrict)
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-Wno-restrict)  # a g++ 12 false positive; clang has no such warning
+endif()
 if(FACEFARM_SANITIZE OR FACEFARM_FUZZ)
   # Any UB report fails the run (no recovery), with full stacks.
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined

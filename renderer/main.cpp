@@ -77,7 +77,8 @@ int main(int argc, char** argv) {
   auto* info = app.add_subcommand("info", "Validate a scene and print a summary (no rendering)");
   for (auto* sub : {render, info}) {
     sub->add_option("scene", o.scene, "Scene file (TOML)")->required();
-    sub->add_option("--frames", o.job.frames, "Frame range: 1-100, 1-100x2, 1,5,10-20");
+    sub->add_option("--frames", o.job.frames, "Frame range: 1-100, 1-100x2, 1,5,10-20")
+        ->check([](const std::string& v) { return v.empty() ? "expected a frame range, got an empty string" : ""; });
     sub->add_option("--chunk", o.job.chunk, "Only chunk K of N of the frame range (K/N)");
     sub->add_option("--set", o.sets, "Override a scene key: key.path=value (repeatable)")->take_all();
     sub->add_option("--out", o.out_dir, "Output root folder (output.directory)");

@@ -22,6 +22,7 @@ Uses matplotlib from Debian (python3-matplotlib); no network, no other packages.
 """
 import argparse
 import csv
+import os
 import sys
 
 import matplotlib
@@ -118,8 +119,18 @@ def draw_segments(ax, spans, label):
 
 
 def save(fig, prefix):
-    fig.savefig(prefix + ".png", dpi=100)
-    fig.savefig(prefix + ".pdf")
+    # Through a hidden, pid-tagged temporary and a rename, as facefarm writes every file:
+    # a killed plot never leaves a .png or .pdf that looks finished.
+    for ext, kwargs in ((".png", {"dpi": 100}), (".pdf", {})):
+        final = prefix + ext
+        head, tail = os.path.split(final)
+        tmp = os.path.join(head, f".{tail}.tmp-{os.getpid()}")
+        try:
+            fig.savefig(tmp, format=ext[1:], **kwargs)
+            os.replace(tmp, final)
+        finally:
+            if os.path.exists(tmp):
+                os.remove(tmp)
     plt.close(fig)
     print(f"wrote {prefix}.png and {prefix}.pdf")
 

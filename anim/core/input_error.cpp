@@ -15,6 +15,10 @@ std::string format_input_error(const SourceLocation& where, const std::string& f
   }
   if (!field.empty()) out += field + ": ";
   out += what;
+  // One line, whatever a library's message contains (tinygltf ends its own with "\n\n").
+  for (char& c : out)
+    if (c == '\n' || c == '\r') c = ' ';
+  while (!out.empty() && out.back() == ' ') out.pop_back();
   return out;
 }
 

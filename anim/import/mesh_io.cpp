@@ -70,8 +70,43 @@ int resolve_index(std::string_view t, int count, const std::filesystem::path& fi
   if (i < 0 || i >= count)
     fail_at(file, line, "f",
             std::string(what) + " index " + std::to_string(v) + " out of range (the file has " +
-                std::to_string(count) + " " + what + "s so far)");
+                std::to_string(count) + " " + (std::string_view(what) == "vertex" ? "vertices" : std::string(what) + "s") +
+                " so far)");
   return static_cast<int>(i);
+}
+
+// Faces the subdivider and the rig cannot take are bad input, named by their line:
+// a face of zero area (collinear or coincident corners) has no normal, and an edge shared
+// by more than two faces (non-manifold) has no consistent Catmull-Clark neighbourhood.
+void check_face_geometry(const ImportedMesh& m) {
+  Vec3 lo = m.positions.front(), hi = lo;
+  for (const Vec3& p : m.positions)
+    for (int c = 0; c < 3; ++c) lo[c] = std::min(lo[c], p[c]), hi[c] = std::max(hi[c], p[c]);
+  const double min_area = 1e-14 * std::max(1e-300, dot(hi - lo, hi - lo));
+  const bool obj = !m.face_lines.empty();
+  auto where = [&](std::size_t f) {
+    return obj ? std::string("f") : fmt::format("faces[{}]", f);
+  };
+  std::unordered_map<std::uint64_t, int> edge_faces;
+  std::size_t start = 0;
+  for (std::size_t f = 0; f < m.face_sizes.size(); ++f) {
+    const int n = m.face_sizes[f];
+    const int line = obj ? m.face_lines[f] : 0;
+    Vec3 newell;  // twice the polygon's vector area
+    for (int k = 0; k < n; ++k)
+      newell += cross(m.positions[m.face_indices[start + k]], m.positions[m.face_indices[start + (k + 1) % n]]);
+    if (!(0.5 * length(newell) > min_area))
+      fail_at(m.file, line, where(f), "a face of zero area (its corners are collinear or coincide)");
+    for (int k = 0; k < n; ++k) {
+      const int a = m.face_indices[start + k], b = m.face_indices[start + (k + 1) % n];
+      const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | static_cast<std::uint32_t>(std::max(a, b));
+      if (++edge_faces[key] > 2)
+        fail_at(m.file, line, where(f),
+                fmt::format("the edge between vertices {} and {} joins more than two faces (non-manifold)",
+                            std::min(a, b) + 1, std::max(a, b) + 1));
+    }
+    start += n;
+  }
 }
 
 }  // namespace
@@ -154,6 +189,7 @@ ImportedMesh read_obj(const std::filesystem::path& file) {
       m.face_sizes.push_back(static_cast<int>(fv.size()));
       m.face_indices.insert(m.face_indices.end(), fv.begin(), fv.end());
       m.face_groups.push_back(current_group);
+      m.face_lines.push_back(line);
       if (fuv.empty()) {
         any_plain_face = true;
         fuv.assign(fv.size(), -1);
@@ -165,6 +201,7 @@ ImportedMesh read_obj(const std::filesystem::path& file) {
     // Everything else (mtllib, s, l, p, curves) carries nothing the face needs.
   }
   if (m.face_sizes.empty()) fail_at(file, line, "f", "the OBJ file has no faces");
+  check_face_geometry(m);
   if (!any_uv_face) {
     m.face_uv_indices.clear();
   } else if (any_plain_face) {
@@ -295,6 +332,8 @@ ImportedMesh read_gltf(const std::filesystem::path& file) {
     const int uv_base = static_cast<int>(m.uvs.size() / 2);
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 p{pos.get(i, 0), pos.get(i, 1), pos.get(i, 2)};
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        fail_at(file, 0, where + ".POSITION", fmt::format("vertex {} has a non-finite coordinate (NaN or Inf)", i));
       const Vec3 w{xf[0] * p.x + xf[4] * p.y + xf[8] * p.z + xf[12],
                    xf[1] * p.x + xf[5] * p.y + xf[9] * p.z + xf[13],
                    xf[2] * p.x + xf[6] * p.y + xf[10] * p.z + xf[14]};
@@ -379,6 +418,7 @@ ImportedMesh read_gltf(const std::filesystem::path& file) {
                       "meshes[" + std::to_string(i) + "].primitives[" + std::to_string(p) + "]");
   }
   if (m.face_sizes.empty()) fail_at(file, 0, "mesh", "the glTF file has no triangles");
+  check_face_geometry(m);
   return m;
 }
 

@@ -28,6 +28,7 @@ struct ImportedMesh {
   std::vector<int> face_groups;         // per face, into group_names
   std::vector<std::string> group_names; // OBJ: usemtl name (or `g` name when there is no usemtl); glTF: material name
   std::vector<int> group_lines;         // OBJ line where the group first appears (0 for glTF)
+  std::vector<int> face_lines;          // OBJ line of each face (0 for glTF), for messages
   // glTF only: index of each file vertex (all primitives concatenated, in order) in the
   // welded `positions` (glTF splits vertices at UV seams; the rig needs them joined).
   std::vector<int> file_vertex_to_welded;

@@ -35,7 +35,15 @@ std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& opti
     const int last = last_timeline_frame(duration, scene.animation.fps);
     for (int f = 0; f <= last; ++f) frames.push_back(f);
   }
-  if (!options.chunk.empty()) frames = frames_of_chunk(frames, parse_chunk(options.chunk));
+  if (!options.chunk.empty()) {
+    const ChunkSpec chunk = parse_chunk(options.chunk);
+    const std::size_t all = frames.size();
+    frames = frames_of_chunk(frames, chunk);
+    // A farm task with no frame is a mis-sized job array, not a success.
+    if (frames.empty())
+      throw InputError({}, "--chunk", fmt::format("chunk {}/{} of {} frame(s) is empty; expected N <= {}", chunk.index,
+                                                  chunk.count, all, all));
+  }
   return frames;
 }
 
@@ -89,6 +97,13 @@ void prepare_shot_folder(const std::filesystem::path& dir) {
   if (!ok) throw std::runtime_error("cannot write to the output folder " + dir.string() + ": " + std::strerror(err));
 }
 
+// Temporaries of killed processes: frames, previews, trajectory CSVs and plots.
+void remove_stale_temporaries_of_shot(const SceneSpec& scene) {
+  const std::filesystem::path dir = scene.output.directory / scene.output.shot;
+  for (const std::string& stem : {scene.output.name, std::string("trajectory"), std::string("trajectory_segments")})
+    remove_stale_temporaries(dir, stem);
+}
+
 }  // namespace
 
 int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
@@ -109,13 +124,16 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
   }
   const std::filesystem::path dir = scene.output.directory / scene.output.shot;
   if (todo.empty()) {
-    if (options.export_trajectories) prepare_shot_folder(dir);
+    if (options.export_trajectories) {
+      prepare_shot_folder(dir);
+      remove_stale_temporaries_of_shot(scene);
+    }
     export_trajectories_if_wanted(scene, options, face, /*only_if_missing=*/true);
     return 0;
   }
 
   prepare_shot_folder(dir);
-  remove_stale_temporaries(dir, scene.output.name);
+  remove_stale_temporaries_of_shot(scene);
 
   ProgressReporter render_progress(static_cast<int>(todo.size()));
   const int total = static_cast<int>(todo.size());
@@ -166,7 +184,17 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
       png.replace_extension(".png");
       write_png_preview(png, image, {scene.output.preview_exposure, false});
     }
-    write_exr_atomic(frame_path(scene, f), image, exr);
+    try {
+      write_exr_atomic(frame_path(scene, f), image, exr);
+    } catch (...) {
+      // No preview of a frame that is not there (disk full, I/O error): resume redoes both.
+      if (scene.output.preview) {
+        std::filesystem::path png = frame_path(scene, f);
+        std::error_code ec;
+        std::filesystem::remove(png.replace_extension(".png"), ec);
+      }
+      throw;
+    }
 
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     render_progress.end_frame(secs, frame_path(scene, f).string());

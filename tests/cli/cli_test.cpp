@@ -4,7 +4,6 @@
 
 #include <signal.h>
 #include <fcntl.h>
-#include <spawn.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -15,23 +14,15 @@
 #include <sstream>
 #include <thread>
 
-extern char** environ;
+#include "tests/reliability/process_util.h"  // spawning the binary, reading frames
 
 namespace {
 
 namespace fs = std::filesystem;
 
-struct ProcessResult {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using facefarm::reliability::frame_is_complete;
+using facefarm::reliability::ProcessResult;
+using facefarm::reliability::slurp;
 
 class Cli : public ::testing::Test {
  protected:
@@ -44,29 +35,8 @@ class Cli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  pid_t spawn(std::vector<std::string> args) {
-    args.insert(args.begin(), FACEFARM_BINARY);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, (dir_ / "stdout").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&fa, 2, (dir_ / "stderr").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    pid_t pid = -1;
-    EXPECT_EQ(posix_spawn(&pid, FACEFARM_BINARY, &fa, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&fa);
-    return pid;
-  }
-  ProcessResult wait_for(pid_t pid) {
-    int status = 0;
-    waitpid(pid, &status, 0);
-    ProcessResult r;
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-    r.out = slurp(dir_ / "stdout");
-    r.err = slurp(dir_ / "stderr");
-    return r;
-  }
+  pid_t spawn(std::vector<std::string> args) { return facefarm::reliability::spawn_facefarm(dir_, std::move(args)); }
+  ProcessResult wait_for(pid_t pid) { return facefarm::reliability::wait_facefarm(dir_, pid); }
   ProcessResult run(std::vector<std::string> args) { return wait_for(spawn(std::move(args))); }
 
   std::vector<std::string> render_args(std::vector<std::string> extra = {}) {
@@ -84,14 +54,6 @@ class Cli : public ::testing::Test {
 };
 
 int count_lines(const std::string& s) { return static_cast<int>(std::count(s.begin(), s.end(), '\n')); }
-
-// A finished frame: OpenImageIO reads every pixel of it.
-bool frame_is_complete(const fs::path& p) {
-  auto in = OIIO::ImageInput::open(p.string());
-  if (!in) return false;
-  std::vector<float> px(static_cast<std::size_t>(in->spec().image_pixels()) * in->spec().nchannels);
-  return in->read_image(0, 0, 0, -1, OIIO::TypeDesc::FLOAT, px.data());
-}
 
 TEST_F(Cli, VersionAndHelp) {
   ProcessResult v = run({"--version"});
