@@ -1,5 +1,6 @@
 // facefarm command line: parse into one Options struct, validate, dispatch.
-// Exit codes: 0 success, 2 bad input (one line on stderr, nothing written), 1 failure.
+// Exit codes: 0 success, 2 bad input (one line on stderr, nothing written), 1 failure,
+// 130 / 143 interrupted by SIGINT / SIGTERM (the frame in progress abandoned).
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -15,6 +16,7 @@
 
 #include "renderer/farm/fit_command.h"
 #include "renderer/farm/landmark_finder.h"
+#include "renderer/farm/interrupt.h"
 #include "renderer/farm/render_job.h"
 #include "renderer/farm/scene_info.h"
 #include "renderer/farm/trajectory_export.h"
@@ -83,7 +85,8 @@ int main(int argc, char** argv) {
   auto* info = app.add_subcommand("info", "Validate a scene and print a summary (no rendering)");
   for (auto* sub : {render, info}) {
     sub->add_option("scene", o.scene, "Scene file (TOML)")->required();
-    sub->add_option("--frames", o.job.frames, "Frame range: 1-100, 1-100x2, 1,5,10-20");
+    sub->add_option("--frames", o.job.frames, "Frame range: 1-100, 1-100x2, 1,5,10-20")
+        ->check([](const std::string& v) { return v.empty() ? "expected a frame range, got an empty string" : ""; });
     sub->add_option("--chunk", o.job.chunk, "Only chunk K of N of the frame range (K/N)");
     sub->add_option("--set", o.sets, "Override a scene key: key.path=value (repeatable)")->take_all();
     sub->add_option("--out", o.out_dir, "Output root folder (output.directory)");
@@ -170,6 +173,9 @@ int main(int argc, char** argv) {
   } catch (const facefarm::InputError& e) {
     std::cerr << "facefarm: error: " << e.what() << "\n";
     return 2;
+  } catch (const facefarm::Interrupted& e) {
+    std::cerr << "facefarm: " << e.what() << "\n";
+    return e.exit_code();
   } catch (const std::exception& e) {
     std::cerr << "facefarm: failed: " << e.what() << "\n";
     return 1;

@@ -150,6 +150,8 @@ ImportedMesh read_gltf(const std::filesystem::path& file) {
     const int uv_base = static_cast<int>(m.uvs.size() / 2);
     for (std::size_t i = 0; i < n; ++i) {
       const Vec3 p{pos.get(i, 0), pos.get(i, 1), pos.get(i, 2)};
+      if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z))
+        fail_at(file, 0, where + ".POSITION", fmt::format("vertex {} has a non-finite coordinate (NaN or Inf)", i));
       const Vec3 w{xf[0] * p.x + xf[4] * p.y + xf[8] * p.z + xf[12],
                    xf[1] * p.x + xf[5] * p.y + xf[9] * p.z + xf[13],
                    xf[2] * p.x + xf[6] * p.y + xf[10] * p.z + xf[14]};
@@ -256,6 +258,7 @@ ImportedMesh read_gltf(const std::filesystem::path& file) {
                       "meshes[" + std::to_string(i) + "].primitives[" + std::to_string(p) + "]", model.meshes[i]);
   }
   if (m.face_sizes.empty()) fail_at(file, 0, "mesh", "the glTF file has no triangles");
+  check_face_geometry(m);
   for (const auto& name : target_order) {
     auto& d = targets[name];
     d.resize(m.positions.size());

@@ -131,9 +131,11 @@ TimingRule parse_rule(const toml::table& t, const std::string& file, const std::
     const std::string k(key.str());
     const std::string field = prefix + "." + k;
     const SourceLocation at = tt::location(file, value);
+    // A plain reference: lambdas capturing structured bindings need clang >= 16 (the fuzz build is clang 14).
+    const toml::node& node = value;
     const auto text = [&]() -> std::string {
-      if (!value.is_string()) throw InputError(at, field, "expected a string");
-      return value.as_string()->get();
+      if (!node.is_string()) throw InputError(at, field, "expected a string");
+      return node.as_string()->get();
     };
     if (k == "region") {
       const std::string v = text();

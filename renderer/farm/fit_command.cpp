@@ -1,3 +1,4 @@
+#include "anim/core/atomic_file.h"
 #include "renderer/farm/fit_command.h"
 
 #include <unistd.h>
@@ -110,8 +111,8 @@ void run_fit_command(const FitCommandOptions& o, std::ostream& log) {
     fs::create_directories(dir);
     const std::string tag = fmt::format(".fit_{}", ::getpid());
     const fs::path measured = dir / (tag + "_measured.csv"), rep = dir / (tag + "_report.csv");
-    write_text_atomically(measured, [&](std::ostream& s) { fit::write_measured_csv(s, track); });
-    write_text_atomically(rep, [&](std::ostream& s) { s << report; });
+    write_file_atomically(measured, [&](std::ostream& s) { fit::write_measured_csv(s, track); });
+    write_file_atomically(rep, [&](std::ostream& s) { s << report; });
     const std::string failed = run_python_script(
         "plot_fit.py", {"--measured", measured.string(), "--report", rep.string(), "--out", plot.string(),
                         "--title", fmt::format("{} fitted from {}", o.emotion, fs::path(o.tracks).filename().string())});
@@ -119,8 +120,8 @@ void run_fit_command(const FitCommandOptions& o, std::ostream& log) {
     fs::remove(rep);
     if (!failed.empty()) throw std::runtime_error("the fit plot failed: " + failed + "; nothing written");
   }
-  if (!o.report.empty()) write_text_atomically(o.report, [&](std::ostream& s) { s << report; });
-  write_text_atomically(o.out, [&](std::ostream& s) { s << table; });
+  if (!o.report.empty()) write_file_atomically(o.report, [&](std::ostream& s) { s << report; });
+  write_file_atomically(o.out, [&](std::ostream& s) { s << table; });
 
   int moving = 0;
   for (const auto& b : result.coord)

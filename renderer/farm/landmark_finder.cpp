@@ -1,3 +1,4 @@
+#include "anim/core/atomic_file.h"
 #include "renderer/farm/landmark_finder.h"
 
 #include <spawn.h>
@@ -369,8 +370,8 @@ void run_landmark_finder(const LandmarkFinderOptions& o, std::ostream& log) {
     csv << fmt::format("{},{},{:.6g},{:.6g},{:.6g},{},{:.4g},{:.4g}\n", anim::kBoneNames[b], head.file_vertex[v], f.x,
                        f.y, f.z, views_used[b], spread[b], d);
   }
-  if (!o.report.empty()) write_text_atomically(o.report, [&](std::ostream& s) { s << csv.str(); });
-  write_text_atomically(o.out, [&](std::ostream& s) { s << toml.str(); });
+  if (!o.report.empty()) write_file_atomically(o.report, [&](std::ostream& s) { s << csv.str(); });
+  write_file_atomically(o.out, [&](std::ostream& s) { s << toml.str(); });
   log << fmt::format("wrote {}: views agree within {:.1f} mm (worst bone)", o.out, max_spread);
   if (existing)
     log << fmt::format("; distance to the scene's landmarks: mean {:.1f} mm, max {:.1f} mm", sum_d / anim::kBoneCount,

@@ -12,9 +12,6 @@
 
 namespace facefarm {
 
-// Writes a text file through `emit` into a pid-tagged temporary beside `file`, then
-// renames it: no half-written file survives a crash. Throws std::runtime_error.
-void write_text_atomically(const std::filesystem::path& file, const std::function<void(std::ostream&)>& emit);
 
 // Runs scripts/<name> from the source tree (FACEFARM_PLOT_SCRIPT_DIR overrides the
 // folder) with Debian's /usr/bin/python3 (FACEFARM_PYTHON overrides), its output
