@@ -1,5 +1,6 @@
 // facefarm command line: parse into one Options struct, validate, dispatch.
 // Exit codes: 0 success, 2 bad input (one line on stderr, nothing written), 1 failure.
+#include <cmath>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -12,7 +13,10 @@
 #include "anim/import/mesh_export.h"
 #include <toml++/toml.h>
 
+#include "renderer/farm/batch.h"
+#include "renderer/farm/encode.h"
 #include "renderer/farm/render_job.h"
+#include "renderer/farm/sweep.h"
 #include "renderer/farm/scene_info.h"
 #include "renderer/farm/trajectory_export.h"
 #include "renderer/scene/scene_parser.h"
@@ -20,7 +24,7 @@
 namespace {
 
 struct Options {
-  std::string command;                // "render" | "info" | "trajectory" | "mesh"
+  std::string command;                // "render" | "info" | "trajectory" | "mesh" | "encode" | "batch" | "sweep"
   std::string scene;
   std::vector<std::string> sets;      // --set key=value, in order
   facefarm::RenderJobOptions job;
@@ -34,6 +38,14 @@ struct Options {
   // mesh: which frame, which surface (-1 = the scene's level, 0 = the cage), where.
   int mesh_frame = 0, mesh_level = -1;
   std::string mesh_out;
+  // encode: the shot folder and the video options.
+  std::string shot_dir;
+  facefarm::EncodeOptions encode;
+  double exposure = std::nan("");
+  // batch / sweep: which shots, and which phases (render, finish) run.
+  std::string emotions = "all";
+  facefarm::SweepRequest sweep;
+  bool apex = false, no_finish = false, finish_only = false;
 };
 
 // Shorthand flags become scene overrides, applied after the user's --set values.
@@ -73,7 +85,9 @@ int main(int argc, char** argv) {
 
   auto* render = app.add_subcommand("render", "Render a scene's frames to an EXR sequence");
   auto* info = app.add_subcommand("info", "Validate a scene and print a summary (no rendering)");
-  for (auto* sub : {render, info}) {
+  auto* batch = app.add_subcommand("batch", "Render the scene once per emotion, then videos, contact sheet, plots, report");
+  auto* sweep = app.add_subcommand("sweep", "Render a grid of scene-key values, then videos, contact sheet, overlay plot, report");
+  for (auto* sub : {render, info, batch, sweep}) {
     sub->add_option("scene", o.scene, "Scene file (TOML)")->required();
     sub->add_option("--frames", o.job.frames, "Frame range: 1-100, 1-100x2, 1,5,10-20");
     sub->add_option("--chunk", o.job.chunk, "Only chunk K of N of the frame range (K/N)");
@@ -83,7 +97,28 @@ int main(int argc, char** argv) {
     sub->add_option("--res", o.resolution, "Resolution WxH (render.resolution)");
     sub->add_option("--threads", o.threads, "Threads, 0 = all cores (render.threads)")->check(CLI::Range(0, 1024));
   }
-  render->add_flag("--overwrite", o.job.overwrite, "Render frames whose file already exists");
+  for (auto* sub : {render, batch, sweep})
+    sub->add_flag("--overwrite", o.job.overwrite, "Render frames whose file already exists");
+  batch->add_option("--emotions", o.emotions, "all, or emotion names: joy,fear,...");
+  sweep->add_option("--vary", o.sweep.vary, "KEY=V1,V2,... (repeatable; values read like --set)");
+  sweep->add_option("--sample", o.sweep.sample, "Only N evenly spaced points of the grid")->check(CLI::Range(1, 1000000));
+  auto* sweep_frame = sweep->add_option("--frame", o.sweep.frame, "Contact-sheet frame (default: the apex)")->check(CLI::NonNegativeNumber);
+  sweep->add_flag("--apex", o.apex, "Contact sheet at each point's apex")->excludes(sweep_frame);
+  sweep->add_option("--bones", o.sweep.bones, "Bones overlaid in the trajectory plot (comma-separated)")->delimiter(',');
+  for (auto* sub : {batch, sweep}) {
+    auto* no_finish = sub->add_flag("--no-finish", o.no_finish, "Only render the frames (farm tasks)");
+    sub->add_flag("--finish-only", o.finish_only, "Only write videos, sheets, plots, report from the frames on disk")
+        ->excludes(no_finish);
+  }
+
+  auto* encode = app.add_subcommand("encode", "Tone-map a shot folder's EXR sequence into an H.264 MP4 (ffmpeg)");
+  encode->add_option("shot_dir", o.shot_dir, "Shot folder with <name>.<frame>.exr")->required();
+  encode->add_option("--fps", o.encode.fps, "Frames per second (default: the frames' metadata)")->check(CLI::Range(0.001, 1000.0));
+  encode->add_option("--out", o.encode.out, "Output .mp4 (default: SHOT_DIR/<shot>.mp4)");
+  encode->add_option("--exposure", o.exposure, "Exposure in stops (default: the shot's output.preview_exposure)");
+  encode->add_option("--lossless", o.encode.lossless, "Also a lossless copy: png (sequence) or ffv1 (.mkv)")
+      ->check(CLI::IsMember({"png", "ffv1"}));
+  encode->add_option("--preview", o.encode.preview, "Also an animated preview: webp or gif")->check(CLI::IsMember({"webp", "gif"}));
   render->add_flag("!--no-trajectories", o.job.export_trajectories,
                    "Do not write trajectory.csv and its plots next to the frames");
 
@@ -115,10 +150,24 @@ int main(int argc, char** argv) {
     std::cerr << "facefarm: error: " << e.what() << " (see facefarm --help)\n";
     return 2;
   }
-  o.command = render->parsed() ? "render" : info->parsed() ? "info" : trajectory->parsed() ? "trajectory" : "mesh";
+  for (auto* sub : {render, info, trajectory, mesh, encode, batch, sweep})
+    if (sub->parsed()) o.command = sub->get_name();
   o.job.command_line = quoted_command_line(argc, argv);
 
   try {
+    if (o.command == "encode") {
+      if (!std::isnan(o.exposure)) o.encode.exposure = o.exposure;
+      facefarm::encode_shot(o.shot_dir, o.encode);
+      return 0;
+    }
+    if (o.command == "batch" || o.command == "sweep") {
+      if (o.apex) o.sweep.frame = -1;
+      const facefarm::ShotJob job =
+          o.command == "batch" ? facefarm::plan_batch(o.scene, scene_overrides(o), o.emotions, o.job.command_line)
+                               : facefarm::plan_sweep(o.scene, scene_overrides(o), o.sweep, o.job.command_line);
+      facefarm::run_shot_job(job, {o.job, !o.finish_only, !o.no_finish});
+      return 0;
+    }
     const facefarm::SceneSpec scene = facefarm::load_scene(o.scene, scene_overrides(o));
     if (o.command == "info") {
       facefarm::print_scene_info(scene, o.job, std::cout);

@@ -15,6 +15,9 @@ Modes (each writes PREFIX.png and PREFIX.pdf):
                both sides) so symmetric motion overlays; --raw-x turns that off.
   --annotate B.C   one coordinate over segment SEG (default 0) in normalised time,
                with the delay t_d, movement t_c and saturation t_s shaded (Fig. 3).
+  --overlay BONE...  with several CSVs (the points of a sweep): one row per bone, one
+               panel per coordinate, every CSV in its own colour, labelled by --labels,
+               so timing differences between the points are seen side by side.
   --column B.C with several CSVs: that coordinate from each CSV overlaid, labelled by
                --labels (Fig. 4: the same coordinate for different t_d, t_s, u).
 
@@ -209,6 +212,37 @@ def plot_family(args, csvs):
     save(fig, args.out)
 
 
+def plot_overlay(args, csvs):
+    labels = args.labels or [p for p in args.csv]
+    if len(labels) != len(csvs):
+        sys.exit("--labels needs one label per CSV")
+    bones = args.overlay
+    for header, data in csvs:
+        for bone in bones:
+            if f"{bone}.x" not in data:
+                sys.exit(f"{bone} is not in every CSV (it has {', '.join(bones_in(header))})")
+    fig, axes = plt.subplots(len(bones), 3, figsize=(12, 2.6 * len(bones) + 0.8), sharex=True, squeeze=False)
+    colours = plt.rcParams["axes.prop_cycle"].by_key()["color"]
+    for row, bone in enumerate(bones):
+        for col, c in enumerate(COORDS):
+            ax = axes[row][col]
+            for i, ((header, data), label) in enumerate(zip(csvs, labels)):
+                ax.plot(data["time_s"], data[f"{bone}.{c}"], color=colours[i % len(colours)], lw=1.4,
+                        label=label)
+            ax.axhline(0, color="0.85", lw=0.8, zorder=0)
+            ax.set_title(f"{bone}  {COORD_TITLES[c]}", fontsize=9)
+            ax.grid(alpha=0.25)
+            if row == len(bones) - 1:
+                ax.set_xlabel("time [s]")
+        axes[row][0].set_ylabel("offset [face units]")
+    handles, labs = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labs, loc="lower center", ncol=min(len(labs), 6), fontsize=8, frameon=False)
+    if args.title:
+        fig.suptitle(args.title, fontsize=10)
+    fig.tight_layout(rect=(0, 0.06 + 0.02 * ((len(labs) - 1) // 6), 1, 0.96))
+    save(fig, args.out)
+
+
 def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("csv", nargs="+", help="trajectory CSV file(s)")
@@ -221,11 +255,14 @@ def main():
     p.add_argument("--annotate", help="Fig. 3 mode: BONE.C to draw with its t_d / t_c / t_s phases")
     p.add_argument("--segment", type=int, default=0, help="segment for --annotate (default 0)")
     p.add_argument("--column", help="Fig. 4 mode: BONE.C to overlay from several CSVs")
-    p.add_argument("--labels", nargs="*", help="labels of the CSVs in --column mode")
+    p.add_argument("--labels", nargs="*", help="labels of the CSVs in --column and --overlay mode")
+    p.add_argument("--overlay", nargs="+", help="sweep mode: bones (full names) to overlay from several CSVs")
     args = p.parse_args()
     csvs = [read_trajectory(path) for path in args.csv]
     segments = read_segments(args.segments) if args.segments else []
-    if args.column:
+    if args.overlay:
+        plot_overlay(args, csvs)
+    elif args.column:
         plot_family(args, csvs)
     elif len(csvs) != 1:
         sys.exit("several CSVs are only drawn together with --column")

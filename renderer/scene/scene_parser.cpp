@@ -137,6 +137,30 @@ void parse_output_section(TomlReader& r, OutputSpec& o) {
   r.finish();
 }
 
+void parse_sweep_section(TomlReader& r, SweepSpec& o) {
+  for (auto& axis : r.table_array("vary")) {
+    SweepAxisSpec a;
+    a.key = axis.string("key", "");
+    if (a.key.empty()) axis.fail("key", "expected the scene key to vary, e.g. \"animation.timeline[0].alpha\"");
+    const toml::node* values = axis.node("values");
+    if (!values || !values->is_array() || values->as_array()->empty())
+      axis.fail("values", "expected a non-empty array of values, e.g. [0.5, 1.0]");
+    for (const auto& v : *values->as_array()) {
+      std::ostringstream text;
+      if (v.is_table()) text << *v.as_table();
+      else if (v.is_array()) text << *v.as_array();
+      else v.visit([&](const auto& x) { text << x; });
+      a.values.push_back(text.str());
+    }
+    axis.finish();
+    o.vary.push_back(a);
+  }
+  o.sample = static_cast<int>(r.integer("sample", o.sample, 0, 1000000));
+  o.frame = static_cast<int>(r.integer("frame", o.frame, -1, 10000000));
+  o.bones = r.string_list("bones", o.bones);
+  r.finish();
+}
+
 namespace {
 
 // The materials every scene has, so a bare scene renders a plausible face.
@@ -305,6 +329,7 @@ SceneSpec build_scene(const toml::table& doc, const std::string& name,
   else parse_animation_section(*std::make_unique<TomlReader>(toml::table{}, "animation", name, base_dir), s.animation);
   if (auto r = top.table("render")) parse_render_section(*r, s.render);
   if (auto r = top.table("output")) parse_output_section(*r, s.output);
+  if (auto r = top.table("sweep")) parse_sweep_section(*r, s.sweep);
   top.finish();
 
   std::ostringstream resolved;

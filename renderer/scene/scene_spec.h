@@ -89,6 +89,18 @@ struct OutputSpec {
   double preview_exposure = 0.0;    // stops, for the PNG preview only
 };
 
+// [sweep]: a parameter grid declared in the scene (`facefarm sweep` without --vary).
+struct SweepAxisSpec {
+  std::string key;                  // any scene key path, as for --set
+  std::vector<std::string> values;  // each as TOML text ("0.5", "\"fear\"", "[64, 64]")
+};
+struct SweepSpec {
+  std::vector<SweepAxisSpec> vary;  // [[sweep.vary]] key, values: the grid's axes, in order
+  int sample = 0;                   // 0 = every point; else that many evenly spaced points
+  int frame = -1;                   // contact-sheet frame; -1 = the apex
+  std::vector<std::string> bones;   // overlay plot bones; empty = lip.corner.l, brow.inner.l
+};
+
 struct SceneSpec {
   std::filesystem::path source_file;  // the scene file as given
   std::string source_hash;            // hash of the resolved scene (after --set)
@@ -103,6 +115,7 @@ struct SceneSpec {
   anim::AnimationSpec animation;
   RenderSpec render;
   OutputSpec output;
+  SweepSpec sweep;
 };
 
 }  // namespace facefarm

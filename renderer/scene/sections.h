@@ -12,6 +12,7 @@ void parse_environment_section(TomlReader& r, EnvironmentSpec& out);
 void parse_material(TomlReader& r, MaterialSpec& out);
 void parse_render_section(TomlReader& r, RenderSpec& out);
 void parse_output_section(TomlReader& r, OutputSpec& out);
+void parse_sweep_section(TomlReader& r, SweepSpec& out);
 void parse_face_section(TomlReader& r, anim::FaceSpec& out);            // face_section.cpp
 void parse_animation_section(TomlReader& r, anim::AnimationSpec& out);  // animation_section.cpp
 
