@@ -76,7 +76,8 @@ DisplayFrame compose_sheet(const std::vector<SheetCell>& cells, const SheetLayou
   const int col_header_h = has_cols ? lh : 0;
   const int cell_total_w = g.cell_w + pad;
   const int cell_total_h = g.cell_h + g.label_lines * lh + pad;
-  int width = row_header_w + layout.cols * cell_total_w + pad;
+  int width = std::max(row_header_w + layout.cols * cell_total_w + pad,
+                       layout.title.empty() ? 0 : text_width(layout.title, g.font_px, font) + 2 * pad);
   int height = title_h + col_header_h + layout.rows * cell_total_h + pad;
   width += width % 2;  // even sizes suit every video codec
   height += height % 2;

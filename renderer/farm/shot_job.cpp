@@ -140,7 +140,7 @@ void write_overlay_plot(const ShotJob& job) {
     if (!fs::exists(csv)) continue;
     argv.push_back(csv.string());
     std::string label = s.label;
-    std::replace(label.begin(), label.end(), '\n', ',');
+    for (std::size_t at; (at = label.find('\n')) != std::string::npos;) label.replace(at, 1, "; ");
     labels.push_back(label);
   }
   if (labels.empty()) return;

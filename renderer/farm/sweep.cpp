@@ -124,7 +124,7 @@ ShotJob plan_sweep(const std::filesystem::path& scene_file, const std::vector<st
   job.overlay_bones = bones;
   const std::vector<std::string> keys = short_keys(axes);
   std::string varied;
-  for (std::size_t a = 0; a < axes.size(); ++a) varied += (a ? " \u00d7 " : "") + keys[a];
+  for (std::size_t a = 0; a < axes.size(); ++a) varied += (a ? " x " : "") + keys[a];
   job.title = fmt::format("{}: sweep of {} over {}", base.output.shot, scene_file.filename().string(), varied);
   // Rows by the first axis, columns by the others (one row when there is one axis).
   std::size_t rest = total / axes[0].values.size();
