@@ -102,8 +102,9 @@ DisplayFrame compose_sheet(const std::vector<SheetCell>& cells, const SheetLayou
   const float white[3] = {1, 1, 1}, grey[3] = {0.75f, 0.75f, 0.75f};
   auto text = [&](int x, int y, const std::string& s, const float* colour, OIIO::ImageBufAlgo::TextAlignX ax) {
     if (s.empty()) return;
-    if (!OIIO::ImageBufAlgo::render_text(buf, x, y, s, g.font_px, font, {colour, 3}, ax,
-                                         OIIO::ImageBufAlgo::TextAlignY::Top))
+    // Baseline alignment one font size below y: labels line up whatever their letters.
+    if (!OIIO::ImageBufAlgo::render_text(buf, x, y + g.font_px, s, g.font_px, font, {colour, 3}, ax,
+                                         OIIO::ImageBufAlgo::TextAlignY::Baseline))
       throw std::runtime_error("cannot render label text with " + font + ": " + buf.geterror());
   };
   using AX = OIIO::ImageBufAlgo::TextAlignX;

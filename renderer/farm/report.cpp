@@ -5,6 +5,7 @@
 #include <set>
 #include <sstream>
 
+#include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
 #include "renderer/farm/encode.h"
@@ -46,6 +47,11 @@ std::string href(const fs::path& relative) {
   return out;
 }
 
+double exr_render_seconds(const fs::path& exr) {
+  auto in = OIIO::ImageInput::open(exr.string());
+  return in ? std::atof(in->spec().get_string_attribute("facefarm:render_seconds").c_str()) : 0.0;
+}
+
 ShotStatus shot_status(const JobShot& s, const ShotJobOptions& options) {
   ShotStatus st;
   RenderJobOptions all = options.render;
@@ -61,7 +67,9 @@ ShotStatus shot_status(const JobShot& s, const ShotJobOptions& options) {
     const auto it = m.frames.find(f);
     if (on_disk) {
       ++st.done;
-      if (it != m.frames.end()) st.render_seconds += it->second.render_seconds;
+      // The manifest's timing, else the frame's own facefarm:render_seconds header.
+      if (it != m.frames.end() && it->second.render_seconds > 0) st.render_seconds += it->second.render_seconds;
+      else st.render_seconds += exr_render_seconds(frame_path(s.scene, f));
     } else if (it != m.frames.end() && it->second.status == "failed") {
       ++st.failed;
     } else if (it != m.frames.end() && it->second.status == "rendering") {

@@ -159,8 +159,18 @@ void write_overlay_plot(const ShotJob& job) {
 
 void finish_shot_job(const ShotJob& job, const ShotJobOptions& options) {
   fs::create_directories(job.dir);
+  // Each shot's frames of this job (its --frames, every chunk) that are on disk.
   std::vector<std::vector<ShotFrame>> frames;
-  for (const auto& s : job.shots) frames.push_back(shot_frames(shot_dir(s)));
+  RenderJobOptions whole = options.render;
+  whole.chunk.clear();
+  for (const auto& s : job.shots) {
+    const std::vector<int> wanted = job_frames(s.scene, whole);
+    std::vector<ShotFrame> on_disk = shot_frames(shot_dir(s));
+    std::erase_if(on_disk, [&](const ShotFrame& f) {
+      return !std::binary_search(wanted.begin(), wanted.end(), f.frame) || f.exr.filename() != frame_path(s.scene, f.frame).filename();
+    });
+    frames.push_back(std::move(on_disk));
+  }
   for (std::size_t i = 0; i < job.shots.size(); ++i) finish_shot(job.shots[i], frames[i]);
 
   const bool any = std::any_of(frames.begin(), frames.end(), [](const auto& f) { return !f.empty(); });
