@@ -17,7 +17,21 @@ add_custom_command(
   DEPENDS ${FACEFARM_ANIM_DATA} ${CMAKE_CURRENT_SOURCE_DIR}/embed_data.cmake
   COMMENT "Embedding anim/data tables")
 
-add_library(facefarm_anim STATIC ${FACEFARM_ANIM_SOURCES} ${FACEFARM_EMBEDDED_DATA})
+# The rig cache's code version: a hash of every source that the weights and the
+# subdivision tables depend on, regenerated when one of them changes.
+file(GLOB FACEFARM_RIG_CODE CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/rig/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/rig/*.h
+     ${CMAKE_CURRENT_SOURCE_DIR}/core/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/core/*.h
+     ${CMAKE_CURRENT_SOURCE_DIR}/model/bones.* ${CMAKE_CURRENT_SOURCE_DIR}/code_hash.cmake)
+set(FACEFARM_RIG_CODE_HASH ${CMAKE_CURRENT_BINARY_DIR}/generated/anim/rig/rig_code_hash.h)
+add_custom_command(
+  OUTPUT ${FACEFARM_RIG_CODE_HASH}
+  COMMAND ${CMAKE_COMMAND} "-DFILES=${FACEFARM_RIG_CODE}" -DOUT=${FACEFARM_RIG_CODE_HASH}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/code_hash.cmake
+  DEPENDS ${FACEFARM_RIG_CODE}
+  COMMENT "Hashing the rig sources for the rig cache key" VERBATIM)
+
+add_library(facefarm_anim STATIC ${FACEFARM_ANIM_SOURCES} ${FACEFARM_EMBEDDED_DATA} ${FACEFARM_RIG_CODE_HASH})
 target_include_directories(facefarm_anim PUBLIC ${PROJECT_SOURCE_DIR} ${OSD_INCLUDE})
+target_include_directories(facefarm_anim PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(facefarm_anim PUBLIC tomlplusplus::tomlplusplus fmt::fmt ${OSD_CPU} TBB::tbb)
 target_compile_definitions(facefarm_anim PUBLIC FACEFARM_ANIM_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")

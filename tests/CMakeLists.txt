@@ -19,7 +19,9 @@ foreach(dir ${area_dirs})
     FACEFARM_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
   add_dependencies(test_${area} facefarm)
   gtest_discover_tests(test_${area} DISCOVERY_MODE PRE_TEST DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS ${area})
+    PROPERTIES LABELS ${area}
+    # The rig cache of the tests stays inside the build tree, not in the user's home.
+    ENVIRONMENT FACEFARM_CACHE=${CMAKE_BINARY_DIR}/test-cache)
 endforeach()
 
 if(FACEFARM_BUILD_BENCHMARKS)

@@ -8,6 +8,7 @@
 #include "anim/head/head_builder.h"
 #include "anim/import/mesh_io.h"
 #include "anim/rig/rig.h"
+#include "anim/rig/rig_cache.h"
 #include "anim/rig/skinning.h"
 #include "anim/rig/subdivision.h"
 #include "anim/model/timeline.h"
@@ -64,15 +65,18 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
     if (!b) throw InputError(face.where, "face.bone_radii." + name, "unknown bone name");
     radii.radius[*b] = r;
   }
-  I.rig = std::make_unique<Rig>(I.model, radii);
+  // Rig weights and subdivision tables: from the on-disk cache when it holds them.
+  FaceRig face_rig = build_face_rig(I.model, radii, face.subdivision_level,
+                                    face.cache ? rig_cache_directory() : std::filesystem::path());
+  I.rig = std::move(face_rig.rig);
+  I.subdividers = std::move(face_rig.subdividers);
   I.skinning.jaw_hinge = face.jaw_hinge;
   I.rigid_meshes.resize(I.model.meshes.size());
   for (std::size_t m = 0; m < I.model.meshes.size(); ++m) {
     const CageMesh& cage = I.model.meshes[m];
-    I.subdividers.emplace_back(cage, face.subdivision_level);
     if (cage.motion == CageMesh::Motion::Rigid) {
-      I.rigid_meshes[m] = I.subdividers.back().topology();
-      I.subdividers.back().evaluate(cage.positions, I.rigid_meshes[m]);
+      I.rigid_meshes[m] = I.subdividers[m].topology();
+      I.subdividers[m].evaluate(cage.positions, I.rigid_meshes[m]);
       I.place(I.rigid_meshes[m]);
     }
   }

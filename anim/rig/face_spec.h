@@ -51,6 +51,7 @@ struct FaceSpec {
   bool jaw_hinge = false;           // extension: rotate the jaw about the condyles
   std::string debug_weights_bone;   // non-empty: colour skin by this bone's weight
   Vec3 position{0, 0, 0};           // metres: where the head's origin sits in the world
+  bool cache = true;                // keep rig weights and subdivision tables on disk (rig_cache)
   SourceLocation where;
 };
 

@@ -9,6 +9,7 @@
 #include <array>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "anim/model/bones.h"
@@ -73,6 +74,17 @@ std::vector<SeamSide> classify_seam_sides(const FaceModel& model, const CageMesh
 class Rig {
  public:
   Rig(const FaceModel& model, const BoneRadii& radii);
+
+  // Everything the constructor computes, to save and restore (anim/rig/rig_cache): a
+  // Rig made from saved() of another is that Rig, weight for weight.
+  struct Saved {
+    std::vector<std::vector<float>> weights;
+    std::array<double, kBoneCount> radius_m{};
+    std::vector<SeamSide> sides;
+  };
+  explicit Rig(Saved saved)
+      : weights_(std::move(saved.weights)), radius_m_(saved.radius_m), sides_(std::move(saved.sides)) {}
+  Saved saved() const { return {weights_, radius_m_, sides_}; }
 
   // Weights of mesh m, vertex-major: weights(m)[v * kBoneCount + bone]. Skinned and
   // JawBlend meshes have them; Rigid and Jaw meshes have an empty vector.

@@ -8,8 +8,6 @@
 #include <tbb/parallel_for.h>
 
 #include <opensubdiv/far/primvarRefiner.h>
-#include <opensubdiv/far/stencilTable.h>
-#include <opensubdiv/far/stencilTableFactory.h>
 #include <opensubdiv/far/topologyDescriptor.h>
 
 namespace facefarm::anim {
@@ -50,35 +48,60 @@ struct Subdivider::Impl {
   int level = 0;
   bool refined = false;  // false: the cage itself is the output (level 0)
   std::unique_ptr<Far::TopologyRefiner> refiner;
-  std::unique_ptr<const Far::StencilTable> stencils;
-  FrameMesh topology;
-  std::vector<int> surface_vertex;        // output vertex -> refined (or cage) vertex
-  std::size_t refined_vertices = 0;
-  // Level 0 only: the cage's fan triangles in cage-vertex indices, for the normals.
-  std::vector<int> cage_triangles;
+  SubdivisionTables t;   // output topology (saved by rig_cache)
   mutable std::vector<Point3> src, fine, limit, tan1, tan2;
+
+  mutable std::vector<std::vector<Point3>> levels;  // refined levels 1 .. level-1 (scratch)
+
+  // The refined vertices of the last level from the cage's, level by level (Far's
+  // PrimvarRefiner: each level's masks touch only the level above, far fewer
+  // operations and bytes than cage-to-last-level stencils, and nothing to build).
+  template <class T>
+  void refine_levels(const std::vector<T>& cage, std::vector<T>& last,
+                     std::vector<std::vector<T>>& scratch) const {
+    const Far::PrimvarRefiner primvar(*refiner);
+    scratch.resize(level > 1 ? level - 1 : 0);
+    const std::vector<T>* from = &cage;
+    for (int l = 1; l <= level; ++l) {
+      std::vector<T>& to = l == level ? last : scratch[l - 1];
+      to.resize(refiner->GetLevel(l).GetNumVertices());
+      primvar.Interpolate(l, *from, to);
+      from = &to;
+    }
+  }
 };
 
-Subdivider::Subdivider(const CageMesh& cage, int level) : impl_(std::make_unique<Impl>()) {
+Subdivider::Subdivider(const CageMesh& cage, int level) : Subdivider(cage, level, nullptr) {}
+Subdivider::Subdivider(const CageMesh& cage, int level, SubdivisionTables saved_tables)
+    : Subdivider(cage, level, &saved_tables) {}
+
+Subdivider::Subdivider(const CageMesh& cage, int level, SubdivisionTables* saved) : impl_(std::make_unique<Impl>()) {
   Impl& I = *impl_;
   I.level = cage.subdivide ? level : 0;
   I.refined = I.level > 0;
-  I.topology.name = cage.name;
-  I.topology.deforming = cage.motion != CageMesh::Motion::Rigid;
+  if (saved) I.t = std::move(*saved);
+  auto& topology = I.t.topology;
+  topology.name = cage.name;
+  topology.deforming = cage.motion != CageMesh::Motion::Rigid;
   const bool has_uv = !cage.face_uv_indices.empty();
 
   // Output vertices: one per distinct (surface vertex, UV value) pair of a face corner.
   std::unordered_map<std::uint64_t, std::uint32_t> corner_to_output;
   auto output_vertex = [&](int v, int uv, const float* uv_values) {
     const std::uint64_t key = (std::uint64_t(std::uint32_t(v)) << 32) | std::uint32_t(has_uv ? uv : 0);
-    auto [it, inserted] = corner_to_output.emplace(key, static_cast<std::uint32_t>(I.surface_vertex.size()));
+    auto [it, inserted] = corner_to_output.emplace(key, static_cast<std::uint32_t>(I.t.surface_vertex.size()));
     if (inserted) {
-      I.surface_vertex.push_back(v);
-      if (has_uv) I.topology.uvs.insert(I.topology.uvs.end(), {uv_values[0], uv_values[1]});
+      I.t.surface_vertex.push_back(v);
+      if (has_uv) I.t.topology.uvs.insert(I.t.topology.uvs.end(), {uv_values[0], uv_values[1]});
     }
     return it->second;
   };
 
+  if (!I.refined && saved) {
+    if (I.t.refined_vertices != cage.positions.size())
+      throw std::runtime_error("saved subdivision tables do not match cage \"" + cage.name + "\"");
+    return;
+  }
   if (!I.refined) {
     // The cage as it is: fan triangles of every polygon.
     std::size_t start = 0;
@@ -91,14 +114,14 @@ Subdivider::Subdivider(const CageMesh& cage, int level) : impl_(std::make_unique
         o[k] = output_vertex(cage.face_indices[start + k], uv, has_uv ? &cage.uvs[2 * uv] : nullptr);
       }
       for (int k = 1; k + 1 < n; ++k) {
-        I.topology.triangles.insert(I.topology.triangles.end(), {o[0], o[k], o[k + 1]});
-        I.cage_triangles.insert(I.cage_triangles.end(), {cage.face_indices[start], cage.face_indices[start + k],
+        I.t.topology.triangles.insert(I.t.topology.triangles.end(), {o[0], o[k], o[k + 1]});
+        I.t.cage_triangles.insert(I.t.cage_triangles.end(), {cage.face_indices[start], cage.face_indices[start + k],
                                                          cage.face_indices[start + k + 1]});
-        I.topology.parts.push_back(cage.face_parts[f]);
+        I.t.topology.parts.push_back(cage.face_parts[f]);
       }
       start += n;
     }
-    I.refined_vertices = cage.positions.size();
+    I.t.refined_vertices = cage.positions.size();
     return;
   }
 
@@ -131,15 +154,22 @@ Subdivider::Subdivider(const CageMesh& cage, int level) : impl_(std::make_unique
   uniform.fullTopologyInLastLevel = true;  // Limit() needs the last level's full topology
   I.refiner->RefineUniform(uniform);
 
-  // Stencils once: every finest-level vertex as a weighted sum of cage vertices.
-  Far::StencilTableFactory::Options so;
-  so.generateIntermediateLevels = false;
-  so.generateOffsets = true;
-  I.stencils.reset(Far::StencilTableFactory::Create(*I.refiner, so));
+  const Far::TopologyLevel& last = I.refiner->GetLevel(I.level);
+  auto allocate_buffers = [&] {
+    I.fine.resize(I.t.refined_vertices);
+    I.limit.resize(I.t.refined_vertices);
+    I.tan1.resize(I.t.refined_vertices);
+    I.tan2.resize(I.t.refined_vertices);
+  };
+  if (saved) {
+    if (static_cast<std::uint64_t>(last.GetNumVertices()) != I.t.refined_vertices)
+      throw std::runtime_error("saved subdivision tables do not match cage \"" + cage.name + "\"");
+    allocate_buffers();
+    return;
+  }
+  I.t.refined_vertices = static_cast<std::uint64_t>(last.GetNumVertices());
 
   const Far::PrimvarRefiner primvar(*I.refiner);
-  const Far::TopologyLevel& last = I.refiner->GetLevel(I.level);
-  I.refined_vertices = static_cast<std::size_t>(last.GetNumVertices());
 
   // Per-face parts and face-varying UVs refined level by level, once.
   std::vector<SurfacePart> parts = cage.face_parts;
@@ -174,14 +204,11 @@ Subdivider::Subdivider(const CageMesh& cage, int level) : impl_(std::make_unique
       o[k] = output_vertex(fv[k], has_uv ? fuv[k] : 0, uv);
     }
     for (int k = 1; k + 1 < fv.size(); ++k) {
-      I.topology.triangles.insert(I.topology.triangles.end(), {o[0], o[k], o[k + 1]});
-      I.topology.parts.push_back(parts[f]);
+      I.t.topology.triangles.insert(I.t.topology.triangles.end(), {o[0], o[k], o[k + 1]});
+      I.t.topology.parts.push_back(parts[f]);
     }
   }
-  I.fine.resize(I.refined_vertices);
-  I.limit.resize(I.refined_vertices);
-  I.tan1.resize(I.refined_vertices);
-  I.tan2.resize(I.refined_vertices);
+  allocate_buffers();
 }
 
 Subdivider::~Subdivider() = default;
@@ -189,22 +216,23 @@ Subdivider::Subdivider(Subdivider&&) noexcept = default;
 Subdivider& Subdivider::operator=(Subdivider&&) noexcept = default;
 
 int Subdivider::level() const { return impl_->level; }
-const FrameMesh& Subdivider::topology() const { return impl_->topology; }
-const std::vector<int>& Subdivider::surface_vertex() const { return impl_->surface_vertex; }
-std::size_t Subdivider::refined_vertex_count() const { return impl_->refined_vertices; }
+const FrameMesh& Subdivider::topology() const { return impl_->t.topology; }
+const std::vector<int>& Subdivider::surface_vertex() const { return impl_->t.surface_vertex; }
+std::size_t Subdivider::refined_vertex_count() const { return impl_->t.refined_vertices; }
+const SubdivisionTables& Subdivider::tables() const { return impl_->t; }
 
 void Subdivider::evaluate(const std::vector<Vec3>& cage_positions, FrameMesh& out) const {
   const Impl& I = *impl_;
-  if (&out != &I.topology) {
-    out.name = I.topology.name;
-    out.deforming = I.topology.deforming;
-    if (out.triangles.size() != I.topology.triangles.size()) {
-      out.uvs = I.topology.uvs;
-      out.triangles = I.topology.triangles;
-      out.parts = I.topology.parts;
+  if (&out != &I.t.topology) {
+    out.name = I.t.topology.name;
+    out.deforming = I.t.topology.deforming;
+    if (out.triangles.size() != I.t.topology.triangles.size()) {
+      out.uvs = I.t.topology.uvs;
+      out.triangles = I.t.topology.triangles;
+      out.parts = I.t.topology.parts;
     }
   }
-  const std::size_t n_out = I.surface_vertex.size();
+  const std::size_t n_out = I.t.surface_vertex.size();
   out.positions.resize(3 * n_out);
   out.normals.resize(3 * n_out);
 
@@ -216,12 +244,10 @@ void Subdivider::evaluate(const std::vector<Vec3>& cage_positions, FrameMesh& ou
     for (std::size_t v = 0; v < cage_positions.size(); ++v)
       I.src[v] = {float(cage_positions[v].x), float(cage_positions[v].y), float(cage_positions[v].z)};
     // Stencils are independent per refined vertex: evaluate them in parallel ranges.
-    tbb::parallel_for(tbb::blocked_range<int>(0, I.stencils->GetNumStencils(), 4096), [&](const tbb::blocked_range<int>& r) {
-      I.stencils->UpdateValues(I.src.data(), I.fine.data(), r.begin(), r.end());
-    });
+    I.refine_levels(I.src, I.fine, I.levels);
     Far::PrimvarRefiner(*I.refiner).Limit(I.fine, I.limit, I.tan1, I.tan2);
-    normals.resize(I.refined_vertices);
-    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, I.refined_vertices, 8192), [&](const auto& r) {
+    normals.resize(I.t.refined_vertices);
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, I.t.refined_vertices, 8192), [&](const auto& r) {
       for (std::size_t v = r.begin(); v < r.end(); ++v) normals[v] = cross(to_vec(I.tan1[v]), to_vec(I.tan2[v]));
     });
   } else {
@@ -240,9 +266,9 @@ void Subdivider::evaluate(const std::vector<Vec3>& cage_positions, FrameMesh& ou
   }
   if (any_fallback) {
     std::vector<Vec3> acc(normals.size());
-    const auto& tris = I.topology.triangles;
+    const auto& tris = I.t.topology.triangles;
     for (std::size_t t = 0; t < tris.size(); t += 3) {
-      const int a = I.surface_vertex[tris[t]], b = I.surface_vertex[tris[t + 1]], c = I.surface_vertex[tris[t + 2]];
+      const int a = I.t.surface_vertex[tris[t]], b = I.t.surface_vertex[tris[t + 1]], c = I.t.surface_vertex[tris[t + 2]];
       const Vec3 n = cross(to_vec(pos[b]) - to_vec(pos[a]), to_vec(pos[c]) - to_vec(pos[a]));
       acc[a] += n, acc[b] += n, acc[c] += n;
     }
@@ -251,7 +277,7 @@ void Subdivider::evaluate(const std::vector<Vec3>& cage_positions, FrameMesh& ou
   }
   tbb::parallel_for(tbb::blocked_range<std::size_t>(0, n_out, 8192), [&](const auto& r) {
     for (std::size_t o = r.begin(); o < r.end(); ++o) {
-      const int v = I.surface_vertex[o];
+      const int v = I.t.surface_vertex[o];
       out.positions[3 * o] = pos[v].x;
       out.positions[3 * o + 1] = pos[v].y;
       out.positions[3 * o + 2] = pos[v].z;
@@ -266,16 +292,16 @@ void Subdivider::evaluate(const std::vector<Vec3>& cage_positions, FrameMesh& ou
 
 std::vector<float> Subdivider::refine_scalar(const std::vector<float>& per_cage_vertex) const {
   const Impl& I = *impl_;
-  std::vector<float> out(I.surface_vertex.size());
+  std::vector<float> out(I.t.surface_vertex.size());
   std::vector<Scalar> fine;
   if (I.refined) {
     std::vector<Scalar> src(per_cage_vertex.size());
     for (std::size_t v = 0; v < src.size(); ++v) src[v].s = per_cage_vertex[v];
-    fine.resize(I.refined_vertices);
-    I.stencils->UpdateValues(src.data(), fine.data());
+    std::vector<std::vector<Scalar>> scratch;
+    I.refine_levels(src, fine, scratch);
   }
   for (std::size_t o = 0; o < out.size(); ++o)
-    out[o] = I.refined ? fine[I.surface_vertex[o]].s : per_cage_vertex[I.surface_vertex[o]];
+    out[o] = I.refined ? fine[I.t.surface_vertex[o]].s : per_cage_vertex[I.t.surface_vertex[o]];
   return out;
 }
 

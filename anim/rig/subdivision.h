@@ -1,14 +1,15 @@
 #pragma once
-// Catmull-Clark subdivision of one cage with OpenSubdiv Far, in the structure of
-// OpenSubdiv's tutorial_4: the topology refiner and a stencil table are built once per
-// shot; per frame the stencils map the deformed cage to the refined vertices
-// (UpdateValues) and PrimvarRefiner::Limit projects them to the limit surface with its
+// Catmull-Clark subdivision of one cage with OpenSubdiv Far: the topology refiner is
+// built once per shot; per frame PrimvarRefiner::Interpolate refines the deformed cage
+// level by level (OpenSubdiv's tutorial_1 way; cage-to-last-level stencil tables cost
+// more to build, to store and to apply) and PrimvarRefiner::Limit projects them to the limit surface with its
 // tangents, whose cross product is the normal. Face-varying UVs and per-face parts are
 // refined once. Output: an anim::FrameMesh of triangles (each refined quad -> 2), with
 // vertices split where the UVs have seams.
 //
 // Level 0 (or CageMesh::subdivide == false) means no subdivision: the cage's own
 // polygons, fan-triangulated, with area-weighted vertex normals.
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -17,10 +18,25 @@
 
 namespace facefarm::anim {
 
+// What a Subdivider derives from a cage once per shot, apart from OpenSubdiv's refiner:
+// the output topology. Deterministic in the cage and level, so anim/rig/rig_cache keeps
+// it on disk; a Subdivider built from saved tables gives bit-identical frames.
+struct SubdivisionTables {
+  FrameMesh topology;                   // name, deforming, uvs, triangles, parts
+  std::vector<int> surface_vertex;      // output vertex -> refined (or cage) vertex
+  std::uint64_t refined_vertices = 0;
+  std::vector<int> cage_triangles;      // level 0 only: fan triangles, cage indices
+};
+
 class Subdivider {
  public:
   // Throws std::runtime_error when OpenSubdiv rejects the topology.
   Subdivider(const CageMesh& cage, int level);
+  // From `saved` (tables() of an earlier Subdivider of the same cage and level): only
+  // the refiner is rebuilt. The caller vouches that they belong to this cage (rig_cache
+  // checks the key and the bounds); a refined vertex count that differs throws
+  // std::runtime_error.
+  Subdivider(const CageMesh& cage, int level, SubdivisionTables saved);
   ~Subdivider();
   Subdivider(Subdivider&&) noexcept;
   Subdivider& operator=(Subdivider&&) noexcept;
@@ -37,8 +53,10 @@ class Subdivider {
   // seams; vertices with the same index here are the same point of the surface).
   const std::vector<int>& surface_vertex() const;
   std::size_t refined_vertex_count() const;
+  const SubdivisionTables& tables() const;
 
  private:
+  Subdivider(const CageMesh& cage, int level, SubdivisionTables* saved);  // saved: moved from
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
