@@ -76,14 +76,10 @@ void BM_PathTracer(benchmark::State& state) {
 BENCHMARK(BM_PathTracer)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // Incoherent rays: origins uniform in the head's bounding box grown by 50 %, directions
-// uniform on the sphere; the same count per iteration as one path-traced frame traces.
-void BM_EmbreeIncoherentRays(benchmark::State& state) {
-  const int threads = static_cast<int>(state.range(0));
-  EmbreeScene scene;
-  scene.set_geometry(head().geometry, [](const anim::FrameMesh&, anim::SurfacePart) { return 0; });
+// uniform on the sphere, a pure function of the index.
+std::vector<Ray> incoherent_rays(const EmbreeScene& scene, std::int64_t count) {
   const Vec3f lo = scene.bounds_min(), hi = scene.bounds_max();
   const Vec3f centre = (lo + hi) * 0.5f, half = (hi - lo) * 0.75f;
-  const std::int64_t count = rays_per_frame();
   std::vector<Ray> rays(static_cast<std::size_t>(count));
   for (std::int64_t i = 0; i < count; ++i) {
     const std::uint64_t a = hash_values(1, static_cast<std::uint64_t>(i)), b = mix64(a);
@@ -92,6 +88,73 @@ void BM_EmbreeIncoherentRays(benchmark::State& state) {
     rays[i].dir = square_to_uniform_sphere({u(b, 1), u(mix64(b), 0)});
     rays[i].tmax = INFINITY;
   }
+  return rays;
+}
+
+// rays/s, rays per CPU-second and the hit fraction of `count` rays per iteration.
+void set_ray_counters(benchmark::State& state, std::int64_t count, double cpu0, std::uint64_t hits) {
+  const double rays = static_cast<double>(count) * state.iterations();
+  state.counters["rays_per_second"] = benchmark::Counter(rays, benchmark::Counter::kIsRate);
+  state.counters["rays_per_cpu_second"] = rays / (process_cpu_seconds() - cpu0);
+  state.counters["hit_fraction"] = static_cast<double>(hits) / rays;
+}
+
+// The same incoherent rays in packets of N (rtcIntersect4/8/16; Embree's ray streams are
+// these packets in Embree 3's API): the better of these and the one-ray loop is the
+// practical limit the path tracer is compared with.
+template <int N, class RayHitN, class Intersect>
+void embree_packets(benchmark::State& state, Intersect intersect) {
+  const int threads = static_cast<int>(state.range(0));
+  EmbreeScene scene;
+  scene.set_geometry(head().geometry, [](const anim::FrameMesh&, anim::SurfacePart) { return 0; });
+  const std::int64_t count = rays_per_frame() / N * N;
+  const std::vector<Ray> rays = incoherent_rays(scene, count);
+  tbb::task_arena arena(threads);
+  std::atomic<std::uint64_t> hits{0};
+  const double cpu0 = process_cpu_seconds();
+  for (auto _ : state) {
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, count / N, 4096 / N), [&](const auto& r) {
+        std::uint64_t h = 0;
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        alignas(64) int valid[N];
+        for (int k = 0; k < N; ++k) valid[k] = -1;
+        for (std::int64_t p = r.begin(); p != r.end(); ++p) {
+          alignas(64) RayHitN rh;
+          for (int k = 0; k < N; ++k) {
+            const Ray& ray = rays[p * N + k];
+            rh.ray.org_x[k] = ray.origin.x; rh.ray.org_y[k] = ray.origin.y; rh.ray.org_z[k] = ray.origin.z;
+            rh.ray.dir_x[k] = ray.dir.x; rh.ray.dir_y[k] = ray.dir.y; rh.ray.dir_z[k] = ray.dir.z;
+            rh.ray.tnear[k] = 0; rh.ray.tfar[k] = INFINITY; rh.ray.time[k] = 0; rh.ray.mask[k] = ~0u;
+            rh.ray.id[k] = 0; rh.ray.flags[k] = 0;
+            rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+          }
+          intersect(valid, scene.handle(), &context, &rh);
+          for (int k = 0; k < N; ++k) h += rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+        }
+        hits += h;
+      });
+    });
+  }
+  set_ray_counters(state, count, cpu0, hits.load());
+}
+void BM_EmbreePacket4(benchmark::State& state) { embree_packets<4, RTCRayHit4>(state, rtcIntersect4); }
+void BM_EmbreePacket8(benchmark::State& state) { embree_packets<8, RTCRayHit8>(state, rtcIntersect8); }
+void BM_EmbreePacket16(benchmark::State& state) { embree_packets<16, RTCRayHit16>(state, rtcIntersect16); }
+BENCHMARK(BM_EmbreePacket4)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_EmbreePacket8)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_EmbreePacket16)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Incoherent rays one at a time (rtcIntersect1), as many per iteration as one
+// path-traced frame traces.
+void BM_EmbreeIncoherentRays(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  EmbreeScene scene;
+  scene.set_geometry(head().geometry, [](const anim::FrameMesh&, anim::SurfacePart) { return 0; });
+  const std::int64_t count = rays_per_frame();
+  const std::vector<Ray> rays = incoherent_rays(scene, count);
   tbb::task_arena arena(threads);
   std::atomic<std::uint64_t> hits{0};
   const double cpu0 = process_cpu_seconds();
@@ -115,11 +178,7 @@ void BM_EmbreeIncoherentRays(benchmark::State& state) {
       });
     });
   }
-  state.counters["rays_per_second"] =
-      benchmark::Counter(static_cast<double>(count) * state.iterations(), benchmark::Counter::kIsRate);
-  state.counters["rays_per_cpu_second"] =
-      static_cast<double>(count) * state.iterations() / (process_cpu_seconds() - cpu0);
-  state.counters["hit_fraction"] = static_cast<double>(hits.load()) / (static_cast<double>(count) * state.iterations());
+  set_ray_counters(state, count, cpu0, hits.load());
 }
 BENCHMARK(BM_EmbreeIncoherentRays)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 

@@ -1,0 +1,243 @@
+#!/usr/bin/env python3
+"""Runs facefarm's benchmark programs and writes docs/benchmarks.md: the seven rows of
+issue 13, each with its figure, target, verdict, and the date, machine and load under
+which it was measured. Called by scripts/bench (which builds first); every figure comes
+from a program or command run here, so rerunning scripts/bench reproduces the table.
+
+Usage: run_bench.py BUILD_DIR OUT.md [--quick] [--rows 1,2,...]
+"""
+import datetime, json, os, platform, re, shutil, statistics as st, subprocess, sys, tempfile, time
+
+SRC = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+build, out_md = sys.argv[1], sys.argv[2]
+quick = "--quick" in sys.argv
+rows_wanted = None
+if "--rows" in sys.argv:
+    rows_wanted = {int(x) for x in sys.argv[sys.argv.index("--rows") + 1].split(",")}
+FF = os.path.join(build, "renderer", "facefarm")
+TESTS = os.path.join(build, "tests")
+REPEAT = 3 if quick else 5
+scratch = tempfile.mkdtemp(prefix="facefarm_bench_")
+cache = os.path.join(scratch, "cache")
+ENV = dict(os.environ, FACEFARM_CACHE=cache)
+
+
+def run(cmd, env=ENV, timeout=3600):
+    """Runs cmd; returns (wall s, user+sys CPU s, peak RSS MiB, stdout)."""
+    t0 = time.monotonic()
+    r0 = os.wait4 if False else None
+    p = subprocess.Popen(["/usr/bin/time", "-f", "@@%U %S %M", *cmd], stdout=subprocess.PIPE,
+                         stderr=subprocess.PIPE, text=True, env=env)
+    out, err = p.communicate(timeout=timeout)
+    wall = time.monotonic() - t0
+    if p.returncode != 0:
+        raise RuntimeError(f"{' '.join(cmd)} failed ({p.returncode}): {err[-2000:]}")
+    m = re.findall(r"@@([\d.]+) ([\d.]+) (\d+)", err)[-1]
+    return wall, float(m[0]) + float(m[1]), int(m[2]) / 1024.0, out
+
+
+def median_runs(cmd, n=REPEAT, env=ENV):
+    rs = [run(cmd, env) for _ in range(n)]
+    return st.median(r[0] for r in rs), st.median(r[1] for r in rs), max(r[2] for r in rs), rs[-1][3]
+
+
+def gbench(binary, flt, min_time=0.3, reps=REPEAT):
+    """Google Benchmark runs of one filter, alternated reps times; {run_name: [results]}."""
+    res = {}
+    for _ in range(reps):
+        p = subprocess.run([os.path.join(TESTS, binary), f"--benchmark_filter={flt}",
+                            f"--benchmark_min_time={min_time}", "--benchmark_format=json"],
+                           capture_output=True, text=True, env=ENV, check=True)
+        for b in json.loads(p.stdout)["benchmarks"]:
+            res.setdefault(b["run_name"].replace("/real_time", ""), []).append(b)
+    return res
+
+
+def med(res, name, field):
+    return st.median(x[field] for x in res[name])
+
+
+def render(scene, frames, extra, env=ENV):
+    outdir = os.path.join(scratch, "out")
+    cmd = [FF, "render", scene, "--frames", frames, "--out", outdir, "--overwrite", "--no-trajectories",
+           "--set", "output.preview=false", *extra]
+    return run(cmd, env)
+
+
+def render_seconds(stdout):
+    m = re.search(r"rendered, ([\d.]+)s in total", stdout)
+    return float(m.group(1)) if m else float("nan")
+
+
+rows = {}
+load_before = os.getloadavg()
+DEFAULT = os.path.join(SRC, "scenes", "default.toml")
+ICT = os.path.join(SRC, "scenes", "ict.toml")
+have_ict = os.path.exists(os.path.join(SRC, "..", "shared", "assets", "ict-facekit", "generic_neutral_mesh.obj"))
+
+
+def row(n, what, figure, target, met, how):
+    rows[n] = dict(what=what, figure=figure, target=target, met=met, how=how,
+                   when=datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M UTC"), load="%.1f" % os.getloadavg()[0])
+
+
+def want(n):
+    return rows_wanted is None or n in rows_wanted
+
+
+# 1. Per-frame geometry update vs the frame's render time at the demo's quality.
+if want(1):
+    fb = gbench("face_bench", "Level2", 0.5)
+    sg = gbench("trace_bench", "BM_SetGeometry/1/0", 0.3)
+    geo_builtin = med(fb, "BM_BuiltinHeadFrameLevel2", "real_time") + med(sg, "BM_SetGeometry/1/0", "real_time")
+    parts = [f"built-in {geo_builtin:.1f} ms (skin+subdiv+normals {med(fb, 'BM_BuiltinHeadFrameLevel2', 'real_time'):.1f}, refit {med(sg, 'BM_SetGeometry/1/0', 'real_time'):.1f})"]
+    # The demo frame (default scene: 400x500, 64 spp) rendered at a quarter of its pixels,
+    # scaled by 4: the cost per pixel-sample is flat (row 7).
+    w, c, _, o = render(DEFAULT, "24", ["--res", "200x250"])
+    demo_builtin = render_seconds(o) * 4 * 1000
+    ratios = [geo_builtin / demo_builtin]
+    parts.append(f"demo frame {demo_builtin / 1000:.1f} s → {100 * ratios[0]:.2f} %")
+    if have_ict and "BM_IctHeadFrameLevel2" in fb:
+        geo_ict = med(fb, "BM_IctHeadFrameLevel2", "real_time") * (1 + med(sg, "BM_SetGeometry/1/0", "real_time") / med(fb, "BM_BuiltinHeadFrameLevel2", "real_time"))
+        w, c, _, o = render(ICT, "24", ["--res", "160x160"])
+        demo_ict = render_seconds(o) * 4 * 1000  # scenes/ict.toml is 320x320, 16 spp
+        ratios.append(geo_ict / demo_ict)
+        parts.append(f"ICT {med(fb, 'BM_IctHeadFrameLevel2', 'real_time'):.1f} ms + refit (scaled) vs {demo_ict / 1000:.1f} s → {100 * ratios[1]:.2f} %")
+    row(1, "per-frame geometry update (pose, skinning, subdivision, normals, Embree refit) at level 2 / render time of the demo frame",
+        "; ".join(parts), "< 2 %", all(r < 0.02 for r in ratios),
+        "tests/bench/face_bench, trace_bench BM_SetGeometry/1/0 (refit); render of the scene's frame 24 at 1/4 of its pixels × 4")
+
+# 2. Setup before the first sample, cold (empty rig cache) and warm.
+if want(2):
+    def setup(scene, cache_dir):
+        env = dict(ENV, FACEFARM_CACHE=cache_dir)
+        walls, cpus = [], []
+        for _ in range(REPEAT):
+            p = subprocess.run([os.path.join(TESTS, "setup_bench"), scene], capture_output=True, text=True, env=env, check=True)
+            j = json.loads(p.stdout)
+            walls.append(j["setup"][0]), cpus.append(j["setup"][1])
+        return st.median(walls), st.median(cpus), j
+    load_w, load_c, _, _ = median_runs([FF, "--version"])
+    figs, met = [], True
+    for name, scene, target in [("built-in", DEFAULT, 0.5), ("ICT", ICT, 1.0)]:
+        if name == "ICT" and not have_ict:
+            figs.append("ICT: asset absent"), met = False
+            continue
+        cold_w, cold_c, _ = setup(scene, "off")
+        warm_dir = os.path.join(scratch, "cache-" + name)
+        subprocess.run([os.path.join(TESTS, "setup_bench"), scene], capture_output=True, env=dict(ENV, FACEFARM_CACHE=warm_dir), check=True)
+        warm_w, warm_c, j = setup(scene, warm_dir)
+        total = warm_w + load_w
+        met = met and total < target
+        figs.append(f"{name}: {total:.2f} s wall (process load {load_w:.2f} + setup {warm_w:.2f}; CPU {warm_c + load_c:.2f} s); "
+                    f"without the cache {cold_w + load_w:.2f} s (BVH {j['renderer_bvh'][0]:.2f} s)")
+    row(2, "process setup before the first sample (libraries, scene, head, rig weights, subdivision tables, BVH), rig cache warm",
+        "; ".join(figs), "< 0.5 s built-in, < 1 s ICT", met,
+        "tests/bench/setup_bench (phases) + `facefarm --version` (dynamic loading); cold = FACEFARM_CACHE=off")
+
+# 3 and 4. Ray throughput vs pure Embree; thread scaling.
+if want(3) or want(4):
+    tb = gbench("trace_bench", "BM_PathTracer|BM_EmbreeIncoherentRays|BM_EmbreePacket|BM_ParallelControl", 0.3)
+    if want(3):
+        lim = {k: med(tb, f"{k}/2", "rays_per_second") for k in
+               ["BM_EmbreeIncoherentRays", "BM_EmbreePacket4", "BM_EmbreePacket8", "BM_EmbreePacket16"]}
+        best = max(lim, key=lim.get)
+        tr = med(tb, "BM_PathTracer/2", "rays_per_second")
+        row(3, "path tracer rays/s on the default head scene / best pure-Embree incoherent rays (rtcIntersect1, 4/8/16 packets), 2 threads",
+            f"{tr / 1e6:.2f} M / {lim[best] / 1e6:.2f} M ({best.replace('BM_Embree', '')}) = {tr / lim[best]:.2f}; "
+            + ", ".join(f"{k.replace('BM_Embree', '')} {v / 1e6:.2f} M" for k, v in lim.items()),
+            "≥ 0.70", tr / lim[best] >= 0.70, "tests/bench/trace_bench")
+    if want(4):
+        s_render = med(tb, "BM_PathTracer/2", "rays_per_second") / med(tb, "BM_PathTracer/1", "rays_per_second")
+        s_ctrl = med(tb, "BM_ParallelControl/1", "real_time") / med(tb, "BM_ParallelControl/2", "real_time")
+        w1 = median_runs([FF, "render", DEFAULT, "--frames", "24", "--res", "100x125", "--spp", "256", "--threads", "1",
+                          "--out", os.path.join(scratch, "o1"), "--overwrite", "--no-trajectories"])[0]
+        w2 = median_runs([FF, "render", DEFAULT, "--frames", "24", "--res", "100x125", "--spp", "256", "--threads", "2",
+                          "--out", os.path.join(scratch, "o2"), "--overwrite", "--no-trajectories"])[0]
+        row(4, "thread scaling 1 → 2 threads", f"render {s_render:.2f}× (integer-loop control {s_ctrl:.2f}×); whole process {w1 / w2:.2f}× ({w1:.1f} s → {w2:.1f} s)",
+            "≥ 1.85× render", s_render >= 1.85, "trace_bench BM_PathTracer/1 vs /2; `facefarm render` default frame 24, 100×125, 256 spp")
+
+# 5. Peak memory.
+if want(5):
+    _, _, rss_hd, _ = render(DEFAULT, "24", ["--res", "1920x1080", "--spp", "1",
+                                              "--set", 'render.aovs=["albedo","N","Z","P","material","samples","variance"]'])
+    figs, met = [f"1920×1080 all AOVs {rss_hd:.0f} MiB"], rss_hd <= 1536
+    if have_ict:
+        _, _, rss_l3, _ = render(ICT, "24", ["--res", "64x64", "--spp", "1", "--set", "face.subdivision_level=3"])
+        figs.append(f"ICT level 3 {rss_l3:.0f} MiB")
+        met = met and rss_l3 <= 1536
+    row(5, "peak memory (max RSS of the process)", "; ".join(figs), "≤ 1.5 GiB", met, "/usr/bin/time %M of `facefarm render`")
+
+# 7. Batch throughput and cost per pixel-sample.
+if want(7):
+    emotions = ["joy", "sadness", "surprise", "fear", "anger", "disgust"]
+    frames = "0-1" if quick else "0-3"
+    nframes = 2 if quick else 4
+    t0 = time.monotonic()
+    cpu = 0
+    for e in emotions:
+        w, c, _, _ = render(os.path.join(SRC, "scenes", "emotions", e + ".toml"), frames, ["--res", "240x240"])
+        cpu += c
+    wall = time.monotonic() - t0
+    # The emotion scenes are 480x480, 32 spp: the batch ran at 1/4 of the pixels.
+    fph = 3600 * 6 * nframes / (wall * 4)
+    cps = []
+    for res, fr in [("60x60", "24"), ("120x120", "24"), ("120x120", "20-27")]:
+        w, c, _, o = render(os.path.join(SRC, "scenes", "emotions", "joy.toml"), fr, ["--res", res])
+        wpx, hpx = map(int, res.split("x"))
+        n = 1 if "-" not in fr else 8
+        cps.append((res, n, 1e9 * render_seconds(o) / (wpx * hpx * 32 * n)))
+    flat = max(x[2] for x in cps) / min(x[2] for x in cps)
+    row(7, "whole-batch throughput of the six emotion scenes (480×480, 32 spp), and render ns per pixel-sample",
+        f"{fph:.0f} frames/h (estimated from 6×{nframes} frames at 240×240 × 4); ns/pixel-sample: "
+        + ", ".join(f"{r} {n} frame(s) {v:.0f}" for r, n, v in cps) + f" (max/min {flat:.2f})",
+        "flat cost per pixel-sample (max/min ≤ 1.15)", flat <= 1.15,
+        "`facefarm render` of scenes/emotions/*.toml, one process per scene (`facefarm batch` is not on main yet)")
+
+# 6. Blender 3.4 Cycles side by side.
+if want(6):
+    blender = shutil.which("blender")
+    if not blender or not have_ict:
+        row(6, "facefarm vs Blender Cycles, ICT head level 2", "not measured: " + ("blender not installed" if not blender else "ICT asset absent"),
+            "≥ 2× faster at equal noise", None, "tests/bench/blender_compare.py")
+    else:
+        p = subprocess.run([sys.executable, os.path.join(SRC, "tests", "bench", "blender_compare.py"), build, scratch]
+                           + (["--quick"] if quick else []), capture_output=True, text=True, env=ENV)
+        if p.returncode != 0:
+            row(6, "facefarm vs Blender Cycles", "failed: " + p.stderr.strip().splitlines()[-1][:200], "≥ 2×", None, "tests/bench/blender_compare.py")
+        else:
+            j = json.loads(p.stdout.strip().splitlines()[-1])
+            row(6, "facefarm vs Blender 3.4 Cycles: ICT head level 2, 512×512, one area light, diffuse 0.6, equal samples",
+                j["figure"], "≥ 2× faster at equal noise (render and whole process); skin SSS vs random walk ≥ 2×",
+                j["met"], "tests/bench/blender_compare.py (writes and runs the Blender script); skin SSS: the skin material is not on main")
+
+load_after = os.getloadavg()
+cpu_model = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.machine())
+machine = f"{platform.node()}, {os.cpu_count()} cores, {cpu_model}"
+
+# Merge with the rows already in the file (a --rows run updates only those).
+old = {}
+if os.path.exists(out_md):
+    for line in open(out_md):
+        m = re.match(r"\| (\d) \| (.*) \|$", line.rstrip("\n"))
+        if m:
+            old[int(m.group(1))] = line.rstrip("\n")
+lines = ["# facefarm benchmarks", "",
+         "Written by `scripts/bench` (tests/bench/run_bench.py); rerun it to reproduce. Each row: the figure, the",
+         "target of issue 13, whether it is met, what measured it, and when, with the 1-minute load average at the",
+         "time (the machine has 2 cores shared with other work: a load well above 2 means the wall-clock figures",
+         "are pessimistic and the thread scaling is limited by the machine, not the code).", "",
+         f"Machine: {machine}. " + ("Quick mode (fewer repetitions)." if quick else "Medians of 5 runs."), "",
+         "| # | what | figure | target | met | measured by | when (load) |", "|---|---|---|---|---|---|---|"]
+for n in range(1, 8):
+    if n in rows:
+        r = rows[n]
+        met = {True: "yes", False: "**no**", None: "—"}[r["met"]]
+        lines.append(f"| {n} | {r['what']} | {r['figure']} | {r['target']} | {met} | {r['how']} | {r['when']} ({r['load']}) |")
+    elif n in old:
+        lines.append(old[n])
+    else:
+        lines.append(f"| {n} | not measured yet | | | | | |")
+open(out_md, "w").write("\n".join(lines) + "\n")
+shutil.rmtree(scratch, ignore_errors=True)
+print("\n".join(lines))
