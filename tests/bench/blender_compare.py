@@ -84,8 +84,9 @@ cam = bpy.data.objects.new("cam", bpy.data.cameras.new("cam")); sc.collection.ob
 cam.data.lens = {CAMERA["lens"]}; cam.data.sensor_width = {CAMERA["sensor"]}; cam.data.sensor_fit = "HORIZONTAL"
 aim(cam, {CAMERA["position"]}, {CAMERA["look_at"]}); sc.camera = cam
 light = bpy.data.lights.new("key", "AREA"); light.shape = "SQUARE"; light.size = {KEY["size"]}
-# Radiance L of a one-sided Lambertian emitter of area A: power = L * pi * A.
-light.energy = {KEY["intensity"]} * math.pi * {KEY["size"]} ** 2
+# Cycles' area light of power P has radiance P / (4 A) here: with P = L * pi * A the
+# Cycles image came out darker by exactly 4/pi (means 0.0773 vs 0.0984), so P = 4 L A.
+light.energy = {KEY["intensity"]} * 4 * {KEY["size"]} ** 2
 lo = bpy.data.objects.new("key", light); sc.collection.objects.link(lo); aim(lo, {KEY["position"]}, {KEY["look_at"]})
 world = bpy.data.worlds.new("w"); world.use_nodes = True
 world.node_tree.nodes["Background"].inputs["Strength"].default_value = 0; sc.world = world

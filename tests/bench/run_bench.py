@@ -4,7 +4,8 @@ issue 13, each with its figure, target, verdict, and the date, machine and load 
 which it was measured. Called by scripts/bench (which builds first); every figure comes
 from a program or command run here, so rerunning scripts/bench reproduces the table.
 
-Usage: run_bench.py BUILD_DIR OUT.md [--quick] [--rows 1,2,...]
+Usage: run_bench.py BUILD_DIR OUT.md [--quick] [--rows 1,2,...] [--blender-result FILE]
+(--blender-result: row 6 from the JSON line an earlier blender_compare.py run printed.)
 """
 import datetime, json, os, platform, re, shutil, statistics as st, subprocess, sys, tempfile, time
 
@@ -25,7 +26,6 @@ ENV = dict(os.environ, FACEFARM_CACHE=cache)
 def run(cmd, env=ENV, timeout=3600):
     """Runs cmd; returns (wall s, user+sys CPU s, peak RSS MiB, stdout)."""
     t0 = time.monotonic()
-    r0 = os.wait4 if False else None
     p = subprocess.Popen(["/usr/bin/time", "-f", "@@%U %S %M", *cmd], stdout=subprocess.PIPE,
                          stderr=subprocess.PIPE, text=True, env=env)
     out, err = p.communicate(timeout=timeout)
@@ -33,7 +33,7 @@ def run(cmd, env=ENV, timeout=3600):
     if p.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed ({p.returncode}): {err[-2000:]}")
     m = re.findall(r"@@([\d.]+) ([\d.]+) (\d+)", err)[-1]
-    return wall, float(m[0]) + float(m[1]), int(m[2]) / 1024.0, out
+    return wall, float(m[0]) + float(m[1]), int(m[2]) / 1024.0, out + err  # the summary line is on stderr
 
 
 def median_runs(cmd, n=REPEAT, env=ENV):
@@ -121,7 +121,8 @@ if want(2):
     figs, met = [], True
     for name, scene, target in [("built-in", DEFAULT, 0.5), ("ICT", ICT, 1.0)]:
         if name == "ICT" and not have_ict:
-            figs.append("ICT: asset absent"), met = False
+            figs.append("ICT: asset absent")
+            met = False
             continue
         cold_w, cold_c, _ = setup(scene, "off")
         warm_dir = os.path.join(scratch, "cache-" + name)
@@ -201,8 +202,11 @@ if want(6):
         row(6, "facefarm vs Blender Cycles, ICT head level 2", "not measured: " + ("blender not installed" if not blender else "ICT asset absent"),
             "≥ 2× faster at equal noise", None, "tests/bench/blender_compare.py")
     else:
-        p = subprocess.run([sys.executable, os.path.join(SRC, "tests", "bench", "blender_compare.py"), build, scratch]
-                           + (["--quick"] if quick else []), capture_output=True, text=True, env=ENV)
+        if "--blender-result" in sys.argv:  # the JSON line of an earlier blender_compare.py run
+            p = subprocess.CompletedProcess([], 0, open(sys.argv[sys.argv.index("--blender-result") + 1]).read(), "")
+        else:
+            p = subprocess.run([sys.executable, os.path.join(SRC, "tests", "bench", "blender_compare.py"), build, scratch]
+                               + (["--quick"] if quick else []), capture_output=True, text=True, env=ENV)
         if p.returncode != 0:
             row(6, "facefarm vs Blender Cycles", "failed: " + p.stderr.strip().splitlines()[-1][:200], "≥ 2×", None, "tests/bench/blender_compare.py")
         else:
