@@ -211,7 +211,7 @@ if want(6):
             row(6, "facefarm vs Blender Cycles", "failed: " + p.stderr.strip().splitlines()[-1][:200], "≥ 2×", None, "tests/bench/blender_compare.py")
         else:
             j = json.loads(p.stdout.strip().splitlines()[-1])
-            row(6, "facefarm vs Blender 3.4 Cycles: ICT head level 2, 512×512, one area light, diffuse 0.6, equal samples",
+            row(6, "facefarm vs Blender 3.4 Cycles: ICT head level 2, one area light, diffuse 0.6, equal samples (size and spp in the figure; 512×512, 64 spp without --quick)",
                 j["figure"], "≥ 2× faster at equal noise (render and whole process); skin SSS vs random walk ≥ 2×",
                 j["met"], "tests/bench/blender_compare.py (writes and runs the Blender script); skin SSS: the skin material is not on main")
 
