@@ -97,6 +97,7 @@ struct Ray {
   Vec3f origin;
   Vec3f dir;  // unit length
   float tmax = INFINITY;
+  float time = 0;  // within the shutter, [0, 1]: 0 = open (motion blur), else unused
 };
 
 // Ray origin pushed off a surface along the geometric normal, on the side `dir` leaves

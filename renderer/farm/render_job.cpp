@@ -84,7 +84,13 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
     render_progress.begin_frame(static_cast<int>(i + 1), f);
     const auto start = std::chrono::steady_clock::now();
 
-    renderer.set_geometry(face.geometry_at(t));
+    if (scene.render.shutter > 0) {
+      // Centred shutter, clamped to the shot (the face holds still outside it).
+      const double half = 0.5 * scene.render.shutter / scene.animation.fps;
+      renderer.set_motion_geometry(face.geometry_at(std::max(0.0, t - half)), face.geometry_at(t + half));
+    } else {
+      renderer.set_geometry(face.geometry_at(t));
+    }
     RenderStats stats;
     Image image = renderer.render(
         f, [&](int done, int total) { render_progress.tiles(done, total); }, &stats);
@@ -115,7 +121,7 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
     if (scene.output.preview) {
       std::filesystem::path png = frame_path(scene, f);
       png.replace_extension(".png");
-      write_png_preview(png, image, {scene.output.preview_exposure, false});
+      write_png_preview(png, image, preview_tone_mapping(scene.output));
     }
     write_exr_atomic(frame_path(scene, f), image, exr);
 

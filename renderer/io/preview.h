@@ -1,16 +1,36 @@
 #pragma once
-// 8-bit sRGB previews of linear renders: for looking at frames, contact sheets and
-// README figures. The EXR stays the master; previews are display-referred.
+// 8-bit sRGB previews of linear renders: for looking at frames, contact sheets, videos
+// and README figures. The EXR stays the master (scene-linear); previews are
+// display-referred: exposure, then a tone curve, then the sRGB transfer function.
 #include <filesystem>
+#include <string_view>
 
 #include "renderer/core/image.h"
+#include "renderer/core/math.h"
+#include "renderer/scene/scene_spec.h"
 
 namespace facefarm {
 
-struct ToneMapping {
-  double exposure_stops = 0.0;  // scale by 2^stops before the curve
-  bool filmic = false;          // false: clamp; true: a soft shoulder (x / (1 + x) on luminance)
+enum class ToneCurve {
+  Srgb,    // clamp to [0, 1]: linear radiance 1 is display white, highlights clip
+  Filmic,  // ACES RRT + sRGB ODT (Hill's fit), pre-scaled so scene 0.18 stays display 0.18:
+           // a toe, and a soft shoulder (scene 1 → 0.73, 16 → 0.98) that rolls
+           // highlights toward white instead of clipping them
 };
+
+struct ToneMapping {
+  double exposure_stops = 0.0;      // scale by 2^stops before the curve
+  ToneCurve curve = ToneCurve::Srgb;
+};
+
+// Parses "filmic" / "srgb" (the scene key output.tone_map); false when unknown.
+bool parse_tone_curve(std::string_view name, ToneCurve* out);
+
+// The scene's preview settings (output.preview_exposure, output.tone_map).
+ToneMapping preview_tone_mapping(const OutputSpec& output);
+
+// Display-linear RGB in [0, 1] of a scene-linear RGB (exposure applied by the caller).
+Rgbf tone_curve(const Rgbf& scene_linear, ToneCurve curve);
 
 // sRGB encoding of a linear value in [0, 1].
 float linear_to_srgb(float linear);

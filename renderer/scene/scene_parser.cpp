@@ -80,6 +80,9 @@ void parse_material(TomlReader& r, MaterialSpec& m) {
   m.eta = r.colour("eta", m.eta);
   m.k = r.colour("k", m.k);
   m.mean_free_path_mm = r.colour("mean_free_path", m.mean_free_path_mm);
+  if (m.mean_free_path_mm[0] <= 0 || m.mean_free_path_mm[1] <= 0 || m.mean_free_path_mm[2] <= 0 ||
+      m.mean_free_path_mm[0] > 100 || m.mean_free_path_mm[1] > 100 || m.mean_free_path_mm[2] > 100)
+    r.fail("mean_free_path", "expected mean free paths in (0, 100] mm per channel");
   m.emission = r.colour("emission", m.emission);
   r.finish();
 }
@@ -116,6 +119,7 @@ void parse_render_section(TomlReader& r, RenderSpec& s) {
       r.fail("aovs", "unknown AOV \"" + a + "\"; expected any of albedo, N, Z, P, material, samples, variance");
   }
   s.adaptive_threshold = r.number("adaptive_threshold", s.adaptive_threshold, 0, 1);
+  s.shutter = r.number("shutter", s.shutter, 0, 1, "fraction of the frame interval");
   r.finish();
 }
 
@@ -134,6 +138,7 @@ void parse_output_section(TomlReader& r, OutputSpec& o) {
   o.frames = r.string("frames", o.frames);
   o.preview = r.boolean("preview", o.preview);
   o.preview_exposure = r.number("preview_exposure", o.preview_exposure, -20, 20, "stops");
+  o.tone_map = r.choice("tone_map", o.tone_map, {"filmic", "srgb"});
   r.finish();
 }
 
@@ -150,8 +155,9 @@ std::map<std::string, MaterialSpec> default_materials() {
     s.roughness = rough;
     m[name] = s;
   };
-  add("skin", "diffuse", {0.62, 0.43, 0.34}, 0.45);
-  add("lips", "diffuse", {0.55, 0.27, 0.25}, 0.4);
+  add("skin", "skin", {0.62, 0.43, 0.34}, 0.45);
+  add("lips", "skin", {0.55, 0.27, 0.25}, 0.4);
+  m["lips"].mean_free_path_mm = {0.9, 0.35, 0.2};  // thinner, more vascular than skin
   add("sclera", "diffuse", {0.80, 0.78, 0.74}, 0.3);
   add("iris", "diffuse", {0.20, 0.12, 0.06}, 0.5);
   add("pupil", "diffuse", {0.01, 0.01, 0.01}, 0.5);

@@ -77,6 +77,8 @@ struct RenderSpec {
   bool mis = true;
   std::vector<std::string> aovs;   // "albedo", "N", "Z", "P", "material", "samples", "variance"
   double adaptive_threshold = 0.0; // 0 = off
+  double shutter = 0.0;            // motion blur: open fraction of the frame interval,
+                                   // centred on the frame time; 0 = off
 };
 
 struct OutputSpec {
@@ -86,7 +88,8 @@ struct OutputSpec {
   std::string compression = "zip";  // "zip" | "piz" | "dwaa" | "none"
   std::string frames;               // default frame range; empty = whole timeline
   bool preview = true;              // also write <name>.<frame>.png (8-bit sRGB)
-  double preview_exposure = 0.0;    // stops, for the PNG preview only
+  double preview_exposure = 0.0;    // stops, for the PNG preview (and videos) only
+  std::string tone_map = "filmic";  // "filmic" (ACES fit) | "srgb" (clamp): previews only
 };
 
 struct SceneSpec {

@@ -133,6 +133,7 @@ Rgbf Bsdf::eval(const Vec3f& wo, const Vec3f& wi) const {
                        std::fabs(dot(wi, m) * dot(wo, m) / (denom * cos_o)) / (etap * etap);
       return Rgbf(ft);
     }
+    case BsdfType::SkinSpecular: return Rgbf(skin.eval(wo, wi));
   }
   return {};
 }
@@ -168,6 +169,7 @@ float Bsdf::pdf(const Vec3f& wo, const Vec3f& wi) const {
       const float dwm_dwi = std::fabs(dot(wi, m)) / sqr(dot(wi, m) + dot(wo, m) / etap);
       return pm * dwm_dwi * (1.0f - r);
     }
+    case BsdfType::SkinSpecular: return skin.pdf(wo, wi);
   }
   return 0;
 }
@@ -224,6 +226,14 @@ bool Bsdf::sample(const Vec3f& wo, float uc, Point2f u, BsdfSample* out) const {
       out->weight = eval(wo, out->wi) / out->pdf;
       return true;
     }
+    case BsdfType::SkinSpecular: {
+      float weight;
+      if (!skin.sample(wo, uc, u, &out->wi, &out->pdf, &weight)) return false;
+      out->weight = Rgbf(weight);
+      out->transmission = false;
+      out->eta = 1;
+      return true;
+    }
   }
   return false;
 }
@@ -236,6 +246,7 @@ Rgbf Bsdf::albedo_estimate() const {
               fresnel_conductor(1.0f, conductor_eta.y, conductor_k.y),
               fresnel_conductor(1.0f, conductor_eta.z, conductor_k.z)};
     case BsdfType::Dielectric: return Rgbf(1.0f);
+    case BsdfType::SkinSpecular: return albedo;  // the base colour under the layer
   }
   return {};
 }

@@ -6,10 +6,13 @@
 // sampling, Heitz 2018) reflects and transmits, with the 1/η² radiance scaling.
 #include "renderer/core/math.h"
 #include "renderer/core/sampling.h"
+#include "renderer/trace/skin_specular.h"
 
 namespace facefarm {
 
-enum class BsdfType { Diffuse, Conductor, Dielectric };
+// SkinSpecular: the reflection layer of skin only (skin_specular.h); the subsurface part
+// is the integrator's random walk.
+enum class BsdfType { Diffuse, Conductor, Dielectric, SkinSpecular };
 
 struct BsdfSample {
   Vec3f wi;
@@ -47,6 +50,7 @@ struct Bsdf {
   GgxDistribution ggx;                 // conductor, dielectric
   Rgbf conductor_eta{0.2f, 0.9f, 1.1f}, conductor_k{3.9f, 2.4f, 2.2f};
   float eta = 1.5f;                    // dielectric: inside / outside
+  SkinSpecular skin;                   // skin specular lobes
 
   Rgbf eval(const Vec3f& wo, const Vec3f& wi) const;
   float pdf(const Vec3f& wo, const Vec3f& wi) const;

@@ -1,5 +1,6 @@
 #include "renderer/trace/embree_scene.h"
 
+#include <cmath>
 #include <cstring>
 #include <stdexcept>
 
@@ -77,20 +78,40 @@ std::size_t EmbreeScene::triangle_count() const {
 }
 
 bool EmbreeScene::set_geometry(const anim::FrameGeometry& geometry, const MaterialLookup& material_of) {
+  return update(geometry, nullptr, material_of);
+}
+
+bool EmbreeScene::set_motion_geometry(const anim::FrameGeometry& open, const anim::FrameGeometry& close,
+                                      const MaterialLookup& material_of) {
+  return update(open, &close, material_of);
+}
+
+bool EmbreeScene::update(const anim::FrameGeometry& geometry, const anim::FrameGeometry* close,
+                         const MaterialLookup& material_of) {
   // Meshes without triangles get no Embree geometry; compare the others in order.
-  std::vector<const anim::FrameMesh*> inputs;
+  std::vector<const anim::FrameMesh*> inputs, closes;
   for (const auto& in : geometry.meshes)
     if (in.triangle_count() > 0) inputs.push_back(&in);
+  if (close) {
+    for (const auto& in : close->meshes)
+      if (in.triangle_count() > 0) closes.push_back(&in);
+    bool same = closes.size() == inputs.size();
+    for (std::size_t i = 0; same && i < inputs.size(); ++i)
+      same = closes[i]->triangles == inputs[i]->triangles && closes[i]->positions.size() == inputs[i]->positions.size() &&
+             closes[i]->normals.size() == inputs[i]->normals.size();
+    if (!same) throw std::runtime_error("motion blur: the shutter-close geometry differs in topology from the open one");
+  }
   bool same_topology = !meshes_.empty() && inputs.size() == meshes_.size();
   for (std::size_t i = 0; same_topology && i < meshes_.size(); ++i) {
     const auto& in = *inputs[i];
     same_topology = in.vertex_count() == meshes_[i].vertex_count && in.triangles == meshes_[i].triangles &&
                     in.parts == meshes_[i].parts && in.vertex_colours.empty() == meshes_[i].colours.empty() &&
                     in.normals.size() == in.positions.size() &&
-                    (in.vertex_colours.empty() || in.vertex_colours.size() == in.positions.size());
+                    (in.vertex_colours.empty() || in.vertex_colours.size() == in.positions.size()) &&
+                    (meshes_[i].vertices_close != nullptr) == (close != nullptr && in.deforming);
   }
   if (!same_topology) {
-    rebuild(geometry, material_of);
+    rebuild(geometry, close, material_of);
     return false;
   }
   // Refit: copy the moved vertices into Embree's buffers; static meshes stay untouched.
@@ -103,6 +124,12 @@ bool EmbreeScene::set_geometry(const anim::FrameGeometry& geometry, const Materi
     m.normals = in.normals;
     m.colours = in.vertex_colours;
     rtcUpdateGeometryBuffer(m.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+    if (m.vertices_close) {
+      for (std::size_t v = 0; v < m.vertex_count; ++v)
+        std::memcpy(m.vertices_close + 4 * v, closes[i]->positions.data() + 3 * v, 3 * sizeof(float));
+      m.normals_close = closes[i]->normals;
+      rtcUpdateGeometryBuffer(m.geometry, RTC_BUFFER_TYPE_VERTEX, 1);
+    }
     rtcCommitGeometry(m.geometry);
   }
   rtcCommitScene(scene_);
@@ -111,7 +138,8 @@ bool EmbreeScene::set_geometry(const anim::FrameGeometry& geometry, const Materi
   return true;
 }
 
-void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const MaterialLookup& material_of) {
+void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::FrameGeometry* close,
+                          const MaterialLookup& material_of) {
   // Validate everything first, so a bad mesh leaves the previous scene intact.
   for (const auto& in : geometry.meshes) {
     if (in.triangle_count() == 0) continue;
@@ -127,8 +155,15 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const MaterialLoo
         throw std::runtime_error(fmt::format("mesh \"{}\": vertex index {} out of range", in.name, idx));
   }
   release_meshes();
+  std::size_t input_index = 0;
+  std::vector<const anim::FrameMesh*> closes;
+  if (close)
+    for (const auto& in : close->meshes)
+      if (in.triangle_count() > 0) closes.push_back(&in);
   for (const auto& in : geometry.meshes) {
     if (in.triangle_count() == 0) continue;
+    const anim::FrameMesh* moved = close && in.deforming ? closes[input_index] : nullptr;
+    ++input_index;
     Mesh m;
     m.deforming = in.deforming;
     m.vertex_count = in.vertex_count();
@@ -142,10 +177,20 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const MaterialLoo
         m.geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 4 * sizeof(float), m.vertex_count));
     auto* index = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
         m.geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(std::uint32_t), in.triangle_count()));
+    if (moved) {
+      rtcSetGeometryTimeStepCount(m.geometry, 2);
+      m.vertices_close = static_cast<float*>(rtcSetNewGeometryBuffer(
+          m.geometry, RTC_BUFFER_TYPE_VERTEX, 1, RTC_FORMAT_FLOAT3, 4 * sizeof(float), m.vertex_count));
+      m.normals_close = moved->normals;
+    }
     check_errors("allocating geometry buffers");
     for (std::size_t v = 0; v < m.vertex_count; ++v) {
       std::memcpy(m.vertices + 4 * v, in.positions.data() + 3 * v, 3 * sizeof(float));
       m.vertices[4 * v + 3] = 0;
+      if (moved) {
+        std::memcpy(m.vertices_close + 4 * v, moved->positions.data() + 3 * v, 3 * sizeof(float));
+        m.vertices_close[4 * v + 3] = 0;
+      }
     }
     std::memcpy(index, in.triangles.data(), in.triangles.size() * sizeof(std::uint32_t));
     m.materials.resize(in.triangle_count());
@@ -172,29 +217,55 @@ void EmbreeScene::update_bounds() {
 }
 
 bool EmbreeScene::intersect(const Ray& ray, SurfaceHit* hit) const {
+  return closest_hit(ray, RTC_INVALID_GEOMETRY_ID, 0.0f, hit);
+}
+
+bool EmbreeScene::intersect_geometry(const Ray& ray, unsigned geometry, SurfaceHit* hit, float tnear) const {
+  return closest_hit(ray, geometry, tnear, hit);
+}
+
+bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, SurfaceHit* hit) const {
   if (meshes_.empty()) return false;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
   RTCRayHit rh;
-  rh.ray.org_x = ray.origin.x; rh.ray.org_y = ray.origin.y; rh.ray.org_z = ray.origin.z;
-  rh.ray.dir_x = ray.dir.x; rh.ray.dir_y = ray.dir.y; rh.ray.dir_z = ray.dir.z;
-  rh.ray.tnear = 0.0f;
-  rh.ray.tfar = ray.tmax;
-  rh.ray.time = 0.0f;
-  rh.ray.mask = 0xffffffffu;
-  rh.ray.id = 0;
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(scene_, &context, &rh);
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  // Hits on other geometries restart the query just past them (few: eyes, teeth).
+  for (int pass = 0;; ++pass) {
+    rh.ray.org_x = ray.origin.x; rh.ray.org_y = ray.origin.y; rh.ray.org_z = ray.origin.z;
+    rh.ray.dir_x = ray.dir.x; rh.ray.dir_y = ray.dir.y; rh.ray.dir_z = ray.dir.z;
+    rh.ray.tnear = tnear;
+    rh.ray.tfar = ray.tmax;
+    rh.ray.time = ray.time;
+    rh.ray.mask = 0xffffffffu;
+    rh.ray.id = 0;
+    rh.ray.flags = 0;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene_, &context, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+    if (only == RTC_INVALID_GEOMETRY_ID || rh.hit.geomID == only) break;
+    if (pass >= 64) return false;
+    tnear = std::nextafter(rh.ray.tfar, INFINITY);
+  }
 
   const Mesh& m = meshes_[mesh_of_geometry_[rh.hit.geomID]];
   const std::uint32_t prim = rh.hit.primID;
   const std::uint32_t i0 = m.triangles[3 * prim], i1 = m.triangles[3 * prim + 1], i2 = m.triangles[3 * prim + 2];
   const float u = rh.hit.u, v = rh.hit.v, w = 1.0f - u - v;
-  auto vertex = [&](std::uint32_t i) { return Vec3f{m.vertices[4 * i], m.vertices[4 * i + 1], m.vertices[4 * i + 2]}; };
-  auto normal = [&](std::uint32_t i) { return Vec3f{m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]}; };
+  // A moving mesh is where it was at the ray's time (linear between the time steps).
+  const float time = m.vertices_close ? ray.time : 0.0f;
+  auto vertex = [&](std::uint32_t i) {
+    const Vec3f a{m.vertices[4 * i], m.vertices[4 * i + 1], m.vertices[4 * i + 2]};
+    if (time == 0.0f) return a;
+    const Vec3f b{m.vertices_close[4 * i], m.vertices_close[4 * i + 1], m.vertices_close[4 * i + 2]};
+    return a * (1.0f - time) + b * time;
+  };
+  auto normal = [&](std::uint32_t i) {
+    const Vec3f a{m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]};
+    if (time == 0.0f) return a;
+    const Vec3f b{m.normals_close[3 * i], m.normals_close[3 * i + 1], m.normals_close[3 * i + 2]};
+    return a * (1.0f - time) + b * time;
+  };
   const Vec3f p0 = vertex(i0), p1 = vertex(i1), p2 = vertex(i2);
   hit->t = rh.ray.tfar;
   // Barycentric position (more accurate than origin + t * dir far from the origin).
@@ -214,7 +285,7 @@ bool EmbreeScene::intersect(const Ray& ray, SurfaceHit* hit) const {
   return true;
 }
 
-bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax) const {
+bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time) const {
   if (meshes_.empty()) return false;
   RTCIntersectContext context;
   rtcInitIntersectContext(&context);
@@ -223,7 +294,7 @@ bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax) co
   r.dir_x = dir.x; r.dir_y = dir.y; r.dir_z = dir.z;
   r.tnear = 0.0f;
   r.tfar = tmax;
-  r.time = 0.0f;
+  r.time = time;
   r.mask = 0xffffffffu;
   r.id = 0;
   r.flags = 0;

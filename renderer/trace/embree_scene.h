@@ -42,11 +42,19 @@ class EmbreeScene {
   // Replaces the geometry: vertex update + BVH refit where every mesh keeps its
   // topology, otherwise a full rebuild. Returns true when it refit.
   bool set_geometry(const anim::FrameGeometry& geometry, const MaterialLookup& material_of);
+  // Deformation motion blur: the deforming meshes at shutter open and close as two Embree
+  // time steps (linear in between; rays carry their time in [0, 1]); `close` must have
+  // the topology of `open`. Static meshes use `open`. Returns true when it refit.
+  bool set_motion_geometry(const anim::FrameGeometry& open, const anim::FrameGeometry& close,
+                           const MaterialLookup& material_of);
 
   // Closest hit along the ray in (0, ray.tmax); thread-safe.
   bool intersect(const Ray& ray, SurfaceHit* hit) const;
+  // Closest hit on Embree geometry `geometry` only (the others are passed through);
+  // the subsurface walk's boundary; hits before tnear are skipped. Thread-safe.
+  bool intersect_geometry(const Ray& ray, unsigned geometry, SurfaceHit* hit, float tnear = 0) const;
   // Any hit in (0, tmax); thread-safe.
-  bool occluded(const Vec3f& origin, const Vec3f& dir, float tmax) const;
+  bool occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time = 0) const;
 
   Vec3f bounds_min() const { return bounds_min_; }
   Vec3f bounds_max() const { return bounds_max_; }
@@ -66,13 +74,20 @@ class EmbreeScene {
     std::vector<float> normals, colours;
     std::vector<int> materials;  // per triangle
     float* vertices = nullptr;   // Embree-owned vertex buffer, xyz + pad per vertex
+    float* vertices_close = nullptr;  // time step 1 (shutter close) when moving, else null
+    std::vector<float> normals_close;
     std::size_t vertex_count = 0;
     std::vector<anim::SurfacePart> parts;
   };
-  void rebuild(const anim::FrameGeometry& geometry, const MaterialLookup& material_of);
+  bool update(const anim::FrameGeometry& geometry, const anim::FrameGeometry* close,
+              const MaterialLookup& material_of);
+  void rebuild(const anim::FrameGeometry& geometry, const anim::FrameGeometry* close,
+               const MaterialLookup& material_of);
   void release_meshes();
   void check_errors(const char* what);
   void update_bounds();
+  // Closest hit in (0, ray.tmax), on `only` if it is a geometry id (else on any).
+  bool closest_hit(const Ray& ray, unsigned only, float tnear, SurfaceHit* hit) const;
 
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;

@@ -36,8 +36,17 @@ Material make_material(const MaterialSpec& spec) {
   } else if (spec.type == "dielectric") {
     b.type = BsdfType::Dielectric;
     b.eta = static_cast<float>(spec.ior);
+  } else if (spec.type == "skin") {
+    // Two specular lobes around the material's roughness (the dual-lobe split of skin
+    // shaders: 0.75× and 1.3× the roughness, 85 : 15) over the random walk.
+    b.type = BsdfType::SkinSpecular;
+    b.skin.eta = static_cast<float>(spec.ior);
+    b.skin.alpha1 = std::max(kMinAlpha, sqr(static_cast<float>(0.75 * spec.roughness)));
+    b.skin.alpha2 = std::max(kMinAlpha, sqr(static_cast<float>(std::min(1.0, 1.3 * spec.roughness))));
+    b.skin.lobe2_weight = 0.15f;
+    m.subsurface = true;
+    m.mean_free_path_m = to_rgbf(spec.mean_free_path_mm) * 1e-3f;
   } else {
-    // "diffuse"; "skin" is Lambertian until the subsurface model lands.
     b.type = BsdfType::Diffuse;
   }
   return m;
@@ -60,6 +69,7 @@ struct FrameRenderer::Impl {
   AovLayout layout;
   int threads = 0;
   bool last_refit = false;
+  bool moving = false;  // the geometry has shutter open and close time steps
   // Kept across frames: a new arena per frame would make the workers re-join each time.
   std::unique_ptr<tbb::task_arena> arena;
 
@@ -103,6 +113,19 @@ void FrameRenderer::set_geometry(const anim::FrameGeometry& geometry) {
   im.last_refit = im.embree.set_geometry(geometry, [&](const anim::FrameMesh&, anim::SurfacePart part) {
     return im.part_material[static_cast<int>(part)];
   });
+  im.moving = false;
+}
+
+void FrameRenderer::set_motion_geometry(const anim::FrameGeometry& open, const anim::FrameGeometry& close) {
+  Impl& im = *impl_;
+  if (!(im.scene.render.shutter > 0)) {
+    set_geometry(open);
+    return;
+  }
+  im.last_refit = im.embree.set_motion_geometry(open, close, [&](const anim::FrameMesh&, anim::SurfacePart part) {
+    return im.part_material[static_cast<int>(part)];
+  });
+  im.moving = true;
 }
 
 Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderStats* stats) {
@@ -159,8 +182,13 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
       PixelSampler sampler(rs.seed, frame, x, y, s, spp);
       const Point2f offset = im.filter.sample(sampler.get_2d());
       const Point2f lens = sampler.get_2d();
-      const Ray ray = camera.generate_ray(static_cast<float>(x) + 0.5f + offset.x,
-                                          static_cast<float>(y) + 0.5f + offset.y, lens);
+      Ray ray = camera.generate_ray(static_cast<float>(x) + 0.5f + offset.x,
+                                    static_cast<float>(y) + 0.5f + offset.y, lens);
+      if (im.moving) {
+        // The sample's time within the shutter, from a dimension of its own.
+        sampler.set_dimension(kTimeDimension);
+        ray.time = sampler.get_1d();
+      }
       PrimaryHit primary;
       Rgbf value = integrator.trace(ray, sampler, &primary, rays);
       if (!is_finite(value)) {

@@ -37,6 +37,10 @@ class FrameRenderer {
   // Replaces the face geometry. Same topology as last time: vertex buffers are updated
   // and the BVH refit; otherwise the geometry is rebuilt.
   void set_geometry(const anim::FrameGeometry& geometry);
+  // Deformation motion blur: the geometry at shutter open and close (same topology);
+  // each camera sample gets its own time in between. With render.shutter = 0 `close`
+  // is ignored and this is set_geometry(open), bit for bit.
+  void set_motion_geometry(const anim::FrameGeometry& open, const anim::FrameGeometry& close);
 
   // Renders frame `frame` (its index feeds the sampler seed). Channels: R G B A, then
   // the AOVs the scene asks for (albedo.R/G/B, N.X/Y/Z, Z, P.X/Y/Z, material, samples,

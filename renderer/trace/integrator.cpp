@@ -1,6 +1,10 @@
 #include "renderer/trace/integrator.h"
 
 #include <algorithm>
+#include <cstring>
+
+#include "renderer/core/rng.h"
+#include "renderer/trace/skin.h"
 
 namespace facefarm {
 
@@ -33,6 +37,9 @@ Integrator::Integrator(const EmbreeScene& scene, const std::vector<AreaLight>& l
   sample_all_lights_ = has_emitters_ && emitters_.size() <= kSampleAllLightsLimit;
   if (sample_all_lights_)
     dimensions_per_vertex_ = std::max(kDimensionsPerVertex, 4 + 2 * static_cast<int>(emitters_.size()));
+  dimensions_per_depth_ = dimensions_per_vertex_;
+  for (const Material& m : materials_)
+    if (m.subsurface) dimensions_per_depth_ = 2 * dimensions_per_vertex_ + 1;
 }
 
 // Analytic lights are opaque to BSDF rays (a path ends on the first one it meets), so a
@@ -60,81 +67,108 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
   float prev_pdf = 0, eta_scale = 1;
   Vec3f prev_point;
   const std::size_t env_index = lights_.size();
+  SurfaceHit hit;
+  // `hit` is where a subsurface walk left the skin: shaded as a Lambertian surface of
+  // albedo 1 (the walk's weight is in beta), without tracing a ray to it.
+  bool walk_exit = false;
 
-  for (int depth = 0;; ++depth) {
-    // Closest of the scene geometry and the analytic lights.
-    SurfaceHit hit;
-    const bool has_hit = scene_.intersect(ray, &hit);
-    ++*rays;
-    float t_closest = has_hit ? hit.t : ray.tmax;
-    int light_hit = -1;
-    Rgbf light_radiance;
-    for (std::size_t i = 0; i < lights_.size(); ++i) {
-      Ray r = ray;
-      r.tmax = t_closest;
-      float t;
-      Rgbf le;
-      if (lights_[i].intersect(r, &t, &le)) {
-        t_closest = t;
-        light_hit = static_cast<int>(i);
-        light_radiance = le;
-      }
-    }
-
-    // Emission found by this ray: full weight from the camera, MIS-weighted against NEE
-    // after a bounce, or left to NEE alone when MIS is off.
-    if (light_hit >= 0) {
-      if (depth == 0) {
-        radiance += beta * light_radiance;
-        if (primary) primary->light = true;
-      } else if (settings_.mis) {
-        const float p_light = light_choice_probability(static_cast<std::size_t>(light_hit)) *
-                              lights_[static_cast<std::size_t>(light_hit)].pdf(prev_point, ray.dir, t_closest);
-        radiance += beta * light_radiance * power_heuristic(prev_pdf, p_light);
-      }
-      break;
-    }
-    if (!has_hit) {
-      if (environment_.active()) {
-        if (depth == 0) {
-          if (environment_.visible_to_camera()) radiance += beta * environment_.eval(ray.dir);
-        } else if (settings_.mis) {
-          const float p_light = light_choice_probability(env_index) * environment_.pdf(ray.dir);
-          radiance += beta * environment_.eval(ray.dir) * power_heuristic(prev_pdf, p_light);
+  for (int depth = 0;;) {
+    Bsdf bsdf;
+    Vec3f ng, ns, wo_world;
+    const Material* material = nullptr;
+    bool subsurface = false;  // a skin vertex: specular layer here, the walk below
+    if (walk_exit) {
+      bsdf.type = BsdfType::Diffuse;
+      bsdf.albedo = Rgbf(1.0f);
+      ng = hit.ng;
+      ns = hit.ns;
+      wo_world = ns;
+    } else {
+      // Closest of the scene geometry and the analytic lights.
+      const bool has_hit = scene_.intersect(ray, &hit);
+      ++*rays;
+      float t_closest = has_hit ? hit.t : ray.tmax;
+      int light_hit = -1;
+      Rgbf light_radiance;
+      for (std::size_t i = 0; i < lights_.size(); ++i) {
+        Ray r = ray;
+        r.tmax = t_closest;
+        float t;
+        Rgbf le;
+        if (lights_[i].intersect(r, &t, &le)) {
+          t_closest = t;
+          light_hit = static_cast<int>(i);
+          light_radiance = le;
         }
       }
-      break;
-    }
 
-    // Shading setup. Reflectors are two-sided: face the normals toward the viewer.
-    const Material& material = materials_[static_cast<std::size_t>(std::max(0, hit.material))];
-    Bsdf bsdf = material.bsdf;
-    if (hit.has_vertex_colour) {
-      bsdf.type = BsdfType::Diffuse;
-      bsdf.albedo = vmin(vmax(hit.vertex_colour, Rgbf(0.0f)), Rgbf(1.0f));
+      // Emission found by this ray: full weight from the camera, MIS-weighted against NEE
+      // after a bounce, or left to NEE alone when MIS is off.
+      if (light_hit >= 0) {
+        if (depth == 0) {
+          radiance += beta * light_radiance;
+          if (primary) primary->light = true;
+        } else if (settings_.mis) {
+          const float p_light = light_choice_probability(static_cast<std::size_t>(light_hit)) *
+                                lights_[static_cast<std::size_t>(light_hit)].pdf(prev_point, ray.dir, t_closest);
+          radiance += beta * light_radiance * power_heuristic(prev_pdf, p_light);
+        }
+        break;
+      }
+      if (!has_hit) {
+        if (environment_.active()) {
+          if (depth == 0) {
+            if (environment_.visible_to_camera()) radiance += beta * environment_.eval(ray.dir);
+          } else if (settings_.mis) {
+            const float p_light = light_choice_probability(env_index) * environment_.pdf(ray.dir);
+            radiance += beta * environment_.eval(ray.dir) * power_heuristic(prev_pdf, p_light);
+          }
+        }
+        break;
+      }
+
+      // Shading setup. Reflectors are two-sided: face the normals toward the viewer.
+      material = &materials_[static_cast<std::size_t>(std::max(0, hit.material))];
+      bsdf = material->bsdf;
+      if (hit.has_vertex_colour) {
+        // Vertex colours are the diffuse (or, for skin, the base) colour.
+        if (bsdf.type != BsdfType::SkinSpecular) bsdf.type = BsdfType::Diffuse;
+        bsdf.albedo = vmin(vmax(hit.vertex_colour, Rgbf(0.0f)), Rgbf(1.0f));
+      }
+      wo_world = -ray.dir;
+      ng = hit.ng;
+      ns = hit.ns;
+      // Skin seen from outside scatters below its surface; seen from inside (an open
+      // mesh, through a hole) it is a plain diffuse surface of its base colour.
+      if (bsdf.type == BsdfType::SkinSpecular) {
+        subsurface = material->subsurface && dot(wo_world, ng) > 0;
+        if (!subsurface) bsdf.type = BsdfType::Diffuse;
+      }
+      if (bsdf.type != BsdfType::Dielectric && dot(wo_world, ng) < 0) {
+        ng = -ng;
+        ns = -ns;
+      }
+      if (primary && depth == 0) {
+        primary->surface = true;
+        primary->albedo = bsdf.albedo_estimate();
+        primary->normal = hit.ns;
+        primary->position = hit.p;
+        primary->distance = hit.t;
+        primary->material = hit.material;
+      }
+      if (!is_black(material->emission)) radiance += beta * material->emission;
     }
-    const Vec3f wo_world = -ray.dir;
-    Vec3f ng = hit.ng, ns = hit.ns;
-    if (bsdf.type != BsdfType::Dielectric && dot(wo_world, ng) < 0) {
-      ng = -ng;
-      ns = -ns;
-    }
-    if (primary && depth == 0) {
-      primary->surface = true;
-      primary->albedo = bsdf.albedo_estimate();
-      primary->normal = hit.ns;
-      primary->position = hit.p;
-      primary->distance = hit.t;
-      primary->material = hit.material;
-    }
-    if (!is_black(material.emission)) radiance += beta * material.emission;
 
     const int vertex = depth + 1;
     if (vertex > settings_.max_depth) break;
-    sampler.set_dimension(kCameraDimensions + depth * dimensions_per_vertex_);
+    const int dimension = kCameraDimensions + depth * dimensions_per_depth_;
+    sampler.set_dimension(walk_exit ? dimension + dimensions_per_vertex_ : dimension);
     const Frame frame(ns);
     const Vec3f wo = frame.to_local(wo_world);
     const float wo_ng = dot(wo_world, ng);
+    // Probability that the path continues by sampling `bsdf` (at a skin vertex the
+    // alternative is the walk); it scales the BSDF density in the MIS weights.
+    const float p_bsdf = subsurface ? clampf(fresnel_dielectric(wo.z, bsdf.skin.eta), 0.1f, 0.9f) : 1.0f;
 
     // Next-event estimation: one point on light li, chosen with probability p_choice.
     auto add_direct_light = [&](std::size_t li, float p_choice, const Point2f& u_point) {
@@ -162,9 +196,9 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
       const Vec3f origin = offset_ray_origin(hit.p, ng, wi);
       const float tmax = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : INFINITY;
       ++*rays;
-      if (scene_.occluded(origin, wi, tmax) || other_light_blocks(li, origin, wi, tmax)) return;
+      if (scene_.occluded(origin, wi, tmax, ray.time) || other_light_blocks(li, origin, wi, tmax)) return;
       const float p_light = p_choice * pdf;
-      const float w = settings_.mis ? power_heuristic(p_light, bsdf.pdf(wo, wi_local)) : 1.0f;
+      const float w = settings_.mis ? power_heuristic(p_light, p_bsdf * bsdf.pdf(wo, wi_local)) : 1.0f;
       radiance += beta * f * li_radiance * (w / p_light);
     };
     if (sample_all_lights_) {
@@ -180,18 +214,44 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
       }
     }
 
-    // Continue the path by sampling the BSDF.
-    const float u_lobe = sampler.get_1d();
+    float u_lobe = sampler.get_1d();
     const Point2f u_dir = sampler.get_2d();
+    if (subsurface) {
+      if (u_lobe >= p_bsdf) {
+        // Below the surface: the light not reflected by the layer (1 − F) walks to
+        // where it leaves the skin; that exit is the next vertex at this depth.
+        sampler.set_dimension(dimension + 2 * dimensions_per_vertex_);
+        const float u_seed = sampler.get_1d();
+        const float u_channel = (u_lobe - p_bsdf) / (1.0f - p_bsdf);
+        std::uint32_t bits[3];
+        std::memcpy(&bits[0], &u_seed, 4);
+        std::memcpy(&bits[1], &u_dir.x, 4);
+        std::memcpy(&bits[2], &u_dir.y, 4);
+        const std::uint64_t seed = hash_values(bits[0], bits[1], bits[2], hit.primitive, depth);
+        WalkExit exit;
+        const SubsurfaceMedium medium = skin_medium(bsdf.albedo, material->mean_free_path_m);
+        if (!random_walk(scene_, hit.geometry, hit.p, ng, medium, u_dir, std::min(u_channel, 0.99999f), seed,
+                         &exit, rays, ray.time))
+          break;
+        beta *= exit.weight * ((1.0f - fresnel_dielectric(wo.z, bsdf.skin.eta)) / (1.0f - p_bsdf));
+        hit = exit.hit;
+        walk_exit = true;
+        continue;
+      }
+      u_lobe /= p_bsdf;
+    }
+
+    // Continue the path by sampling the BSDF.
     BsdfSample bs;
     if (!bsdf.sample(wo, u_lobe, u_dir, &bs)) break;
     const Vec3f wi = frame.to_world(bs.wi);
     if ((bs.wi.z * wo.z > 0) != (dot(wi, ng) * wo_ng > 0)) break;
-    beta *= bs.weight;
+    beta *= bs.weight / p_bsdf;
     if (bs.transmission) eta_scale *= sqr(bs.eta);
-    prev_pdf = bs.pdf;
+    prev_pdf = bs.pdf * p_bsdf;
     prev_point = hit.p;
-    ray = Ray{offset_ray_origin(hit.p, ng, wi), wi, INFINITY};
+    ray = Ray{offset_ray_origin(hit.p, ng, wi), wi, INFINITY, ray.time};
+    walk_exit = false;
     if (is_black(beta)) break;
 
     // Russian roulette on the throughput (without the radiance scaling of refraction,
@@ -205,6 +265,7 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
         beta /= 1.0f - q;
       }
     }
+    ++depth;
   }
   return radiance;
 }

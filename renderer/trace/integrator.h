@@ -20,6 +20,10 @@ struct Material {
   std::string name;
   Bsdf bsdf;
   Rgbf emission;  // radiance emitted by the surface, both sides (W·sr⁻¹·m⁻²); no NEE
+  // Skin (bsdf.type == SkinSpecular): the specular layer over a random walk inside the
+  // hit mesh (skin.h) with these mean free paths (metres, per channel).
+  bool subsurface = false;
+  Rgbf mean_free_path_m{1.2e-3f, 0.5e-3f, 0.25e-3f};
 };
 
 struct PathSettings {
@@ -41,7 +45,8 @@ struct PrimaryHit {
 // Sampler dimensions used per scattering vertex when one light is chosen (fixed, so an
 // event always draws the same dimensions): light choice, light point (2), lobe choice,
 // direction (2), roulette. With every light sampled: a light point (2) per emitter, then
-// lobe, direction (2) and roulette.
+// lobe, direction (2) and roulette. A skin vertex uses a second group of the same
+// layout for the walk's exit vertex, then one dimension for the walk's seed.
 constexpr int kDimensionsPerVertex = 7;
 // Up to this many emitters NEE samples every one of them at each vertex (studio scenes:
 // no selection noise between a lit key and an occluded rim); beyond it one is chosen.
@@ -70,6 +75,9 @@ class Integrator {
   std::vector<std::size_t> emitters_;   // indices with power > 0 (lights, then environment)
   bool sample_all_lights_ = false;
   int dimensions_per_vertex_ = kDimensionsPerVertex;
+  // Dimensions per path depth: one vertex group, or with skin in the scene two (the
+  // entry and the walk's exit vertex) plus the walk's seed.
+  int dimensions_per_depth_ = kDimensionsPerVertex;
 };
 
 }  // namespace facefarm

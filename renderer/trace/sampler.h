@@ -40,5 +40,7 @@ class PixelSampler {
 // Dimension budget: the camera uses dims 0..3 (filter 2D, lens 2D); each bounce then
 // draws a fixed number so the same event always gets the same dimension.
 constexpr int kCameraDimensions = 4;
+// The camera sample's shutter time (motion blur): far past any path's dimensions.
+constexpr int kTimeDimension = 1 << 20;
 
 }  // namespace facefarm

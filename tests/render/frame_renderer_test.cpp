@@ -46,7 +46,8 @@ TEST(FrameRenderer, HeadIsLitAndBackgroundIsTheEnvironment) {
   test::maybe_write_preview(img, "head_smoke");
   ASSERT_EQ(img.channels, (std::vector<std::string>{"R", "G", "B", "A"}));
   EXPECT_EQ(img.at(24, 16, 3), 1.0f);
-  EXPECT_GT(img.at(24, 16, 0), 0.1f);
+  // Lit: well above the 0.05 environment (a block mean: skin's walk is noisy at 4 spp).
+  EXPECT_GT(test::channel_mean(img, 0, 21, 13, 27, 19), 0.08);
   EXPECT_EQ(img.at(0, 0, 3), 0.0f);
   for (int c = 0; c < 3; ++c) EXPECT_NEAR(img.at(0, 0, c), 0.05f, 1e-6f);
   EXPECT_EQ(stats.camera_samples, 48u * 32u * 4u);

@@ -1,0 +1,251 @@
+#include "renderer/trace/skin.h"
+
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "renderer/core/rng.h"
+#include "renderer/trace/bsdfs.h"
+
+namespace facefarm {
+
+namespace {
+
+// Gauss-Legendre nodes and weights on [0, 1] (Newton on P_n from the Chebyshev guess).
+struct Quadrature {
+  std::vector<double> x, w;
+};
+Quadrature gauss_legendre_01(int n) {
+  Quadrature q;
+  for (int i = 0; i < n; ++i) {
+    double z = std::cos(M_PI * (i + 0.75) / (n + 0.5)), dp = 1;
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1, p1 = z;
+      for (int k = 2; k <= n; ++k) {
+        const double p2 = ((2 * k - 1) * z * p1 - (k - 1) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+      }
+      dp = n * (z * p1 - p0) / (z * z - 1);
+      const double dz = p1 / dp;
+      z -= dz;
+      if (std::fabs(dz) < 1e-15) break;
+    }
+    q.x.push_back(0.5 * (1 - z));
+    q.w.push_back(1.0 / ((1 - z * z) * dp * dp));  // 2/((1−z²)P'²) halved for [0, 1]
+  }
+  return q;
+}
+
+const Quadrature& quadrature() {
+  static const Quadrature q = gauss_legendre_01(48);
+  return q;
+}
+
+// H(μ) at the quadrature nodes, from the fixed point of
+// 1/H(μ) = √(1−ω) + (ω/2) ∫₀¹ μ' H(μ') / (μ + μ') dμ' (the form that converges for ω → 1).
+std::vector<double> h_function(double omega) {
+  const Quadrature& q = quadrature();
+  const std::size_t n = q.x.size();
+  const double s = std::sqrt(std::max(0.0, 1 - omega));
+  std::vector<double> h(n, 1.0), next(n);
+  for (int it = 0; it < 2000; ++it) {
+    double change = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      double integral = 0;
+      for (std::size_t j = 0; j < n; ++j) integral += q.w[j] * q.x[j] * h[j] / (q.x[i] + q.x[j]);
+      next[i] = 1.0 / (s + 0.5 * omega * integral);
+      change = std::max(change, std::fabs(next[i] - h[i]));
+    }
+    h.swap(next);
+    if (change < 1e-13) break;
+  }
+  return h;
+}
+
+// A over s = √(1−ω) on a uniform grid: smooth in s (A ≈ 1 − 2.31 s near ω = 1).
+constexpr int kInversionTableSize = 257;
+const std::vector<double>& reflectance_table() {
+  static const std::vector<double> table = [] {
+    std::vector<double> t(kInversionTableSize);
+    for (int i = 0; i < kInversionTableSize; ++i) {
+      const double s = static_cast<double>(i) / (kInversionTableSize - 1);
+      t[static_cast<std::size_t>(i)] = halfspace_diffuse_reflectance(1 - s * s);
+    }
+    return t;
+  }();
+  return table;
+}
+
+inline float unit_float(std::uint64_t seed, std::uint64_t i) {
+  return u32_to_unit_float(static_cast<std::uint32_t>(hash_values(seed, i) >> 32));
+}
+
+}  // namespace
+
+double halfspace_diffuse_reflectance(double omega) {
+  if (omega <= 0) return 0;
+  if (omega >= 1) return 1;
+  const Quadrature& q = quadrature();
+  const std::vector<double> h = h_function(omega);
+  double h1 = 0;
+  for (std::size_t i = 0; i < h.size(); ++i) h1 += q.w[i] * q.x[i] * h[i];
+  return 1 - 2 * std::sqrt(1 - omega) * h1;
+}
+
+double h_function_moment0(double omega) {
+  const Quadrature& q = quadrature();
+  const std::vector<double> h = h_function(omega);
+  double h0 = 0;
+  for (std::size_t i = 0; i < h.size(); ++i) h0 += q.w[i] * h[i];
+  return h0;
+}
+
+float single_scattering_albedo(float reflectance) {
+  const std::vector<double>& t = reflectance_table();
+  const double r = std::clamp(static_cast<double>(reflectance), 0.0, 1.0);
+  // t decreases from 1 (s = 0) to 0 (s = 1): find the bracketing cell.
+  int lo = 0, hi = kInversionTableSize - 1;
+  while (hi - lo > 1) {
+    const int mid = (lo + hi) / 2;
+    (t[static_cast<std::size_t>(mid)] > r ? lo : hi) = mid;
+  }
+  const double t0 = t[static_cast<std::size_t>(lo)], t1 = t[static_cast<std::size_t>(hi)];
+  const double f = t0 > t1 ? (t0 - r) / (t0 - t1) : 0;
+  const double s = (lo + std::clamp(f, 0.0, 1.0)) / (kInversionTableSize - 1);
+  return static_cast<float>(1 - s * s);
+}
+
+// --- Specular layer -----------------------------------------------------------------
+
+namespace {
+// Both directions mirrored into the upper hemisphere (two-sided reflector); false when
+// they lie on different sides.
+// ... and their half vector m.
+bool mirror_up(const Vec3f& wo, const Vec3f& wi, Vec3f* o, Vec3f* i, Vec3f* m) {
+  if (wo.z * wi.z <= 0) return false;
+  const float sign = wo.z > 0 ? 1.0f : -1.0f;
+  *o = {wo.x, wo.y, wo.z * sign};
+  *i = {wi.x, wi.y, wi.z * sign};
+  *m = *o + *i;
+  if (length_squared(*m) == 0) return false;
+  *m = normalize(*m);
+  return true;
+}
+}  // namespace
+
+float SkinSpecular::eval(const Vec3f& wo, const Vec3f& wi) const {
+  Vec3f o, i, m;
+  if (!mirror_up(wo, wi, &o, &i, &m)) return 0;
+  const GgxDistribution a{alpha1}, b{alpha2};
+  const float dg = (1 - lobe2_weight) * a.d(m) * a.g(o, i) + lobe2_weight * b.d(m) * b.g(o, i);
+  return fresnel_dielectric(dot(o, m), eta) * dg / (4.0f * o.z);
+}
+
+float SkinSpecular::pdf(const Vec3f& wo, const Vec3f& wi) const {
+  Vec3f o, i, m;
+  if (!mirror_up(wo, wi, &o, &i, &m)) return 0;
+  const GgxDistribution a{alpha1}, b{alpha2};
+  const float pm = (1 - lobe2_weight) * a.visible_pdf(o, m) + lobe2_weight * b.visible_pdf(o, m);
+  return pm / (4.0f * std::fabs(dot(o, m)));
+}
+
+bool SkinSpecular::sample(const Vec3f& wo, float uc, Point2f u, Vec3f* wi, float* pdf_out,
+                          float* weight) const {
+  if (wo.z == 0) return false;
+  const float sign = wo.z > 0 ? 1.0f : -1.0f;
+  const Vec3f o{wo.x, wo.y, wo.z * sign};
+  const GgxDistribution lobe{uc < lobe2_weight ? alpha2 : alpha1};
+  const Vec3f m = lobe.sample_visible(o, u);
+  const Vec3f i = m * (2.0f * dot(o, m)) - o;
+  if (i.z <= 0) return false;
+  *wi = {i.x, i.y, i.z * sign};
+  *pdf_out = pdf(wo, *wi);
+  if (!(*pdf_out > 0)) return false;
+  *weight = eval(wo, *wi) / *pdf_out;
+  return true;
+}
+
+// --- Random walk --------------------------------------------------------------------
+
+SubsurfaceMedium skin_medium(const Rgbf& base, const Rgbf& mean_free_path_m) {
+  SubsurfaceMedium m;
+  for (int c = 0; c < 3; ++c) {
+    m.omega[c] = single_scattering_albedo(base[c]);
+    m.sigma_t[c] = 1.0f / std::max(mean_free_path_m[c], 1e-9f);
+  }
+  return m;
+}
+
+bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, const Vec3f& ng,
+                 const SubsurfaceMedium& medium, Point2f u_entry, float u_channel, std::uint64_t seed,
+                 WalkExit* exit, std::uint64_t* rays, float time) {
+  const Frame inward(-ng);
+  Vec3f dir = inward.to_world(square_to_cosine_hemisphere(u_entry));
+  Vec3f pos = p;
+  // The first flight starts on the surface itself (an offset origin would start every
+  // walk a fixed depth below it, losing a few per cent of the single scattering); it
+  // skips only the entry triangle's own hit, within the float spacing there.
+  float tnear = 4e-6f * std::max({1.0f, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+  const int hero = std::min(2, static_cast<int>(u_channel * 3.0f));
+  // Path contribution f and the density p of the path under each channel's distance
+  // sampling, both up to a common factor (renormalised every step).
+  std::array<double, 3> f{1, 1, 1}, pdf{1, 1, 1};
+  std::uint64_t counter = 0;
+  for (int step = 0; step < kMaxWalkSteps; ++step) {
+    const float u = unit_float(seed, counter++);
+    const float t = -std::log1p(-u) / medium.sigma_t[hero];
+    // Rays end at the sampled distance (short rays are cheap); every fourth runs to the
+    // boundary however far, and missing the mesh then, or meeting it from outside at
+    // any step, means the walk is outside the volume (it left through a hole).
+    SurfaceHit hit;
+    ++*rays;
+    const bool probe = (step & 3) == 3;
+    const bool met = scene.intersect_geometry(Ray{pos, dir, probe ? INFINITY : t, time}, geometry, &hit, tnear);
+    tnear = 0;
+    if (probe && !met) return false;
+    if (met && dot(dir, hit.ng) <= 0) return false;
+    if (met && hit.t <= t) {
+      double mean = 0;
+      for (int c = 0; c < 3; ++c) {
+        const double transmittance = std::exp(-static_cast<double>(medium.sigma_t[c]) * hit.t);
+        f[c] *= transmittance;
+        pdf[c] *= transmittance;
+        mean += pdf[c] / 3;
+      }
+      for (int c = 0; c < 3; ++c) exit->weight[c] = static_cast<float>(f[c] / mean);
+      if (dot(hit.ns, hit.ng) <= 0) hit.ns = hit.ng;
+      exit->hit = hit;
+      exit->steps = step;
+      return is_finite(exit->weight);
+    }
+    // A scattering event at distance t: σs·T for the contribution, σt·T for the density.
+    double mean = 0, largest = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double st = medium.sigma_t[c], transmittance = std::exp(-st * t);
+      f[c] *= medium.omega[c] * st * transmittance;
+      pdf[c] *= st * transmittance;
+    }
+    const double scale = pdf[hero];
+    if (!(scale > 0)) return false;
+    for (int c = 0; c < 3; ++c) {
+      f[c] /= scale;
+      pdf[c] /= scale;
+      mean += pdf[c] / 3;
+    }
+    for (int c = 0; c < 3; ++c) largest = std::max(largest, f[c] / mean);
+    // Russian roulette once every channel's weight is small (unbiased).
+    if (largest < 0.05) {
+      const double survive = largest / 0.05;
+      if (unit_float(seed, counter++) >= survive) return false;
+      for (double& v : f) v /= survive;
+    }
+    pos = pos + dir * t;
+    const Point2f ud{unit_float(seed, counter), unit_float(seed ^ 0x9e3779b97f4a7c15ull, counter)};
+    ++counter;
+    dir = square_to_uniform_sphere(ud);
+  }
+  return false;
+}
+
+}  // namespace facefarm

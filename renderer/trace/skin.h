@@ -1,0 +1,65 @@
+#pragma once
+// Skin: a rough dielectric specular layer of two GGX reflection lobes over a scattering
+// volume, the inside of the closed skin mesh, simulated by a random walk.
+//
+// Subsurface model. The volume is homogeneous with isotropic scattering; its boundary
+// is index-matched (the specular layer's Fresnel is applied once, at entry). Light
+// enters at the shaded point in a cosine-weighted direction about the inward normal, so
+// the total diffuse reflectance of a semi-infinite slab is the spherical albedo of an
+// isotropic half-space, A(ω) = 1 − 2·√(1−ω)·∫₀¹ H(μ) μ dμ (Chandrasekhar's H-function).
+// That relation is inverted exactly (a table of A over √(1−ω), solved once) so a base
+// colour C renders as diffuse colour C: ω = single_scattering_albedo(C).
+// The extinction per channel is 1 / mean free path (σt = 1/ℓ). Each walk samples its
+// free-flight distances with one channel chosen uniformly (hero channel) and weights
+// every channel by the balance heuristic over the whole path's densities, so a channel's
+// weight is bounded by 3·ω^n and the walk never creates energy.
+// Open meshes: a walk ray that meets the mesh from outside, or (every fourth ray runs to
+// the boundary) misses it, means the walk left through a hole (the neck, the mouth): it
+// ends with zero weight there, so a hole only ever loses light.
+#include <cstdint>
+
+#include "renderer/core/math.h"
+#include "renderer/core/sampling.h"
+#include "renderer/trace/embree_scene.h"
+#include "renderer/trace/skin_specular.h"
+
+namespace facefarm {
+
+// --- Albedo inversion --------------------------------------------------------------
+// Total diffuse reflectance of an index-matched isotropic half-space of single-scattering
+// albedo ω ∈ [0, 1], for cosine-weighted (diffuse) incidence.
+double halfspace_diffuse_reflectance(double omega);
+// ∫₀¹ H(μ) dμ of the same H-function (closed form (2/ω)(1 − √(1−ω)); for the test).
+double h_function_moment0(double omega);
+// The ω whose half-space reflectance is `reflectance` (clamped to [0, 1]).
+float single_scattering_albedo(float reflectance);
+
+// --- Random walk --------------------------------------------------------------------
+struct SubsurfaceMedium {
+  Rgbf sigma_t;  // extinction per metre, per channel
+  Rgbf omega;    // single-scattering albedo per channel
+};
+// The medium that renders base colour `base` (reflectances in [0, 1]) with mean free
+// paths `mean_free_path_m` (metres, per channel, > 0).
+SubsurfaceMedium skin_medium(const Rgbf& base, const Rgbf& mean_free_path_m);
+
+struct WalkExit {
+  SurfaceHit hit;  // where the walk leaves the mesh; ng and ns outward
+  Rgbf weight;     // per-channel throughput of the walk (expected value ≤ reflectance)
+  int steps = 0;   // scattering events
+};
+
+// Longest walk (scattering events) before it is abandoned with zero weight.
+constexpr int kMaxWalkSteps = 65536;
+
+// A walk from surface point `p` (outward geometric normal `ng`) into the mesh of Embree
+// geometry `geometry`, only that geometry bounding the volume. u_entry: the 2D sample of
+// the cosine-weighted entry direction; u_channel ∈ [0, 1): the hero channel; seed: the
+// stream of the remaining random numbers. False when the walk ends inside (absorbed,
+// abandoned) or leaves through a hole. *rays counts the rays traced; time: the
+// shutter time of the path (motion blur), the mesh as it is then.
+bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, const Vec3f& ng,
+                 const SubsurfaceMedium& medium, Point2f u_entry, float u_channel, std::uint64_t seed,
+                 WalkExit* exit, std::uint64_t* rays, float time = 0);
+
+}  // namespace facefarm

@@ -1,0 +1,211 @@
+// Skin tests: the albedo inversion against the H-function's closed-form moment, the
+// random walk's total diffuse reflectance of a thick slab against the requested base
+// colour (2 % for 0.1–0.95), energy bounds (thin and open slabs, the weight bound), and
+// chi-square of the two-lobe specular layer.
+#include <gtest/gtest.h>
+
+#include "chi2_util.h"
+#include "renderer/trace/bsdfs.h"
+#include "renderer/trace/embree_scene.h"
+#include "renderer/trace/skin.h"
+
+namespace facefarm {
+namespace {
+
+// Axis-aligned box [lo, hi] as one mesh, faces outward (CCW from outside), flat normals;
+// `skip_bottom` leaves the z = lo.z face out (an open mesh).
+anim::FrameGeometry box(const Vec3f& lo, const Vec3f& hi, bool skip_bottom = false) {
+  anim::FrameMesh m;
+  m.name = "slab";
+  m.deforming = false;
+  auto quad = [&](Vec3f a, Vec3f b, Vec3f c, Vec3f d) {  // CCW seen from outside
+    const Vec3f n = normalize(cross(b - a, c - a));
+    const auto base = static_cast<std::uint32_t>(m.positions.size() / 3);
+    for (const Vec3f& p : {a, b, c, d}) {
+      m.positions.insert(m.positions.end(), {p.x, p.y, p.z});
+      m.normals.insert(m.normals.end(), {n.x, n.y, n.z});
+    }
+    m.triangles.insert(m.triangles.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+    m.parts.insert(m.parts.end(), 2, anim::SurfacePart::Skin);
+  };
+  const float x0 = lo.x, y0 = lo.y, z0 = lo.z, x1 = hi.x, y1 = hi.y, z1 = hi.z;
+  quad({x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1});                   // top +z
+  if (!skip_bottom) quad({x0, y0, z0}, {x0, y1, z0}, {x1, y1, z0}, {x1, y0, z0});  // bottom
+  quad({x0, y0, z0}, {x1, y0, z0}, {x1, y0, z1}, {x0, y0, z1});                   // -y
+  quad({x1, y1, z0}, {x0, y1, z0}, {x0, y1, z1}, {x1, y1, z1});                   // +y
+  quad({x0, y1, z0}, {x0, y0, z0}, {x0, y0, z1}, {x0, y1, z1});                   // -x
+  quad({x1, y0, z0}, {x1, y1, z0}, {x1, y1, z1}, {x1, y0, z1});                   // +x
+  anim::FrameGeometry g;
+  g.meshes.push_back(std::move(m));
+  return g;
+}
+
+struct WalkStats {
+  Rgbf mean, sigma;   // per channel: mean exit weight and its standard error
+  float max_weight = 0;
+};
+
+// n walks entering at the origin of the top face (z = 0, normal +Z).
+WalkStats run_walks(const EmbreeScene& scene, const SubsurfaceMedium& medium, int n, std::uint64_t key) {
+  double sum[3] = {}, sum2[3] = {};
+  WalkStats s;
+  std::uint64_t rays = 0;
+  for (int i = 0; i < n; ++i) {
+    WalkExit exit;
+    const Point2f u = test::hashed_pair(key, static_cast<std::uint64_t>(i));
+    const float uc = test::hashed_float(key + 1, static_cast<std::uint64_t>(i));
+    if (!random_walk(scene, 0, {0, 0, 0}, {0, 0, 1}, medium, u, uc, hash_values(key, i), &exit, &rays)) continue;
+    for (int c = 0; c < 3; ++c) {
+      sum[c] += exit.weight[c];
+      sum2[c] += double(exit.weight[c]) * exit.weight[c];
+      s.max_weight = std::max(s.max_weight, exit.weight[c]);
+    }
+  }
+  for (int c = 0; c < 3; ++c) {
+    s.mean[c] = static_cast<float>(sum[c] / n);
+    s.sigma[c] = static_cast<float>(std::sqrt(std::max(0.0, sum2[c] / n - sqr(s.mean[c])) / n));
+  }
+  return s;
+}
+
+EmbreeScene& scene_of(const anim::FrameGeometry& g, EmbreeScene& scene) {
+  scene.set_geometry(g, [](const anim::FrameMesh&, anim::SurfacePart) { return 0; });
+  return scene;
+}
+
+TEST(SkinAlbedo, HFunctionMatchesClosedFormMoment) {
+  for (double omega : {0.1, 0.5, 0.9, 0.99, 0.9999}) {
+    const double closed = 2 / omega * (1 - std::sqrt(1 - omega));
+    EXPECT_NEAR(h_function_moment0(omega), closed, 1e-6 * closed) << "omega " << omega;
+  }
+  EXPECT_EQ(halfspace_diffuse_reflectance(0.0), 0.0);
+  EXPECT_EQ(halfspace_diffuse_reflectance(1.0), 1.0);
+}
+
+TEST(SkinAlbedo, InversionRoundTrips) {
+  float previous = -1;
+  for (float r = 0.0f; r <= 1.0f; r += 0.05f) {
+    const float omega = single_scattering_albedo(r);
+    EXPECT_NEAR(halfspace_diffuse_reflectance(omega), r, 2e-4) << r;
+    EXPECT_GT(omega, previous);  // monotonic
+    previous = omega;
+  }
+}
+
+// A slab 1000 mean free paths thick and 2000 wide: semi-infinite for the walk.
+TEST(SkinWalk, ThickSlabReflectanceMatchesBaseColour) {
+  EmbreeScene scene;
+  scene_of(box({-1, -1, -1}, {1, 1, 0}), scene);
+  for (float albedo : {0.1f, 0.2f, 0.35f, 0.5f, 0.65f, 0.8f, 0.9f, 0.95f}) {
+    // Walks enough that 4σ stays within the 2 % tolerance (checked below).
+    const int n = std::min(150000, static_cast<int>(12000 + 24000 * (1 - albedo) / albedo));
+    const SubsurfaceMedium medium = skin_medium(Rgbf(albedo), Rgbf(1e-3f));
+    const WalkStats s = run_walks(scene, medium, n, 100 + static_cast<std::uint64_t>(albedo * 100));
+    EXPECT_LT(4 * s.sigma.x, 0.02f * albedo) << "too few walks to test " << albedo;
+    EXPECT_NEAR(s.mean.x, albedo, 0.02f * albedo) << "n " << n << " sigma " << s.sigma.x;
+    EXPECT_LE(s.max_weight, 1.0f + 1e-5f);  // one channel: the weight is the product of ω
+  }
+}
+
+// Skin-like colour and mean free paths: channels sampled by a hero channel with the
+// balance heuristic still each match their base colour.
+TEST(SkinWalk, ChromaticMediumMatchesEveryChannel) {
+  EmbreeScene scene;
+  scene_of(box({-1, -1, -1}, {1, 1, 0}), scene);
+  const Rgbf base{0.62f, 0.43f, 0.34f};
+  const SubsurfaceMedium medium = skin_medium(base, Rgbf{1.2e-3f, 0.5e-3f, 0.25e-3f});
+  const WalkStats s = run_walks(scene, medium, 80000, 7);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_LT(4 * s.sigma[c], 0.02f * base[c]) << c;
+    EXPECT_NEAR(s.mean[c], base[c], 0.02f * base[c]) << "channel " << c << " sigma " << s.sigma[c];
+  }
+  EXPECT_LE(s.max_weight, 3.0f + 1e-4f);  // the balance heuristic's bound
+}
+
+// Energy never exceeds 1: a non-absorbing medium returns at most all of it; a thin
+// slab (2 mean free paths) reflects and transmits at most all of it; a slab open at the
+// bottom (walks leave through the hole) reflects no more than the closed thick one.
+TEST(SkinWalk, EnergyNeverExceedsOne) {
+  EmbreeScene thick;
+  scene_of(box({-1, -1, -1}, {1, 1, 0}), thick);
+  const WalkStats white = run_walks(thick, skin_medium(Rgbf(1.0f), Rgbf(1e-3f)), 3000, 11);
+  EXPECT_LE(white.mean.x, 1.0f + 4 * white.sigma.x);
+  EXPECT_GT(white.mean.x, 0.97f);  // only walks longer than kMaxWalkSteps are lost
+
+  EmbreeScene thin;
+  scene_of(box({-1, -1, -2e-3f}, {1, 1, 0}), thin);
+  const WalkStats t = run_walks(thin, skin_medium(Rgbf(1.0f), Rgbf(1e-3f)), 20000, 12);
+  EXPECT_LE(t.mean.x, 1.0f + 4 * t.sigma.x);
+  EXPECT_GT(t.mean.x, 0.9f);  // reflected plus transmitted: nothing is absorbed
+
+  EmbreeScene open, closed;
+  scene_of(box({-1, -1, -2e-3f}, {1, 1, 0}, true), open);
+  scene_of(box({-1, -1, -2e-3f}, {1, 1, 0}), closed);
+  const SubsurfaceMedium medium = skin_medium(Rgbf(0.9f), Rgbf(1e-3f));
+  const WalkStats o = run_walks(open, medium, 20000, 13);
+  const WalkStats c = run_walks(closed, medium, 20000, 14);
+  const WalkStats semi = run_walks(thick, medium, 20000, 15);
+  EXPECT_LE(o.mean.x, semi.mean.x + 4 * (o.sigma.x + semi.sigma.x));
+  EXPECT_LT(o.mean.x, 0.9f * c.mean.x);  // walks through the hole are lost, not reflected
+}
+
+std::vector<SkinSpecular> test_layers() {
+  SkinSpecular a;  // defaults: skin roughness 0.45
+  SkinSpecular b;
+  b.alpha1 = 0.02f;
+  b.alpha2 = 0.3f;
+  b.lobe2_weight = 0.4f;
+  b.eta = 1.33f;
+  return {a, b};
+}
+
+TEST(SkinSpecularLayer, SamplingMatchesPdfChiSquare) {
+  const std::uint64_t n = 400000;
+  for (const SkinSpecular& layer : test_layers()) {
+    Bsdf bsdf;
+    bsdf.type = BsdfType::SkinSpecular;
+    bsdf.skin = layer;
+    for (float cos_o : {0.95f, 0.5f, 0.15f, -0.7f}) {
+      const float s = std::sqrt(1 - cos_o * cos_o);
+      const Vec3f wo{s * std::cos(1.1f), s * std::sin(1.1f), cos_o};
+      const auto r = test::chi2_sphere_test(
+          [&](std::uint64_t i, Vec3f* d) {
+            BsdfSample bs;
+            if (!bsdf.sample(wo, test::hashed_float(3, i), test::hashed_pair(3, i), &bs)) return false;
+            *d = bs.wi;
+            return true;
+          },
+          [&](const Vec3f& wi) { return bsdf.pdf(wo, wi); }, n);
+      EXPECT_GT(r.p_value, 1e-4) << "alpha1 " << layer.alpha1 << " wo.z " << cos_o << ": " << r.describe();
+      EXPECT_NEAR(r.observed_total, r.expected_total, 4 * std::sqrt(double(n)) + 0.005 * n);
+    }
+  }
+}
+
+// The layer's directional albedo stays below 1 and near the Fresnel reflectance (it is
+// a dielectric coat: a few per cent at normal incidence); weight = eval / pdf.
+TEST(SkinSpecularLayer, EnergyAndWeights) {
+  for (const SkinSpecular& layer : test_layers()) {
+    for (float cos_o : {1.0f, 0.5f, 0.1f}) {
+      const Vec3f wo{std::sqrt(1 - cos_o * cos_o), 0, cos_o};
+      double sum = 0;
+      const int n = 200000;
+      for (int i = 0; i < n; ++i) {
+        Vec3f wi;
+        float pdf, w;
+        if (!layer.sample(wo, test::hashed_float(5, i), test::hashed_pair(5, i), &wi, &pdf, &w)) continue;
+        sum += w;
+        if (i % 1000 == 0) {
+          EXPECT_NEAR(w, layer.eval(wo, wi) / layer.pdf(wo, wi), 1e-4f * w);
+        }
+      }
+      EXPECT_LT(sum / n, 1.0);
+      if (cos_o == 1.0f) {
+        EXPECT_NEAR(sum / n, fresnel_dielectric(1.0f, layer.eta), 0.01);
+      }
+    }
+  }
+}
+
+}  // namespace
+}  // namespace facefarm
