@@ -290,6 +290,12 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
   probe.ray.tfar = std::nextafter(tie.t, INFINITY);
   probe.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rtcIntersect1(scene_, &tie.context, &probe);
+  if (only != RTC_INVALID_GEOMETRY_ID && tie.geometry != only) {
+    tie.geometry = rh.hit.geomID;  // a tie on another geometry: keep the one asked for
+    tie.primitive = rh.hit.primID;
+    tie.u = rh.hit.u;
+    tie.v = rh.hit.v;
+  }
   rh.hit.geomID = tie.geometry;
   rh.hit.primID = tie.primitive;
   rh.hit.u = tie.u;
