@@ -11,6 +11,9 @@
 
 #include "anim/import/mesh_io.h"
 
+#include <cmath>
+#include <fmt/format.h>
+
 // The one translation unit with tinygltf's implementation. Images are never needed
 // (only geometry is imported), so stb is left out: Debian ships no stb headers.
 #define TINYGLTF_IMPLEMENTATION

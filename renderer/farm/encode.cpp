@@ -21,8 +21,8 @@ namespace facefarm {
 
 namespace fs = std::filesystem;
 
-DisplayFrame display_frame(const Image& linear, double exposure_stops) {
-  const Image display = tone_map_to_display(linear, {exposure_stops, false});
+DisplayFrame display_frame(const Image& linear, const ToneMapping& tone) {
+  const Image display = tone_map_to_display(linear, tone);
   DisplayFrame f{display.width, display.height, {}};
   f.rgb.resize(static_cast<std::size_t>(f.width) * f.height * 3);
   for (int y = 0; y < f.height; ++y)
@@ -61,8 +61,8 @@ Image read_exr(const fs::path& exr, double* fps) {
   return img;
 }
 
-DisplayFrame read_display_frame(const fs::path& exr, double exposure_stops) {
-  return display_frame(read_exr(exr), exposure_stops);
+DisplayFrame read_display_frame(const fs::path& exr, const ToneMapping& tone) {
+  return display_frame(read_exr(exr), tone);
 }
 
 fs::path ffmpeg_executable() {
@@ -196,7 +196,10 @@ std::vector<fs::path> encode_shot(const fs::path& shot_dir, const EncodeOptions&
     read_exr(frames.front().exr, &fps);
     if (!(fps > 0)) fps = 24;
   }
-  const double exposure = options.exposure.value_or(manifest_preview_exposure(read_manifest(shot_dir)).value_or(0.0));
+  // The shot's own preview look (exposure and curve from its manifest), unless overridden.
+  const ShotManifest manifest = read_manifest(shot_dir);
+  ToneMapping tone{options.exposure.value_or(manifest_preview_exposure(manifest).value_or(0.0)), ToneCurve::Filmic};
+  if (const auto name = manifest_tone_map(manifest)) parse_tone_curve(*name, &tone.curve);
   VideoOptions v;
   v.fps = fps;
   const fs::path canonical = fs::weakly_canonical(shot_dir);
@@ -204,7 +207,7 @@ std::vector<fs::path> encode_shot(const fs::path& shot_dir, const EncodeOptions&
   v.lossless = options.lossless;
   v.preview = options.preview;
   return write_video(static_cast<int>(frames.size()),
-                     [&](int i) { return read_display_frame(frames[i].exr, exposure); }, v);
+                     [&](int i) { return read_display_frame(frames[i].exr, tone); }, v);
 }
 
 }  // namespace facefarm

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "renderer/core/image.h"
+#include "renderer/io/preview.h"
 
 namespace facefarm {
 
@@ -22,9 +23,9 @@ struct DisplayFrame {
 };
 
 // A linear render tone-mapped with the PNG preview's curve (renderer/io/preview.h).
-DisplayFrame display_frame(const Image& linear, double exposure_stops);
+DisplayFrame display_frame(const Image& linear, const ToneMapping& tone);
 // Reads an EXR (R, G, B) and tone-maps it. Throws std::runtime_error.
-DisplayFrame read_display_frame(const std::filesystem::path& exr, double exposure_stops);
+DisplayFrame read_display_frame(const std::filesystem::path& exr, const ToneMapping& tone);
 // Reads a linear EXR's RGB(A) channels; fps is set from facefarm:fps metadata (0 if absent).
 Image read_exr(const std::filesystem::path& exr, double* fps = nullptr);
 

@@ -51,6 +51,16 @@ ShotManifest read_manifest(const std::filesystem::path& shot_dir) {
   return m;
 }
 
+std::optional<std::string> manifest_tone_map(const ShotManifest& m) {
+  if (m.resolved_scene.empty()) return std::nullopt;
+  try {
+    const toml::table doc = toml::parse(m.resolved_scene);
+    if (auto v = doc["output"]["tone_map"].value<std::string>()) return *v;
+  } catch (const toml::parse_error&) {
+  }
+  return std::nullopt;
+}
+
 std::optional<double> manifest_preview_exposure(const ShotManifest& m) {
   if (m.resolved_scene.empty()) return std::nullopt;
   try {

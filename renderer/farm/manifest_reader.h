@@ -27,5 +27,7 @@ ShotManifest read_manifest(const std::filesystem::path& shot_dir);
 
 // output.preview_exposure of the manifest's resolved scene (stops), if it says.
 std::optional<double> manifest_preview_exposure(const ShotManifest& m);
+// The shot's output.tone_map ("filmic" | "srgb"), when its resolved scene says.
+std::optional<std::string> manifest_tone_map(const ShotManifest& m);
 
 }  // namespace facefarm

@@ -63,8 +63,8 @@ void finish_shot(const JobShot& s, const std::vector<ShotFrame>& frames) {
   VideoOptions v;
   v.fps = s.scene.animation.fps;
   v.mp4 = dir / (s.name + ".mp4");
-  const double exposure = s.scene.output.preview_exposure;
-  write_video(static_cast<int>(frames.size()), [&](int i) { return read_display_frame(frames[i].exr, exposure); }, v);
+  const ToneMapping tone = preview_tone_mapping(s.scene.output);
+  write_video(static_cast<int>(frames.size()), [&](int i) { return read_display_frame(frames[i].exr, tone); }, v);
   std::printf("wrote %s (%zu frames)\n", v.mp4.string().c_str(), frames.size());
   if (!fs::exists(dir / "trajectory.png") || !fs::exists(dir / "trajectory.csv")) {
     const auto r = export_job_trajectories(anim::Timeline(s.scene.animation), dir, s.name);
@@ -103,7 +103,7 @@ GridImages grid_cells(const ShotJob& job, const SheetLayout& layout, bool sheet,
   std::vector<std::pair<std::size_t, std::size_t>> image_of_cell;  // cell, image
   g.cells.assign(n, SheetCell{});
   if (with_neutral && !frames.empty() && !frames[0].empty()) {
-    g.images.push_back(read_display_frame(frames[0].front().exr, job.shots[0].scene.output.preview_exposure));
+    g.images.push_back(read_display_frame(frames[0].front().exr, preview_tone_mapping(job.shots[0].scene.output)));
     image_of_cell.emplace_back(0, g.images.size() - 1);
     g.cells[0].label = "neutral";
   }
@@ -113,7 +113,7 @@ GridImages grid_cells(const ShotJob& job, const SheetLayout& layout, bool sheet,
     if (cell >= n) continue;
     g.cells[cell].label = s.label;
     if (const ShotFrame* f = pick(i)) {
-      g.images.push_back(read_display_frame(f->exr, s.scene.output.preview_exposure));
+      g.images.push_back(read_display_frame(f->exr, preview_tone_mapping(s.scene.output)));
       image_of_cell.emplace_back(cell, g.images.size() - 1);
     }
   }
