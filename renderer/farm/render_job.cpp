@@ -3,19 +3,23 @@
 #include <chrono>
 #include <cmath>
 
+#include <unistd.h>
+
 #include <fmt/format.h>
 
 #include "anim/rig/face_pipeline.h"
 #include "anim/model/timeline.h"
 #include "renderer/core/progress.h"
+#include "renderer/farm/manifest.h"
 #include "renderer/farm/trajectory_export.h"
+#include "renderer/farm/worker_identity.h"
 #include "renderer/io/exr_writer.h"
 #include "renderer/io/preview.h"
 #include "renderer/trace/frame_renderer.h"
 
 namespace facefarm {
 
-std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& options) {
+std::vector<int> shot_frames(const SceneSpec& scene, const RenderJobOptions& options) {
   std::vector<int> frames;
   if (!options.frames.empty()) {
     frames = parse_frame_range(options.frames, "--frames");
@@ -28,13 +32,21 @@ std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& opti
     const int last = last_timeline_frame(duration, scene.animation.fps);
     for (int f = 0; f <= last; ++f) frames.push_back(f);
   }
+  return frames;
+}
+
+std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& options) {
+  std::vector<int> frames = shot_frames(scene, options);
   if (!options.chunk.empty()) frames = frames_of_chunk(frames, parse_chunk(options.chunk));
   return frames;
 }
 
+std::filesystem::path shot_dir(const SceneSpec& scene) {
+  return scene.output.directory / scene.output.shot;
+}
+
 std::filesystem::path frame_path(const SceneSpec& scene, int frame) {
-  return scene.output.directory / scene.output.shot /
-         fmt::format("{}.{:04}.exr", scene.output.name, frame);
+  return shot_dir(scene) / fmt::format("{}.{:04}.exr", scene.output.name, frame);
 }
 
 namespace {
@@ -50,6 +62,78 @@ void export_trajectories_if_wanted(const SceneSpec& scene, const RenderJobOption
   if (only_if_missing && std::filesystem::exists(dir / "trajectory.csv")) return;
   const auto result = export_job_trajectories(face.timeline(), dir, scene.output.shot);
   if (!result.warning.empty()) std::fprintf(stderr, "facefarm: warning: %s\n", result.warning.c_str());
+}
+
+// The manifest header of this job: everything needed to render any of its frames again.
+Manifest manifest_header(const SceneSpec& scene, const RenderJobOptions& options,
+                         const anim::FacePipeline& face) {
+  Manifest m;
+  m.facefarm_version = FACEFARM_VERSION;
+  m.command_line = options.command_line;
+  m.scene_file = scene.source_file.string();
+  m.scene_hash = scene.source_hash;
+  m.tables_hash = face.tables_hash();
+  m.seed = scene.render.seed;
+  m.spp = scene.render.spp;
+  m.width = scene.render.width;
+  m.height = scene.render.height;
+  m.host = this_host();
+  m.resolved_scene = scene.resolved_toml;
+  m.head_file_hash = scene.face.source == "builtin" ? "builtin" : hash_file(scene.face.mesh_path);
+  m.shot_frames = shot_frames(scene, options);
+  return m;
+}
+
+ManifestFrame frame_record(const SceneSpec& scene, const std::string& status) {
+  ManifestFrame r;
+  r.status = status;
+  r.spp = scene.render.spp;
+  r.host = this_host();
+  r.pid = ::getpid();
+  r.started_at = utc_now();
+  r.scene_hash = scene.source_hash;
+  return r;
+}
+
+// Poses, renders and writes one frame (preview PNG, then the EXR atomically).
+RenderStats render_and_write_frame(const SceneSpec& scene, const RenderJobOptions& options,
+                                   anim::FacePipeline& face, FrameRenderer& renderer, int f,
+                                   ProgressReporter& progress) {
+  const double t = f / scene.animation.fps;
+  renderer.set_geometry(face.geometry_at(t));
+  RenderStats stats;
+  Image image = renderer.render(f, [&](int done, int total) { progress.tiles(done, total); }, &stats);
+
+  const anim::TimelineSample s = face.sample(t);
+  ExrOptions exr;
+  exr.compression = scene.output.compression;
+  exr.metadata = {
+      {"facefarm:version", FACEFARM_VERSION},
+      {"facefarm:scene", scene.source_file.string()},
+      {"facefarm:scene_hash", scene.source_hash},
+      {"facefarm:tables_hash", face.tables_hash()},
+      {"facefarm:frame", std::to_string(f)},
+      {"facefarm:time", fmt::format("{:.6f}", t)},
+      {"facefarm:fps", fmt::format("{}", scene.animation.fps)},
+      {"facefarm:segment", std::to_string(s.segment)},
+      {"facefarm:from_state", s.from_state},
+      {"facefarm:to_state", s.to_state},
+      {"facefarm:segment_t", fmt::format("{:.6f}", s.t)},
+      {"facefarm:alpha", fmt::format("{}", s.alpha)},
+      {"facefarm:seed", std::to_string(scene.render.seed)},
+      {"facefarm:spp", std::to_string(scene.render.spp)},
+      {"facefarm:nonfinite_samples", std::to_string(stats.nonfinite_samples)},
+      {"facefarm:render_seconds", fmt::format("{:.3f}", stats.seconds)},
+      {"facefarm:command_line", options.command_line},
+  };
+  // The preview goes first: the EXR is the mark of a finished frame that resume trusts.
+  if (scene.output.preview) {
+    std::filesystem::path png = frame_path(scene, f);
+    png.replace_extension(".png");
+    write_png_preview(png, image, {scene.output.preview_exposure, false});
+  }
+  write_exr_atomic(frame_path(scene, f), image, exr);
+  return stats;
 }
 
 }  // namespace
@@ -68,56 +152,43 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
     else
       todo.push_back(f);
   }
+  const std::filesystem::path dir = shot_dir(scene);
+  const Manifest header = manifest_header(scene, options, face);
   if (todo.empty()) {
+    // A finished shot rendered before manifests existed gets one now.
+    if (std::filesystem::is_directory(dir) && !std::filesystem::exists(manifest_path(dir)))
+      update_manifest(dir, header, {});
     export_trajectories_if_wanted(scene, options, face, /*only_if_missing=*/true);
     return 0;
   }
 
-  const std::filesystem::path dir = scene.output.directory / scene.output.shot;
   std::filesystem::create_directories(dir);
   remove_stale_temporaries(dir, scene.output.name);
+  update_manifest(dir, header, {});
 
   ProgressReporter render_progress(static_cast<int>(todo.size()));
   for (std::size_t i = 0; i < todo.size(); ++i) {
     const int f = todo[i];
-    const double t = f / scene.animation.fps;
     render_progress.begin_frame(static_cast<int>(i + 1), f);
     const auto start = std::chrono::steady_clock::now();
+    ManifestFrame record = frame_record(scene, "rendering");
+    update_manifest(dir, header, {{f, record}});
 
-    renderer.set_geometry(face.geometry_at(t));
     RenderStats stats;
-    Image image = renderer.render(
-        f, [&](int done, int total) { render_progress.tiles(done, total); }, &stats);
-
-    const anim::TimelineSample s = face.sample(t);
-    ExrOptions exr;
-    exr.compression = scene.output.compression;
-    exr.metadata = {
-        {"facefarm:version", FACEFARM_VERSION},
-        {"facefarm:scene", scene.source_file.string()},
-        {"facefarm:scene_hash", scene.source_hash},
-        {"facefarm:tables_hash", face.tables_hash()},
-        {"facefarm:frame", std::to_string(f)},
-        {"facefarm:time", fmt::format("{:.6f}", t)},
-        {"facefarm:fps", fmt::format("{}", scene.animation.fps)},
-        {"facefarm:segment", std::to_string(s.segment)},
-        {"facefarm:from_state", s.from_state},
-        {"facefarm:to_state", s.to_state},
-        {"facefarm:segment_t", fmt::format("{:.6f}", s.t)},
-        {"facefarm:alpha", fmt::format("{}", s.alpha)},
-        {"facefarm:seed", std::to_string(scene.render.seed)},
-        {"facefarm:spp", std::to_string(scene.render.spp)},
-        {"facefarm:nonfinite_samples", std::to_string(stats.nonfinite_samples)},
-        {"facefarm:render_seconds", fmt::format("{:.3f}", stats.seconds)},
-        {"facefarm:command_line", options.command_line},
-    };
-    // The preview goes first: the EXR is the mark of a finished frame that resume trusts.
-    if (scene.output.preview) {
-      std::filesystem::path png = frame_path(scene, f);
-      png.replace_extension(".png");
-      write_png_preview(png, image, {scene.output.preview_exposure, false});
+    try {
+      stats = render_and_write_frame(scene, options, face, renderer, f, render_progress);
+    } catch (const std::exception& e) {
+      // The manifest says which frame broke and why; the job stops (exit 1).
+      record.status = "failed";
+      record.finished_at = utc_now();
+      record.error = e.what();
+      update_manifest(dir, header, {{f, record}});
+      throw;
     }
-    write_exr_atomic(frame_path(scene, f), image, exr);
+    record.status = "done";
+    record.render_seconds = stats.seconds;
+    record.finished_at = utc_now();
+    update_manifest(dir, header, {{f, record}});
 
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     render_progress.end_frame(secs, frame_path(scene, f).string());

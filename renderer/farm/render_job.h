@@ -18,8 +18,13 @@ struct RenderJobOptions {
   bool export_trajectories = true;  // trajectory CSVs and plots next to the frames
 };
 
+// The frames the shot is meant to have (--frames, output.frames or the whole timeline),
+// before --chunk: what `facefarm status` checks a shot against.
+std::vector<int> shot_frames(const SceneSpec& scene, const RenderJobOptions& options);
 // The frames a job covers (after --frames and --chunk).
 std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& options);
+// output/<shot>
+std::filesystem::path shot_dir(const SceneSpec& scene);
 // output/<shot>/<name>.<frame:04>.exr
 std::filesystem::path frame_path(const SceneSpec& scene, int frame);
 

@@ -15,6 +15,8 @@
 #include <sstream>
 #include <thread>
 
+#include "renderer/farm/manifest.h"
+
 extern char** environ;
 
 namespace {
@@ -193,6 +195,23 @@ TEST_F(Cli, TinyRenderWritesSequenceWithMetadataAndResumes) {
   // The shot's bone trajectories and their plot lie next to the frames.
   EXPECT_TRUE(fs::exists(dir_ / "out" / "tiny" / "trajectory.csv"));
   EXPECT_TRUE(fs::exists(dir_ / "out" / "tiny" / "trajectory.png"));
+  // manifest.json: the resolved scene, its hash, and every frame done by this process.
+  const facefarm::Manifest m = facefarm::read_manifest(dir_ / "out" / "tiny" / "manifest.json");
+  EXPECT_EQ(m.scene_hash, spec.get_string_attribute("facefarm:scene_hash"));
+  EXPECT_EQ(m.head_file_hash, "builtin");
+  EXPECT_EQ(m.spp, 2);
+  EXPECT_EQ(m.width, 32);
+  EXPECT_NE(m.resolved_scene.find("shot = 'tiny'"), std::string::npos) << m.resolved_scene;
+  EXPECT_EQ(m.shot_frames, (std::vector<int>{0, 1, 2, 3, 4}));
+  ASSERT_EQ(m.frames.size(), 5u);
+  for (const auto& [f, rec] : m.frames) {
+    EXPECT_EQ(rec.status, "done") << f;
+    EXPECT_GT(rec.render_seconds, 0) << f;
+    EXPECT_EQ(rec.spp, 2);
+    EXPECT_FALSE(rec.host.empty());
+    EXPECT_GT(rec.pid, 0);
+    EXPECT_EQ(rec.finished_at.size(), 20u) << rec.finished_at;  // 2026-12-15T04:00:00Z
+  }
 
   // The second run is a no-op: nothing is rewritten.
   const auto before = fs::last_write_time(frame(2));
@@ -256,7 +275,8 @@ TEST_F(Cli, KilledRenderLeavesNoPartialFrame) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   int exr = 0, png = 0, other = 0;
   for (const auto& e : fs::directory_iterator(dir_ / "out" / "tiny")) {
-    if (e.path().filename().string().rfind("trajectory", 0) == 0) continue;
+    const std::string name = e.path().filename().string();
+    if (name.rfind("trajectory", 0) == 0 || name == "manifest.json" || name == ".facefarm.lock") continue;
     (e.path().extension() == ".exr" ? exr : e.path().extension() == ".png" ? png : other)++;
   }
   EXPECT_EQ(exr, 5);

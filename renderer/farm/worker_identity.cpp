@@ -1,0 +1,50 @@
+#include "renderer/farm/worker_identity.h"
+
+#include <cerrno>
+#include <csignal>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+namespace facefarm {
+
+std::string this_host() {
+  char name[256] = {};
+  if (::gethostname(name, sizeof name - 1) != 0 || name[0] == 0) return "unknown-host";
+  std::string host(name);
+  return host.substr(0, host.find('.'));
+}
+
+std::uint64_t process_start_ticks(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // "pid (comm) state ..." where comm may hold spaces and parentheses: skip past the last ')'.
+  const auto close = text.rfind(')');
+  if (close == std::string::npos) return 0;
+  std::istringstream fields(text.substr(close + 1));
+  std::string field;
+  // After ')': field 3 (state) is the first; starttime is field 22.
+  for (int i = 3; i < 22 && fields >> field; ++i) {}
+  std::uint64_t ticks = 0;
+  fields >> ticks;
+  return ticks;
+}
+
+bool local_process_alive(pid_t pid, std::uint64_t start_ticks) {
+  if (pid <= 0) return false;
+  if (::kill(pid, 0) != 0 && errno != EPERM) return false;
+  return start_ticks == 0 || process_start_ticks(pid) == start_ticks;
+}
+
+std::string utc_timestamp(std::time_t t) {
+  std::tm tm{};
+  ::gmtime_r(&t, &tm);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  return text;
+}
+
+std::string utc_now() { return utc_timestamp(std::time(nullptr)); }
+
+}  // namespace facefarm
