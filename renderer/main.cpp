@@ -1,5 +1,6 @@
 // facefarm command line: parse into one Options struct, validate, dispatch.
 // Exit codes: 0 success, 2 bad input (one line on stderr, nothing written), 1 failure.
+#include <algorithm>
 #include <iostream>
 #include <sstream>
 #include <string>
@@ -14,6 +15,8 @@
 
 #include "renderer/farm/render_job.h"
 #include "renderer/farm/scene_info.h"
+#include "renderer/farm/slurm.h"
+#include "renderer/farm/status.h"
 #include "renderer/farm/trajectory_export.h"
 #include "renderer/scene/scene_parser.h"
 
@@ -27,6 +30,12 @@ struct Options {
   // Shorthands, turned into --set overrides so they are validated like scene keys.
   std::string out_dir, resolution;
   int spp = 0, threads = -1;
+  double claim_timeout = 0;
+  // status: the shot or job folder.
+  std::string job_dir;
+  // submit: the command the array tasks run, and the Slurm settings.
+  facefarm::SlurmSubmission slurm;
+  bool slurm_flag = false;
   // trajectory: which bones, where, how many samples (0 = one per frame).
   facefarm::TrajectorySelection trajectory_bones;
   std::string csv;
@@ -46,6 +55,7 @@ std::vector<std::string> scene_overrides(const Options& o) {
   }
   if (o.spp > 0) sets.push_back("render.spp=" + std::to_string(o.spp));
   if (o.threads >= 0) sets.push_back("render.threads=" + std::to_string(o.threads));
+  if (o.claim_timeout > 0) sets.push_back(fmt::format("output.claim_timeout={}", o.claim_timeout));
   if (!o.resolution.empty()) {
     // WIDTHxHEIGHT and nothing else; the range is checked as render.resolution.
     long w = 0, h = 0;
@@ -84,8 +94,30 @@ int main(int argc, char** argv) {
     sub->add_option("--threads", o.threads, "Threads, 0 = all cores (render.threads)")->check(CLI::Range(0, 1024));
   }
   render->add_flag("--overwrite", o.job.overwrite, "Render frames whose file already exists");
+  render->add_option("--claim-timeout", o.claim_timeout,
+                     "Seconds before another host's unrefreshed frame claim is taken over (output.claim_timeout)")
+      ->check(CLI::PositiveNumber);
   render->add_flag("!--no-trajectories", o.job.export_trajectories,
                    "Do not write trajectory.csv and its plots next to the frames");
+
+  auto* status = app.add_subcommand("status", "Done / in-progress / failed / missing frames per shot; exit 3 while any are not done");
+  status->add_option("job_dir", o.job_dir, "A shot folder or a folder of shot folders")->required();
+
+  auto* submit = app.add_subcommand("submit", "Write Slurm sbatch scripts (job array + finishing job) and submit them");
+  submit->add_option("command", o.slurm.command, "render, batch or sweep")->required()
+      ->check(CLI::IsMember({"render", "batch", "sweep"}));
+  submit->add_option("scene", o.scene, "Scene file (TOML)")->required();
+  submit->add_flag("--slurm", o.slurm_flag, "Submit to Slurm (the only scheduler supported)");
+  submit->add_option("--chunks", o.slurm.chunks, "Array tasks: task i renders --chunk i+1/N")->check(CLI::Range(1, 100000));
+  submit->add_option("--partition", o.slurm.partition, "Slurm partition (default: the cluster's)");
+  submit->add_option("--time", o.slurm.time_limit, "Time limit per task, Slurm syntax (e.g. 2:00:00)");
+  submit->add_option("--cpus-per-task", o.slurm.cpus_per_task, "CPUs per task (also the tasks' --threads)")
+      ->check(CLI::Range(1, 1024));
+  submit->add_flag("--dry-run", o.slurm.dry_run, "Print the scripts and sbatch command lines; submit and write nothing");
+  // The options that decide where the job goes; everything else passes through to the tasks.
+  submit->add_option("--set", o.sets, "Override a scene key (passed to the tasks)")->take_all();
+  submit->add_option("--out", o.out_dir, "Output root folder (passed to the tasks)");
+  submit->allow_extras();
 
   auto* trajectory = app.add_subcommand("trajectory", "Export bone trajectories (CSV, face units) of a scene's timeline");
   trajectory->add_option("scene", o.scene, "Scene file (TOML)")->required();
@@ -115,12 +147,20 @@ int main(int argc, char** argv) {
     std::cerr << "facefarm: error: " << e.what() << " (see facefarm --help)\n";
     return 2;
   }
-  o.command = render->parsed() ? "render" : info->parsed() ? "info" : trajectory->parsed() ? "trajectory" : "mesh";
+  o.command = render->parsed() ? "render" : info->parsed() ? "info" : trajectory->parsed() ? "trajectory"
+             : status->parsed() ? "status" : submit->parsed() ? "submit" : "mesh";
   o.job.command_line = quoted_command_line(argc, argv);
 
   try {
+    if (o.command == "status") return facefarm::print_job_status(o.job_dir, std::cout);
     const facefarm::SceneSpec scene = facefarm::load_scene(o.scene, scene_overrides(o));
-    if (o.command == "info") {
+    if (o.command == "submit") {
+      if (!o.slurm_flag) throw facefarm::InputError({}, "--slurm", "expected --slurm (the only scheduler facefarm submits to)");
+      o.slurm.scene = o.scene;
+      const auto submit_at = std::find(argv, argv + argc, std::string("submit"));
+      facefarm::complete_submission(o.slurm, facefarm::shot_dir(scene), std::vector<std::string>(submit_at + 1, argv + argc));
+      facefarm::submit_to_slurm(o.slurm, std::cout);
+    } else if (o.command == "info") {
       facefarm::print_scene_info(scene, o.job, std::cout);
     } else if (o.command == "mesh") {
       facefarm::anim::export_mesh_obj(scene.face, scene.animation, o.mesh_frame / scene.animation.fps,

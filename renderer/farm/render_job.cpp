@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <optional>
 
 #include <unistd.h>
 
@@ -10,6 +11,7 @@
 #include "anim/rig/face_pipeline.h"
 #include "anim/model/timeline.h"
 #include "renderer/core/progress.h"
+#include "renderer/farm/claims.h"
 #include "renderer/farm/manifest.h"
 #include "renderer/farm/trajectory_export.h"
 #include "renderer/farm/worker_identity.h"
@@ -98,11 +100,11 @@ ManifestFrame frame_record(const SceneSpec& scene, const std::string& status) {
 // Poses, renders and writes one frame (preview PNG, then the EXR atomically).
 RenderStats render_and_write_frame(const SceneSpec& scene, const RenderJobOptions& options,
                                    anim::FacePipeline& face, FrameRenderer& renderer, int f,
-                                   ProgressReporter& progress) {
+                                   const RenderProgress& progress) {
   const double t = f / scene.animation.fps;
   renderer.set_geometry(face.geometry_at(t));
   RenderStats stats;
-  Image image = renderer.render(f, [&](int done, int total) { progress.tiles(done, total); }, &stats);
+  Image image = renderer.render(f, progress, &stats);
 
   const anim::TimelineSample s = face.sample(t);
   ExrOptions exr;
@@ -143,6 +145,7 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
   const std::vector<int> frames = job_frames(scene, options);
   anim::FacePipeline face(scene.face, scene.animation);
   FrameRenderer renderer(scene);
+  const auto job_start = std::filesystem::file_time_type::clock::now();
 
   std::vector<int> todo;
   ProgressReporter progress(static_cast<int>(frames.size()));
@@ -166,36 +169,71 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
   remove_stale_temporaries(dir, scene.output.name);
   update_manifest(dir, header, {});
 
+  // Each frame is claimed just before it is rendered, so parallel workers on this output
+  // share the frames out between them as they go.
+  const double timeout = scene.output.claim_timeout_s;
+  const double heartbeat_s = std::min(60.0, timeout / 4);
+  std::optional<std::filesystem::file_time_type> finished_before;
+  if (options.overwrite) finished_before = job_start;
   ProgressReporter render_progress(static_cast<int>(todo.size()));
+  int rendered = 0;
   for (std::size_t i = 0; i < todo.size(); ++i) {
     const int f = todo[i];
+    const std::filesystem::path file = frame_path(scene, f);
+    const ClaimAttempt claim = claim_frame(file, timeout, finished_before);
+    if (claim.outcome == ClaimOutcome::finished) {
+      render_progress.skipped(f, "finished by another worker");
+      continue;
+    }
+    if (claim.outcome == ClaimOutcome::held) {
+      render_progress.skipped(f, fmt::format("being rendered by {} pid {}", claim.other->host, claim.other->pid));
+      continue;
+    }
+    if (claim.other)
+      std::fprintf(stderr, "facefarm: frame %d: took over the stale claim of %s pid %ld\n", f,
+                   claim.other->host.c_str(), claim.other->pid);
+    set_claim_to_drop_on_signal(file);
+
     render_progress.begin_frame(static_cast<int>(i + 1), f);
     const auto start = std::chrono::steady_clock::now();
+    auto last_beat = start;
+    auto on_tiles = [&](int done, int total) {
+      render_progress.tiles(done, total);
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last_beat).count() >= heartbeat_s) {
+        refresh_claim(file);
+        last_beat = now;
+      }
+    };
     ManifestFrame record = frame_record(scene, "rendering");
-    update_manifest(dir, header, {{f, record}});
-
     RenderStats stats;
     try {
-      stats = render_and_write_frame(scene, options, face, renderer, f, render_progress);
+      update_manifest(dir, header, {{f, record}});
+      stats = render_and_write_frame(scene, options, face, renderer, f, on_tiles);
     } catch (const std::exception& e) {
       // The manifest says which frame broke and why; the job stops (exit 1).
       record.status = "failed";
       record.finished_at = utc_now();
       record.error = e.what();
       update_manifest(dir, header, {{f, record}});
+      clear_claim_to_drop_on_signal();
+      release_claim(file);
       throw;
     }
     record.status = "done";
     record.render_seconds = stats.seconds;
     record.finished_at = utc_now();
     update_manifest(dir, header, {{f, record}});
+    clear_claim_to_drop_on_signal();
+    release_claim(file);
+    ++rendered;
 
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    render_progress.end_frame(secs, frame_path(scene, f).string());
+    render_progress.end_frame(secs, file.string());
   }
   render_progress.finish();
   export_trajectories_if_wanted(scene, options, face, /*only_if_missing=*/false);
-  return static_cast<int>(todo.size());
+  return rendered;
 }
 
 }  // namespace facefarm

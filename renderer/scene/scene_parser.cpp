@@ -134,6 +134,7 @@ void parse_output_section(TomlReader& r, OutputSpec& o) {
   o.frames = r.string("frames", o.frames);
   o.preview = r.boolean("preview", o.preview);
   o.preview_exposure = r.number("preview_exposure", o.preview_exposure, -20, 20, "stops");
+  o.claim_timeout_s = r.number("claim_timeout", o.claim_timeout_s, 1, 1e7, "seconds");
   r.finish();
 }
 

@@ -87,6 +87,9 @@ struct OutputSpec {
   std::string frames;               // default frame range; empty = whole timeline
   bool preview = true;              // also write <name>.<frame>.png (8-bit sRGB)
   double preview_exposure = 0.0;    // stops, for the PNG preview only
+  // Seconds after which another host's unrefreshed frame claim counts as abandoned
+  // (parallel workers on a shared folder; claims of dead local processes go at once).
+  double claim_timeout_s = 600.0;
 };
 
 struct SceneSpec {

@@ -1,0 +1,167 @@
+#include "renderer/farm/claims.h"
+
+#include <atomic>
+#include <cerrno>
+#include <csignal>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <nlohmann/json.hpp>
+
+#include "renderer/farm/shot_lock.h"
+#include "renderer/farm/worker_identity.h"
+
+namespace facefarm {
+
+namespace fs = std::filesystem;
+
+fs::path claim_path(const fs::path& frame_file) {
+  return frame_file.parent_path() / ("." + frame_file.filename().string() + ".claim");
+}
+
+std::optional<FrameClaim> read_claim(const fs::path& claim_file) {
+  std::ifstream in(claim_file);
+  if (!in) return std::nullopt;
+  std::stringstream text;
+  text << in.rdbuf();
+  FrameClaim c;
+  try {
+    const auto j = nlohmann::json::parse(text.str());
+    c.host = j.at("host").get<std::string>();
+    c.pid = j.at("pid").get<long>();
+    c.start_ticks = j.at("start_ticks").get<std::uint64_t>();
+    c.claimed_at = j.at("claimed_at").get<std::time_t>();
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+  struct stat st {};
+  c.refreshed_at = ::stat(claim_file.c_str(), &st) == 0 ? st.st_mtime : c.claimed_at;
+  return c;
+}
+
+ClaimLiveness claim_liveness(const FrameClaim& claim, double timeout_s, std::time_t now) {
+  if (claim.host == this_host())
+    return local_process_alive(static_cast<pid_t>(claim.pid), claim.start_ticks) ? ClaimLiveness::live
+                                                                               : ClaimLiveness::dead_local;
+  const std::time_t last = std::max(claim.claimed_at, claim.refreshed_at);
+  return double(now - last) > timeout_s ? ClaimLiveness::expired_remote : ClaimLiveness::live;
+}
+
+namespace {
+
+bool frame_is_finished(const fs::path& frame_file, std::optional<fs::file_time_type> finished_before) {
+  std::error_code ec;
+  const auto written = fs::last_write_time(frame_file, ec);
+  if (ec) return false;  // no such file
+  return !finished_before || written >= *finished_before;
+}
+
+// Exclusive create: fails (false) if any claim file exists, whoever wrote it.
+bool create_claim_file(const fs::path& file) {
+  const int fd = ::open(file.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+  if (fd < 0) {
+    if (errno == EEXIST) return false;
+    throw std::runtime_error("cannot create claim " + file.string() + ": " + std::strerror(errno));
+  }
+  const std::time_t now = std::time(nullptr);
+  const nlohmann::json j = {{"host", this_host()},
+                            {"pid", static_cast<long>(::getpid())},
+                            {"start_ticks", process_start_ticks(::getpid())},
+                            {"claimed_at", now},
+                            {"claimed_at_utc", utc_timestamp(now)}};
+  const std::string text = j.dump() + "\n";
+  const bool ok = ::write(fd, text.data(), text.size()) == static_cast<ssize_t>(text.size());
+  ::close(fd);
+  if (!ok) {
+    ::unlink(file.c_str());
+    throw std::runtime_error("cannot write claim " + file.string());
+  }
+  return true;
+}
+
+bool is_mine(const std::optional<FrameClaim>& c) {
+  return c && c->host == this_host() && c->pid == static_cast<long>(::getpid());
+}
+
+}  // namespace
+
+ClaimAttempt claim_frame(const fs::path& frame_file, double timeout_s,
+                         std::optional<fs::file_time_type> finished_before) {
+  const ShotLock lock(frame_file.parent_path());
+  ClaimAttempt attempt;
+  if (frame_is_finished(frame_file, finished_before)) {
+    attempt.outcome = ClaimOutcome::finished;
+    return attempt;
+  }
+  const fs::path file = claim_path(frame_file);
+  if (create_claim_file(file)) return attempt;
+
+  // Someone's claim is there. Under the lock nobody writes claims, so an unreadable one
+  // is the remains of a crash in the middle of writing it: stale.
+  const auto other = read_claim(file);
+  if (other && claim_liveness(*other, timeout_s, std::time(nullptr)) == ClaimLiveness::live &&
+      !is_mine(other)) {
+    attempt.outcome = ClaimOutcome::held;
+    attempt.other = other;
+    return attempt;
+  }
+  attempt.other = other;
+  ::unlink(file.c_str());
+  if (!create_claim_file(file)) throw std::runtime_error("claim " + file.string() + " reappeared under the shot lock");
+  return attempt;
+}
+
+void refresh_claim(const fs::path& frame_file) {
+  ::utimensat(AT_FDCWD, claim_path(frame_file).c_str(), nullptr, 0);  // now; best effort
+}
+
+void release_claim(const fs::path& frame_file) {
+  const ShotLock lock(frame_file.parent_path());
+  const fs::path file = claim_path(frame_file);
+  if (is_mine(read_claim(file))) ::unlink(file.c_str());
+}
+
+namespace {
+
+// The claim path as a C string the handler can unlink; the handler only reads it
+// after `g_claim_set` says it is complete.
+char g_claim_path[4096];
+std::atomic<bool> g_claim_set{false};
+
+extern "C" void drop_claim_and_reraise(int sig) {
+  if (g_claim_set.load()) ::unlink(g_claim_path);
+  std::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
+
+}  // namespace
+
+void set_claim_to_drop_on_signal(const fs::path& frame_file) {
+  static const bool installed = [] {
+    struct sigaction sa {};
+    sa.sa_handler = drop_claim_and_reraise;
+    sigemptyset(&sa.sa_mask);
+    for (int sig : {SIGINT, SIGTERM}) {
+      struct sigaction old {};
+      sigaction(sig, nullptr, &old);
+      if (old.sa_handler != SIG_IGN) sigaction(sig, &sa, nullptr);  // keep nohup's ignore
+    }
+    return true;
+  }();
+  (void)installed;
+  g_claim_set.store(false);
+  const std::string p = claim_path(frame_file).string();
+  if (p.size() >= sizeof g_claim_path) return;  // too long to keep: no cleanup on signal
+  std::memcpy(g_claim_path, p.c_str(), p.size() + 1);
+  g_claim_set.store(true);
+}
+
+void clear_claim_to_drop_on_signal() { g_claim_set.store(false); }
+
+}  // namespace facefarm

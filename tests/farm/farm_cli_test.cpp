@@ -1,0 +1,218 @@
+// The farm through the facefarm program: two workers on one job render every frame
+// exactly once, a stale claim of a dead pid is taken over, SIGTERM drops the claim, and
+// `facefarm status` reports done / in-progress / failed / missing frames with its exit code.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "renderer/farm/claims.h"
+#include "renderer/farm/manifest.h"
+#include "renderer/farm/worker_identity.h"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using namespace facefarm;
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+class FarmCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("facefarm_farmcli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
+            std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Starts facefarm with stdout/stderr into <dir>/<log>.out / .err.
+  pid_t spawn(std::vector<std::string> args, const std::string& log) {
+    args.insert(args.begin(), FACEFARM_BINARY);
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t fa;
+    posix_spawn_file_actions_init(&fa);
+    posix_spawn_file_actions_addopen(&fa, 1, (dir_ / (log + ".out")).c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&fa, 2, (dir_ / (log + ".err")).c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    pid_t pid = -1;
+    EXPECT_EQ(posix_spawn(&pid, FACEFARM_BINARY, &fa, nullptr, argv.data(), environ), 0);
+    posix_spawn_file_actions_destroy(&fa);
+    return pid;
+  }
+  int wait_exit(pid_t pid) {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  }
+  int run(std::vector<std::string> args, const std::string& log = "run") { return wait_exit(spawn(std::move(args), log)); }
+
+  std::vector<std::string> render_args(std::vector<std::string> extra = {}) {
+    std::vector<std::string> a = {"render", std::string(FACEFARM_TEST_DATA) + "/tiny.toml", "--out", (dir_ / "out").string()};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  }
+  fs::path shot() const { return dir_ / "out" / "tiny"; }
+  fs::path frame(int f) const {
+    char name[32];
+    std::snprintf(name, sizeof name, "frame.%04d.exr", f);
+    return shot() / name;
+  }
+  fs::path dir_;
+};
+
+// The frame numbers a worker's log says it rendered ("frame N (i/n) done in ...").
+std::vector<int> frames_rendered(const std::string& log) {
+  std::vector<int> frames;
+  const std::regex done(R"(^frame ([0-9]+) \([0-9]+/[0-9]+\) done in )");
+  std::istringstream in(log);
+  for (std::string line; std::getline(in, line);) {
+    std::smatch m;
+    if (std::regex_search(line, m, done)) frames.push_back(std::stoi(m[1]));
+  }
+  return frames;
+}
+
+std::vector<fs::path> claim_files(const fs::path& dir) {
+  std::vector<fs::path> claims;
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".claim") claims.push_back(e.path());
+  return claims;
+}
+
+TEST_F(FarmCli, TwoWorkersOnOneJobRenderEveryFrameExactlyOnce) {
+  // 12 frames of enough work (~0.1-0.3 s each) that the two workers overlap all along.
+  const auto args = render_args({"--frames", "0-11", "--spp", "64", "--res", "48x48", "--threads", "1",
+                                 "--no-trajectories"});
+  const pid_t a = spawn(args, "a");
+  const pid_t b = spawn(args, "b");
+  ASSERT_EQ(wait_exit(a), 0) << slurp(dir_ / "a.err");
+  ASSERT_EQ(wait_exit(b), 0) << slurp(dir_ / "b.err");
+  const auto by_a = frames_rendered(slurp(dir_ / "a.err"));
+  const auto by_b = frames_rendered(slurp(dir_ / "b.err"));
+  std::multiset<int> all(by_a.begin(), by_a.end());
+  all.insert(by_b.begin(), by_b.end());
+  EXPECT_EQ(all.size(), 12u) << slurp(dir_ / "a.err") << slurp(dir_ / "b.err");
+  for (int f = 0; f < 12; ++f) EXPECT_EQ(all.count(f), 1u) << "frame " << f;
+  EXPECT_FALSE(by_a.empty());
+  EXPECT_FALSE(by_b.empty()) << "the second worker found nothing to do; the test shows nothing";
+
+  // The manifest agrees: 12 frames done, each by the worker whose log says so.
+  const Manifest m = read_manifest(manifest_path(shot()));
+  ASSERT_EQ(m.frames.size(), 12u);
+  for (int f : by_a) EXPECT_EQ(m.frames.at(f).pid, a) << f;
+  for (int f : by_b) EXPECT_EQ(m.frames.at(f).pid, b) << f;
+  for (const auto& [f, rec] : m.frames) EXPECT_EQ(rec.status, "done") << f;
+  EXPECT_TRUE(claim_files(shot()).empty());
+}
+
+TEST_F(FarmCli, StaleClaimOfADeadPidIsTakenOver) {
+  fs::create_directories(shot());
+  const pid_t dead = ::fork();
+  if (dead == 0) ::_exit(0);
+  ::waitpid(dead, nullptr, 0);
+  std::ofstream(claim_path(frame(2))) << "{\"host\":\"" << this_host() << "\",\"pid\":" << dead
+                                      << ",\"start_ticks\":0,\"claimed_at\":" << std::time(nullptr) << "}\n";
+  ASSERT_EQ(run(render_args({"--no-trajectories"})), 0) << slurp(dir_ / "run.err");
+  const std::string err = slurp(dir_ / "run.err");
+  EXPECT_NE(err.find("frame 2: took over the stale claim of " + this_host() + " pid " + std::to_string(dead)),
+            std::string::npos) << err;
+  EXPECT_EQ(frames_rendered(err), (std::vector<int>{0, 1, 2, 3, 4}));
+  EXPECT_TRUE(claim_files(shot()).empty());
+}
+
+TEST_F(FarmCli, LiveRemoteClaimIsSkippedAndResumeRendersIt) {
+  fs::create_directories(shot());
+  std::ofstream(claim_path(frame(3))) << "{\"host\":\"other-node\",\"pid\":4242,\"start_ticks\":0,\"claimed_at\":"
+                                      << std::time(nullptr) << "}\n";
+  ASSERT_EQ(run(render_args({"--no-trajectories"})), 0);
+  const std::string err = slurp(dir_ / "run.err");
+  EXPECT_EQ(frames_rendered(err), (std::vector<int>{0, 1, 2, 4}));
+  EXPECT_NE(err.find("frame 3 skipped: being rendered by other-node pid 4242"), std::string::npos) << err;
+  EXPECT_FALSE(fs::exists(frame(3)));
+
+  // status: 4 done, frame 3 in progress on the other node; exit 3 while it is not done.
+  EXPECT_EQ(run({"status", shot().string()}, "status"), 3);
+  std::string out = slurp(dir_ / "status.out");
+  EXPECT_NE(out.find("4/5     done, 1 rendering [3]"), std::string::npos) << out;
+  EXPECT_NE(out.find("frame 3: rendering on other-node pid 4242"), std::string::npos) << out;
+
+  // The claim goes stale (no heartbeat within output.claim_timeout): taken over.
+  const struct timespec old[2] = {{std::time(nullptr) - 100, 0}, {std::time(nullptr) - 100, 0}};
+  ::utimensat(AT_FDCWD, claim_path(frame(3)).c_str(), old, 0);
+  std::ofstream(claim_path(frame(3))) << "{\"host\":\"other-node\",\"pid\":4242,\"start_ticks\":0,\"claimed_at\":"
+                                      << std::time(nullptr) - 100 << "}\n";
+  ::utimensat(AT_FDCWD, claim_path(frame(3)).c_str(), old, 0);
+  ASSERT_EQ(run(render_args({"--no-trajectories", "--claim-timeout", "50"})), 0);
+  EXPECT_EQ(frames_rendered(slurp(dir_ / "run.err")), (std::vector<int>{3}));
+  EXPECT_EQ(run({"status", (dir_ / "out").string()}, "status"), 0);  // the job folder: one complete shot
+  out = slurp(dir_ / "status.out");
+  EXPECT_NE(out.find("5/5     done"), std::string::npos) << out;
+  EXPECT_NE(out.find("1 shot(s), 5/5 frames done, complete"), std::string::npos) << out;
+}
+
+TEST_F(FarmCli, SigtermDropsTheClaimAndStatusShowsTheFrameMissing) {
+  const pid_t pid = spawn(render_args({"--spp", "4096", "--res", "48x48", "--threads", "1", "--no-trajectories"}), "w");
+  // Wait until frame 0 is claimed and recorded as rendering, then stop the worker.
+  auto rendering = [&] {
+    if (!fs::exists(shot()) || claim_files(shot()).empty() || !fs::exists(manifest_path(shot()))) return false;
+    const Manifest m = read_manifest(manifest_path(shot()));
+    return m.frames.count(0) && m.frames.at(0).status == "rendering";
+  };
+  for (int i = 0; i < 3000 && !rendering(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  ASSERT_FALSE(claim_files(shot()).empty());
+  ::kill(pid, SIGTERM);
+  EXPECT_EQ(wait_exit(pid), 128 + SIGTERM);
+  EXPECT_TRUE(claim_files(shot()).empty()) << "the claim outlived its worker";
+
+  EXPECT_EQ(run({"status", shot().string()}, "status"), 3);
+  const std::string out = slurp(dir_ / "status.out");
+  EXPECT_NE(out.find("INCOMPLETE"), std::string::npos) << out;
+  EXPECT_NE(out.find("missing [0-4]"), std::string::npos) << out;
+  EXPECT_NE(out.find("frame 0: interrupted"), std::string::npos) << out;
+}
+
+TEST_F(FarmCli, StatusNamesFailedFramesAndRejectsAFolderWithoutShots) {
+  ASSERT_EQ(run(render_args({"--frames", "0-1", "--no-trajectories"})), 0);
+  // The shot is meant to have frames 0-4 (the whole timeline); mark frame 3 failed as a
+  // worker that hit a full disk would have.
+  Manifest m = read_manifest(manifest_path(shot()));
+  m.shot_frames = {0, 1, 2, 3, 4};
+  ManifestFrame failed = m.frames.at(0);
+  failed.status = "failed";
+  failed.error = "cannot write frame.0003.exr: No space left on device";
+  update_manifest(shot(), m, {{3, failed}});
+  EXPECT_EQ(run({"status", shot().string()}, "status"), 3);
+  const std::string out = slurp(dir_ / "status.out");
+  EXPECT_NE(out.find("2/5     done, 1 failed [3], 2 missing [2,4]"), std::string::npos) << out;
+  EXPECT_NE(out.find("No space left on device"), std::string::npos) << out;
+
+  fs::create_directories(dir_ / "empty");
+  EXPECT_EQ(run({"status", (dir_ / "empty").string()}, "status"), 2);
+  const std::string err = slurp(dir_ / "status.err");
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  EXPECT_NE(err.find("found none"), std::string::npos) << err;
+}
+
+}  // namespace
