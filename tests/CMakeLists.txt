@@ -31,3 +31,12 @@ if(FACEFARM_BUILD_BENCHMARKS)
     target_link_libraries(${name} PRIVATE facefarm_render benchmark::benchmark)
   endforeach()
 endif()
+
+# Slurm end to end: the script starts a private single-node Slurm (own munge key and
+# socket, ports, config and state under one temporary folder), submits a job array with
+# `facefarm submit`, checks every frame was rendered once and the dependent job ran,
+# and stops its daemons. Exit 77 (skipped) only without root or passwordless sudo.
+add_test(NAME slurm.ArrayRendersEveryFrameOnceThenFinishes
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_array_test.sh $<TARGET_FILE:facefarm> ${CMAKE_CURRENT_SOURCE_DIR}/data)
+set_tests_properties(slurm.ArrayRendersEveryFrameOnceThenFinishes PROPERTIES
+  LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600)
