@@ -8,7 +8,11 @@ left, -Y out of the face, +Z up). Optionally the per-segment table
 (`--segments FILE`: segment,kind,from,to,...,t_d,t_s,u) for segment boundaries,
 labels and the choice of bones.
 
-Modes (each writes PREFIX.png and PREFIX.pdf):
+Output (--out): a file name with an image extension (trajectory.png, fig.pdf, fig.svg)
+writes that one file; a prefix without one (plots/trajectory) writes PREFIX.png and
+PREFIX.pdf.
+
+Modes:
   default      one panel per coordinate (x, y, z); each bone pair in one colour,
                subject's left solid, right dashed (asymmetry shows as a gap), midline
                dotted (Fig. 6, 7). The right side's X is mirrored (+ = outward on
@@ -117,11 +121,16 @@ def draw_segments(ax, spans, label):
                     va="bottom", fontsize=7, color="0.35")
 
 
-def save(fig, prefix):
-    fig.savefig(prefix + ".png", dpi=100)
-    fig.savefig(prefix + ".pdf")
+IMAGE_EXTENSIONS = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps")
+
+
+def save(fig, out):
+    # "trajectory.png" is the file the user named; "trajectory" is a prefix for both formats.
+    files = [out] if out.lower().endswith(IMAGE_EXTENSIONS) else [out + ".png", out + ".pdf"]
+    for f in files:
+        fig.savefig(f, dpi=100)
     plt.close(fig)
-    print(f"wrote {prefix}.png and {prefix}.pdf")
+    print("wrote " + " and ".join(files))
 
 
 def plot_panels(args, header, data, segments):
@@ -213,7 +222,7 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("csv", nargs="+", help="trajectory CSV file(s)")
     p.add_argument("--segments", help="per-segment table CSV (write_segment_table_csv)")
-    p.add_argument("--out", required=True, help="output prefix: writes PREFIX.png and PREFIX.pdf")
+    p.add_argument("--out", required=True, help="output file (.png, .pdf, .svg, ...) or a prefix: PREFIX.png and PREFIX.pdf")
     p.add_argument("--title", default="")
     p.add_argument("--bones", nargs="*", help="bone bases (lip.corner) or names (lip.corner.l) to draw")
     p.add_argument("--raw-x", action="store_true",

@@ -6,22 +6,84 @@
 #include "anim/rig/face_pipeline.h"
 #include "renderer/trace/frame_renderer.h"
 #include "renderer/core/progress.h"
+#include "renderer/farm/worker_identity.h"
 
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
 #include <thread>
 
 namespace facefarm {
 
 namespace {
-// Paths traced per second per core on this project's reference machine for the default
-// head scene, used only for the rough estimate (see README, Benchmarks).
-constexpr double kSamplesPerSecondPerCore = 2.0e5;
+
+using Clock = std::chrono::steady_clock;
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+// The measured basis of the render-time estimate.
+struct CostProbe {
+  int width = 0, height = 0, spp = 0;  // the probe image
+  std::uint64_t paths = 0;             // camera samples traced by the probe
+  double render_seconds = 0;           // wall time of the probe render
+  double samples_per_second = 0;
+  double pose_seconds = 0;             // posing the face and updating the BVH, per frame
+};
+
+// Renders a small image of the real scene (same camera, lights, materials, the face at
+// `frame`) at the scene's settings, on the scene's threads, and times it. The image keeps
+// the aspect ratio, has enough tiles to keep every thread busy, and is grown until the
+// render takes ~0.3 s so the timing is not noise; spp is capped at 16 (the cost of a
+// sample does not depend on how many a pixel gets), adaptive sampling is off (so the
+// estimate is an upper bound for scenes that use it).
+CostProbe measure_cost(const SceneSpec& scene, anim::FacePipeline& face, int frame, unsigned threads) {
+  CostProbe p;
+  const double aspect = double(scene.render.width) / scene.render.height;
+  SceneSpec probe = scene;
+  probe.render.spp = std::min(scene.render.spp, 16);
+  probe.render.adaptive_threshold = 0;
+  probe.render.tile_size = 8;
+  double pixels = std::max(64.0 * 4 * threads, 256.0);  // >= 4 tiles per thread
+  const double full = double(scene.render.width) * scene.render.height;
+  const double t = frame / scene.animation.fps;
+  for (int attempt = 0; attempt < 4; ++attempt) {
+    pixels = std::min(pixels, full);
+    probe.render.height = std::max(1, int(std::lround(std::sqrt(pixels / aspect))));
+    probe.render.width = std::max(1, int(std::lround(probe.render.height * aspect)));
+    FrameRenderer renderer(probe);
+    const auto pose_start = Clock::now();
+    renderer.set_geometry(face.geometry_at(t));
+    p.pose_seconds = seconds_since(pose_start);
+    RenderStats stats;
+    renderer.render(frame, {}, &stats);
+    p.width = probe.render.width;
+    p.height = probe.render.height;
+    p.spp = probe.render.spp;
+    p.paths = stats.camera_samples;
+    p.render_seconds = stats.seconds;
+    if (stats.seconds >= 0.3 || pixels >= full) break;
+    pixels *= std::min(8.0, 0.4 / std::max(stats.seconds, 1e-3));
+  }
+  p.samples_per_second = p.paths / std::max(p.render_seconds, 1e-9);
+  return p;
+}
+
+// The 1-minute load average, as the kernel reports it ("?" if unreadable).
+std::string load_average() {
+  std::ifstream in("/proc/loadavg");
+  std::string one;
+  return in >> one ? one : "?";
+}
+
 }  // namespace
 
 void print_scene_info(const SceneSpec& scene, const RenderJobOptions& options, std::ostream& out) {
   // Build what a render builds (face, lights, environment map), so a scene that passes
   // `info` is one that `render` accepts.
   anim::FacePipeline face(scene.face, scene.animation);
-  const FrameRenderer renderer(scene);
+  { const FrameRenderer renderer(scene); }
+  // What a render spends before its first frame: starting, loading, parsing, building.
+  const double setup_seconds = process_age_seconds();
   const auto frames = job_frames(scene, options);
   const auto st = face.stats();
   const auto& r = scene.render;
@@ -50,10 +112,23 @@ void print_scene_info(const SceneSpec& scene, const RenderJobOptions& options, s
     fmt::print(out, "output       {} .. {}\n", frame_path(scene, frames.front()).string(),
                frame_path(scene, frames.back()).string());
   }
-  const double samples = double(r.width) * r.height * r.spp * frames.size();
-  const unsigned cores = r.threads > 0 ? r.threads : std::max(1u, std::thread::hardware_concurrency());
-  fmt::print(out, "estimate     {:.3g} camera samples, roughly {} on {} core(s)\n", samples,
-             format_duration(samples / (kSamplesPerSecondPerCore * cores)), cores);
+  if (frames.empty()) return;
+  // The estimate: frames x (posing + pixels x spp / measured samples per second), plus
+  // the scene setup once; every number it rests on is printed.
+  const unsigned threads = r.threads > 0 ? r.threads : std::max(1u, std::thread::hardware_concurrency());
+  const int probe_frame = frames[frames.size() / 2];
+  const CostProbe p = measure_cost(scene, face, probe_frame, threads);
+  const double samples = double(r.width) * r.height * r.spp;
+  const double per_frame = p.pose_seconds + samples / p.samples_per_second;
+  const double total = setup_seconds + per_frame * frames.size();
+  fmt::print(out, "estimate     ~{} ({:.1f} s) for {} frame(s) on {} thread(s), {} per frame\n",
+             format_duration(total), total, frames.size(), threads, format_duration(per_frame));
+  fmt::print(out, "  basis      {:.3g} samples/s measured: {} paths of frame {} at {}x{}, {} spp in {:.2f} s; "
+                  "{}x{} = {} pixels x {} spp = {:.3g} samples per frame; posing + BVH update {:.3f} s per frame; "
+                  "scene setup {:.2f} s; load average {} (a busy machine measures, and renders, slower){}\n",
+             p.samples_per_second, p.paths, probe_frame, p.width, p.height, p.spp, p.render_seconds, r.width,
+             r.height, r.width * r.height, r.spp, samples, p.pose_seconds, setup_seconds, load_average(),
+             r.adaptive_threshold > 0 ? "; adaptive sampling will take fewer samples (an upper bound)" : "");
 }
 
 }  // namespace facefarm

@@ -1,5 +1,6 @@
 #include "renderer/farm/worker_identity.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <fstream>
@@ -35,6 +36,14 @@ bool local_process_alive(pid_t pid, std::uint64_t start_ticks) {
   if (pid <= 0) return false;
   if (::kill(pid, 0) != 0 && errno != EPERM) return false;
   return start_ticks == 0 || process_start_ticks(pid) == start_ticks;
+}
+
+double process_age_seconds() {
+  std::ifstream in("/proc/uptime");
+  double uptime = 0;
+  const std::uint64_t ticks = process_start_ticks(::getpid());
+  if (!(in >> uptime) || ticks == 0) return 0;
+  return std::max(0.0, uptime - double(ticks) / double(::sysconf(_SC_CLK_TCK)));
 }
 
 std::string utc_timestamp(std::time_t t) {

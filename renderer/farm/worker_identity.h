@@ -21,6 +21,10 @@ std::uint64_t process_start_ticks(pid_t pid);
 // had that start time (a reused pid is a different, unrelated process).
 bool local_process_alive(pid_t pid, std::uint64_t start_ticks);
 
+// Seconds since this process started (loading, parsing and setup included), from
+// /proc; 0 if it cannot be read.
+double process_age_seconds();
+
 // Seconds since the epoch as ISO 8601 UTC: "2026-12-15T04:10:00Z".
 std::string utc_timestamp(std::time_t t);
 std::string utc_now();

@@ -216,3 +216,72 @@ TEST_F(FarmCli, StatusNamesFailedFramesAndRejectsAFolderWithoutShots) {
 }
 
 }  // namespace
+
+namespace {
+
+// The seconds of `facefarm info`'s estimate line: "estimate     ~3.2s (3.2 s) for ...".
+double estimated_seconds(const std::string& info) {
+  std::smatch m;
+  const std::regex line(R"(estimate +~\S+ \(([0-9.]+) s\) for ([0-9]+) frame)");
+  return std::regex_search(info, m, line) ? std::stod(m[1]) : -1;
+}
+
+TEST_F(FarmCli, InfoEstimateFromAMeasuredProbeHoldsForARealRender) {
+  // 5 frames at 64x64, 32 spp: the estimate, then the render itself, timed the same way
+  // (the whole process, scene setup included), on the same (possibly busy) machine.
+  const std::vector<std::string> settings = {"--res", "64x64", "--spp", "32", "--threads", "1"};
+  std::vector<std::string> info = {"info", std::string(FACEFARM_TEST_DATA) + "/tiny.toml"};
+  info.insert(info.end(), settings.begin(), settings.end());
+  ASSERT_EQ(run(info, "info"), 0) << slurp(dir_ / "info.err");
+  const std::string text = slurp(dir_ / "info.out");
+  const double estimate = estimated_seconds(text);
+  ASSERT_GT(estimate, 0) << text;
+  // The basis is printed: the measured rate and what the estimate multiplies.
+  EXPECT_NE(text.find("samples/s measured"), std::string::npos) << text;
+  EXPECT_NE(text.find("64x64 = 4096 pixels x 32 spp"), std::string::npos) << text;
+  EXPECT_NE(text.find("for 5 frame(s) on 1 thread(s)"), std::string::npos) << text;
+
+  auto args = render_args({"--no-trajectories"});
+  args.insert(args.end(), settings.begin(), settings.end());
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_EQ(run(args), 0);
+  const double actual = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // The fixed constant it replaces was off by 8x on the demo; a measured probe must land
+  // within a factor of 3 either way, load included.
+  EXPECT_GT(estimate, actual / 3) << text << "actual " << actual << " s";
+  EXPECT_LT(estimate, actual * 3) << text << "actual " << actual << " s";
+  std::printf("estimate %.2f s, actual %.2f s (ratio %.2f)\n", estimate, actual, estimate / actual);
+}
+
+}  // namespace
+
+namespace {
+
+// scripts/plot_trajectories.py --out: a file name writes that file, a prefix writes both.
+TEST_F(FarmCli, PlotScriptOutIsAFileNameOrAPrefix) {
+  if (std::system("/usr/bin/python3 -c 'import matplotlib' >/dev/null 2>&1") != 0) GTEST_SKIP() << "no matplotlib";
+  const fs::path csv = dir_ / "t.csv";
+  ASSERT_EQ(run({"trajectory", std::string(FACEFARM_TEST_DATA) + "/tiny.toml", "--group", "3", "--csv", csv.string()}), 0);
+  const std::string script = std::string(FACEFARM_SOURCE_DIR) + "/scripts/plot_trajectories.py";
+  auto plot = [&](const fs::path& out) {
+    const std::string cmd = "/usr/bin/python3 '" + script + "' '" + csv.string() + "' --out '" + out.string() + "' >/dev/null 2>&1";
+    return std::system(cmd.c_str());
+  };
+  ASSERT_EQ(plot(dir_ / "trajectory.png"), 0);
+  EXPECT_TRUE(fs::exists(dir_ / "trajectory.png"));
+  EXPECT_FALSE(fs::exists(dir_ / "trajectory.png.png"));
+  EXPECT_FALSE(fs::exists(dir_ / "trajectory.pdf"));
+  ASSERT_EQ(plot(dir_ / "fig.pdf"), 0);
+  EXPECT_TRUE(fs::exists(dir_ / "fig.pdf"));
+  EXPECT_FALSE(fs::exists(dir_ / "fig.png"));
+  ASSERT_EQ(plot(dir_ / "run1.5"), 0);  // a prefix that happens to contain a dot
+  EXPECT_TRUE(fs::exists(dir_ / "run1.5.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "run1.5.pdf"));
+  // A real PNG: the signature.
+  std::ifstream png(dir_ / "trajectory.png", std::ios::binary);
+  char sig[8] = {};
+  png.read(sig, 8);
+  EXPECT_EQ(std::string(sig + 1, 3), "PNG");
+}
+
+}  // namespace
