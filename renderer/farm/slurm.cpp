@@ -1,24 +1,20 @@
 #include "renderer/farm/slurm.h"
 
 #include <algorithm>
-#include <cerrno>
-#include <cstring>
 #include <regex>
 #include <stdexcept>
 
-#include <fcntl.h>
-#include <spawn.h>
+#include <fstream>
+
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
 
 #include "anim/core/input_error.h"
+#include "renderer/farm/subprocess.h"
 #include "renderer/io/atomic_file.h"
-
-extern char** environ;
 
 namespace facefarm {
 
@@ -75,51 +71,6 @@ void validate(const SlurmSubmission& s) {
     throw InputError({}, "--chunk", "set per array task by submit; use --chunks N");
 }
 
-// Runs argv (argv[0] looked up on PATH) with stdout and stderr captured; returns the exit code.
-int run_capturing(const std::vector<std::string>& args, std::string& output) {
-  int fds[2];
-  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_adddup2(&fa, fds[1], 1);
-  posix_spawn_file_actions_adddup2(&fa, fds[1], 2);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  std::vector<std::string> copy = args;
-  std::vector<char*> argv;
-  for (auto& a : copy) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawnp(&pid, argv[0], &fa, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&fa);
-  ::close(fds[1]);
-  if (rc != 0) {
-    ::close(fds[0]);
-    throw std::runtime_error("cannot run " + args[0] + ": " + std::strerror(rc));
-  }
-  char buffer[4096];
-  for (ssize_t n; (n = ::read(fds[0], buffer, sizeof buffer)) != 0;) {
-    if (n < 0 && errno == EINTR) continue;
-    if (n < 0) break;
-    output.append(buffer, static_cast<std::size_t>(n));
-  }
-  ::close(fds[0]);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {}
-  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-}
-
-bool on_path(const std::string& program) {
-  const char* path = std::getenv("PATH");
-  std::string dirs = path ? path : "";
-  for (std::size_t start = 0; start <= dirs.size();) {
-    const std::size_t end = std::min(dirs.find(':', start), dirs.size());
-    const fs::path dir = dirs.substr(start, end - start);
-    if (!dir.empty() && ::access((dir / program).c_str(), X_OK) == 0) return true;
-    start = end + 1;
-  }
-  return false;
-}
-
 // "1234" or "1234;cluster" (sbatch --parsable) -> "1234".
 std::string parse_job_id(const std::string& output) {
   static const std::regex id_re(R"((^|\n)([0-9]+)(;[^\n]*)?\s*$)");
@@ -128,9 +79,14 @@ std::string parse_job_id(const std::string& output) {
   return m[2];
 }
 
-std::string submit(const std::vector<std::string>& argv) {
-  std::string output;
-  const int rc = run_capturing(argv, output);
+// Runs sbatch (argv[0] absolute) with its output in a log beside the scripts; the job id.
+std::string submit(std::vector<std::string> argv, const fs::path& log) {
+  const int rc = run_process(argv, log);
+  std::ifstream in(log);
+  std::string output((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::error_code ec;
+  fs::remove(log, ec);
+  argv[0] = "sbatch";  // as the user would type it, in messages
   while (!output.empty() && (output.back() == '\n' || output.back() == ' ')) output.pop_back();
   if (rc != 0) throw std::runtime_error(fmt::format("{} failed (exit {}): {}", quoted_words(argv), rc, output));
   return parse_job_id(output);
@@ -197,14 +153,20 @@ void submit_to_slurm(const SlurmSubmission& s, std::ostream& out) {
                quoted_words(finish_cmd("<array job id>")));
     return;
   }
-  if (!on_path("sbatch"))
+  const auto sbatch = find_program("sbatch");
+  if (!sbatch)
     throw std::runtime_error("sbatch not found on PATH: submit from a Slurm login node, or install Slurm's "
                              "client (Debian package slurm-client); --dry-run prints the scripts without it");
   write_text_atomic(scripts.array_file, scripts.array_script);
   write_text_atomic(scripts.finish_file, scripts.finish_script);
   for (const auto& f : {scripts.array_file, scripts.finish_file}) ::chmod(f.c_str(), 0755);
-  const std::string array_id = submit(array_cmd);
-  const std::string finish_id = submit(finish_cmd(array_id));
+  const fs::path log = scripts.array_file.parent_path() / (".sbatch.out-" + std::to_string(::getpid()));
+  auto with_path = [&](std::vector<std::string> argv) {
+    argv[0] = sbatch->string();
+    return argv;
+  };
+  const std::string array_id = submit(with_path(array_cmd), log);
+  const std::string finish_id = submit(with_path(finish_cmd(array_id)), log);
   fmt::print(out, "submitted array job {} ({} task(s)) and finishing job {} (after all succeed)\n", array_id,
              s.chunks, finish_id);
   fmt::print(out, "scripts and logs: {}\nprogress: facefarm status {}\n", (s.job_dir / "slurm").string(),
