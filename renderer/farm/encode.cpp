@@ -197,7 +197,7 @@ std::vector<fs::path> encode_shot(const fs::path& shot_dir, const EncodeOptions&
     if (!(fps > 0)) fps = 24;
   }
   // The shot's own preview look (exposure and curve from its manifest), unless overridden.
-  const ShotManifest manifest = read_manifest(shot_dir);
+  const ShotManifest manifest = read_shot_manifest(shot_dir);
   ToneMapping tone{options.exposure.value_or(manifest_preview_exposure(manifest).value_or(0.0)), ToneCurve::Filmic};
   if (const auto name = manifest_tone_map(manifest)) parse_tone_curve(*name, &tone.curve);
   VideoOptions v;

@@ -8,21 +8,25 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "anim/rig/face_pipeline.h"
 #include "anim/model/timeline.h"
 #include "renderer/core/progress.h"
+#include "renderer/farm/claims.h"
 #include "renderer/farm/interrupt.h"
+#include "renderer/farm/manifest.h"
 #include "renderer/farm/trajectory_export.h"
+#include "renderer/farm/worker_identity.h"
 #include "renderer/io/exr_writer.h"
 #include "renderer/io/preview.h"
 #include "renderer/trace/frame_renderer.h"
 
 namespace facefarm {
 
-std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& options) {
+std::vector<int> shot_frames(const SceneSpec& scene, const RenderJobOptions& options) {
   std::vector<int> frames;
   if (!options.frames.empty()) {
     frames = parse_frame_range(options.frames, "--frames");
@@ -35,6 +39,11 @@ std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& opti
     const int last = last_timeline_frame(duration, scene.animation.fps);
     for (int f = 0; f <= last; ++f) frames.push_back(f);
   }
+  return frames;
+}
+
+std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& options) {
+  std::vector<int> frames = shot_frames(scene, options);
   if (!options.chunk.empty()) {
     const ChunkSpec chunk = parse_chunk(options.chunk);
     const std::size_t all = frames.size();
@@ -47,9 +56,12 @@ std::vector<int> job_frames(const SceneSpec& scene, const RenderJobOptions& opti
   return frames;
 }
 
+std::filesystem::path shot_dir(const SceneSpec& scene) {
+  return scene.output.directory / scene.output.shot;
+}
+
 std::filesystem::path frame_path(const SceneSpec& scene, int frame) {
-  return scene.output.directory / scene.output.shot /
-         fmt::format("{}.{:04}.exr", scene.output.name, frame);
+  return shot_dir(scene) / fmt::format("{}.{:04}.exr", scene.output.name, frame);
 }
 
 namespace {
@@ -104,6 +116,99 @@ void remove_stale_temporaries_of_shot(const SceneSpec& scene) {
     remove_stale_temporaries(dir, stem);
 }
 
+
+// The manifest header of this job: everything needed to render any of its frames again.
+Manifest manifest_header(const SceneSpec& scene, const RenderJobOptions& options,
+                         const anim::FacePipeline& face) {
+  Manifest m;
+  m.facefarm_version = FACEFARM_VERSION;
+  m.command_line = options.command_line;
+  m.scene_file = scene.source_file.string();
+  m.scene_hash = scene.source_hash;
+  m.tables_hash = face.tables_hash();
+  m.seed = scene.render.seed;
+  m.spp = scene.render.spp;
+  m.width = scene.render.width;
+  m.height = scene.render.height;
+  m.host = this_host();
+  m.resolved_scene = scene.resolved_toml;
+  m.head_file_hash = scene.face.source == "builtin" ? "builtin" : hash_file(scene.face.mesh_path);
+  m.shot_frames = shot_frames(scene, options);
+  return m;
+}
+
+ManifestFrame frame_record(const SceneSpec& scene, const std::string& status) {
+  ManifestFrame r;
+  r.status = status;
+  r.spp = scene.render.spp;
+  r.host = this_host();
+  r.pid = ::getpid();
+  r.started_at = utc_now();
+  r.scene_hash = scene.source_hash;
+  return r;
+}
+
+// Poses (with the shutter's two time steps when motion blur is on), renders and writes
+// one frame: the preview PNG, then the EXR atomically. The tile callback is polled once per
+// finished tile (progress, claim heartbeat, SIGINT/SIGTERM); after the last poll the frame
+// is written whole or not at all.
+RenderStats render_and_write_frame(const SceneSpec& scene, const RenderJobOptions& options,
+                                   anim::FacePipeline& face, FrameRenderer& renderer, int f,
+                                   const RenderProgress& on_tiles, const std::function<void()>& poll) {
+  const double t = f / scene.animation.fps;
+  if (scene.render.shutter > 0) {
+    // Centred shutter, clamped to the shot (the face holds still outside it).
+    const double half = 0.5 * scene.render.shutter / scene.animation.fps;
+    renderer.set_motion_geometry(face.geometry_at(std::max(0.0, t - half)), face.geometry_at(t + half));
+  } else {
+    renderer.set_geometry(face.geometry_at(t));
+  }
+  RenderStats stats;
+  Image image = renderer.render(f, on_tiles, &stats);
+  poll();  // last poll: from here the frame is written whole
+
+  const anim::TimelineSample s = face.sample(t);
+  ExrOptions exr;
+  exr.compression = scene.output.compression;
+  exr.metadata = {
+      {"facefarm:version", FACEFARM_VERSION},
+      {"facefarm:scene", scene.source_file.string()},
+      {"facefarm:scene_hash", scene.source_hash},
+      {"facefarm:tables_hash", face.tables_hash()},
+      {"facefarm:frame", std::to_string(f)},
+      {"facefarm:time", fmt::format("{:.6f}", t)},
+      {"facefarm:fps", fmt::format("{}", scene.animation.fps)},
+      {"facefarm:segment", std::to_string(s.segment)},
+      {"facefarm:from_state", s.from_state},
+      {"facefarm:to_state", s.to_state},
+      {"facefarm:segment_t", fmt::format("{:.6f}", s.t)},
+      {"facefarm:alpha", fmt::format("{}", s.alpha)},
+      {"facefarm:seed", std::to_string(scene.render.seed)},
+      {"facefarm:spp", std::to_string(scene.render.spp)},
+      {"facefarm:nonfinite_samples", std::to_string(stats.nonfinite_samples)},
+      {"facefarm:render_seconds", fmt::format("{:.3f}", stats.seconds)},
+      {"facefarm:command_line", options.command_line},
+  };
+  // The preview goes first: the EXR is the mark of a finished frame that resume trusts.
+  if (scene.output.preview) {
+    std::filesystem::path png = frame_path(scene, f);
+    png.replace_extension(".png");
+    write_png_preview(png, image, preview_tone_mapping(scene.output));
+  }
+  try {
+    write_exr_atomic(frame_path(scene, f), image, exr);
+  } catch (...) {
+    // No preview of a frame that is not there (disk full, I/O error): resume redoes both.
+    if (scene.output.preview) {
+      std::filesystem::path png = frame_path(scene, f);
+      std::error_code ec;
+      std::filesystem::remove(png.replace_extension(".png"), ec);
+    }
+    throw;
+  }
+  return stats;
+}
+
 }  // namespace
 
 int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
@@ -113,6 +218,7 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
   FrameRenderer renderer(scene);
   check_shot_folder_confined(scene);
   const InterruptGuard interrupt_guard;  // SIGINT/SIGTERM: abandon the frame, unwind
+  const auto job_start = std::filesystem::file_time_type::clock::now();
 
   std::vector<int> todo;
   ProgressReporter progress(static_cast<int>(frames.size()));
@@ -122,93 +228,96 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
     else
       todo.push_back(f);
   }
-  const std::filesystem::path dir = scene.output.directory / scene.output.shot;
+  const std::filesystem::path dir = shot_dir(scene);
+  const Manifest header = manifest_header(scene, options, face);
   if (todo.empty()) {
     if (options.export_trajectories) {
       prepare_shot_folder(dir);
       remove_stale_temporaries_of_shot(scene);
     }
+    // A finished shot rendered before manifests existed gets one now.
+    if (std::filesystem::is_directory(dir) && !std::filesystem::exists(manifest_path(dir)))
+      update_manifest(dir, header, {});
     export_trajectories_if_wanted(scene, options, face, /*only_if_missing=*/true);
     return 0;
   }
 
   prepare_shot_folder(dir);
   remove_stale_temporaries_of_shot(scene);
+  update_manifest(dir, header, {});
 
+  // Each frame is claimed just before it is rendered, so parallel workers on this output
+  // share the frames out between them as they go.
+  const double timeout = scene.output.claim_timeout_s;
+  const double heartbeat_s = std::min(60.0, timeout / 4);
+  std::optional<std::filesystem::file_time_type> finished_before;
+  if (options.overwrite) finished_before = job_start;
   ProgressReporter render_progress(static_cast<int>(todo.size()));
   const int total = static_cast<int>(todo.size());
+  int rendered = 0;
   for (std::size_t i = 0; i < todo.size(); ++i) {
     const int f = todo[i], finished = static_cast<int>(i);
     throw_if_interrupted(-1, finished, total);
-    const double t = f / scene.animation.fps;
+    const std::filesystem::path file = frame_path(scene, f);
+    const ClaimAttempt claim = claim_frame(file, timeout, finished_before);
+    if (claim.outcome == ClaimOutcome::finished) {
+      render_progress.skipped(f, "finished by another worker");
+      continue;
+    }
+    if (claim.outcome == ClaimOutcome::held) {
+      render_progress.skipped(f, fmt::format("being rendered by {} pid {}", claim.other->host, claim.other->pid));
+      continue;
+    }
+    if (claim.other)
+      std::fprintf(stderr, "facefarm: frame %d: took over the stale claim of %s pid %ld\n", f,
+                   claim.other->host.c_str(), claim.other->pid);
+
     render_progress.begin_frame(static_cast<int>(i + 1), f);
     const auto start = std::chrono::steady_clock::now();
-
-    if (scene.render.shutter > 0) {
-      // Centred shutter, clamped to the shot (the face holds still outside it).
-      const double half = 0.5 * scene.render.shutter / scene.animation.fps;
-      renderer.set_motion_geometry(face.geometry_at(std::max(0.0, t - half)), face.geometry_at(t + half));
-    } else {
-      renderer.set_geometry(face.geometry_at(t));
-    }
-    RenderStats stats;
-    // Polled once per finished tile: the exception cancels the other tiles and unwinds.
-    Image image = renderer.render(
-        f,
-        [&](int done, int tiles) {
-          throw_if_interrupted(f, finished, total);
-          render_progress.tiles(done, tiles);
-        },
-        &stats);
-    throw_if_interrupted(f, finished, total);  // last poll: from here the frame is written whole
-
-    const anim::TimelineSample s = face.sample(t);
-    ExrOptions exr;
-    exr.compression = scene.output.compression;
-    exr.metadata = {
-        {"facefarm:version", FACEFARM_VERSION},
-        {"facefarm:scene", scene.source_file.string()},
-        {"facefarm:scene_hash", scene.source_hash},
-        {"facefarm:tables_hash", face.tables_hash()},
-        {"facefarm:frame", std::to_string(f)},
-        {"facefarm:time", fmt::format("{:.6f}", t)},
-        {"facefarm:fps", fmt::format("{}", scene.animation.fps)},
-        {"facefarm:segment", std::to_string(s.segment)},
-        {"facefarm:from_state", s.from_state},
-        {"facefarm:to_state", s.to_state},
-        {"facefarm:segment_t", fmt::format("{:.6f}", s.t)},
-        {"facefarm:alpha", fmt::format("{}", s.alpha)},
-        {"facefarm:seed", std::to_string(scene.render.seed)},
-        {"facefarm:spp", std::to_string(scene.render.spp)},
-        {"facefarm:nonfinite_samples", std::to_string(stats.nonfinite_samples)},
-        {"facefarm:render_seconds", fmt::format("{:.3f}", stats.seconds)},
-        {"facefarm:command_line", options.command_line},
-    };
-    // The preview goes first: the EXR is the mark of a finished frame that resume trusts.
-    if (scene.output.preview) {
-      std::filesystem::path png = frame_path(scene, f);
-      png.replace_extension(".png");
-      write_png_preview(png, image, preview_tone_mapping(scene.output));
-    }
-    try {
-      write_exr_atomic(frame_path(scene, f), image, exr);
-    } catch (...) {
-      // No preview of a frame that is not there (disk full, I/O error): resume redoes both.
-      if (scene.output.preview) {
-        std::filesystem::path png = frame_path(scene, f);
-        std::error_code ec;
-        std::filesystem::remove(png.replace_extension(".png"), ec);
+    auto last_beat = start;
+    const auto poll = [&] { throw_if_interrupted(f, finished, total); };
+    auto on_tiles = [&](int done, int tiles) {
+      poll();
+      render_progress.tiles(done, tiles);
+      const auto now = std::chrono::steady_clock::now();
+      if (std::chrono::duration<double>(now - last_beat).count() >= heartbeat_s) {
+        refresh_claim(file);
+        last_beat = now;
       }
+    };
+    ManifestFrame record = frame_record(scene, "rendering");
+    RenderStats stats;
+    try {
+      update_manifest(dir, header, {{f, record}});
+      stats = render_and_write_frame(scene, options, face, renderer, f, on_tiles, poll);
+    } catch (const std::exception& e) {
+      // The manifest says which frame broke (or was abandoned) and why; the claim goes,
+      // so a rerun or another worker takes the frame.
+      record.status = dynamic_cast<const Interrupted*>(&e) ? "interrupted" : "failed";
+      record.finished_at = utc_now();
+      record.error = e.what();
+      try {
+        update_manifest(dir, header, {{f, record}});
+      } catch (const std::exception&) {
+        // A full disk may refuse the manifest too; the frame's own error is the one to report.
+      }
+      release_claim(file);
       throw;
     }
+    record.status = "done";
+    record.render_seconds = stats.seconds;
+    record.finished_at = utc_now();
+    update_manifest(dir, header, {{f, record}});
+    release_claim(file);
+    ++rendered;
 
     const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    render_progress.end_frame(secs, frame_path(scene, f).string());
+    render_progress.end_frame(secs, file.string());
   }
   render_progress.finish();
   throw_if_interrupted(-1, total, total);  // a rerun restores the trajectory files
   export_trajectories_if_wanted(scene, options, face, /*only_if_missing=*/false);
-  return static_cast<int>(todo.size());
+  return rendered;
 }
 
 }  // namespace facefarm

@@ -58,7 +58,7 @@ ShotStatus shot_status(const JobShot& s, const ShotJobOptions& options) {
   all.chunk.clear();  // the report is about the whole shot, whichever chunk ran
   const std::vector<int> frames = job_frames(s.scene, all);
   const fs::path dir = s.scene.output.directory / s.scene.output.shot;
-  const ShotManifest m = read_manifest(dir);
+  const ShotManifest m = read_shot_manifest(dir);
   st.manifest = m.present;
   st.expected = static_cast<int>(frames.size());
   for (int f : frames) {

@@ -90,6 +90,9 @@ struct OutputSpec {
   bool preview = true;              // also write <name>.<frame>.png (8-bit sRGB)
   double preview_exposure = 0.0;    // stops, for the PNG preview (and videos) only
   std::string tone_map = "filmic";  // "filmic" (ACES fit) | "srgb" (clamp): previews only
+  // Seconds after which another host's unrefreshed frame claim counts as abandoned
+  // (parallel workers on a shared folder; claims of dead local processes go at once).
+  double claim_timeout_s = 600.0;
 };
 
 // [sweep]: a parameter grid declared in the scene (`facefarm sweep` without --vary).
