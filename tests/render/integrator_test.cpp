@@ -222,15 +222,20 @@ TEST(Integrator, AdaptiveSamplingIsUnbiasedUnderASmallEmitter) {
   EXPECT_NEAR(run.adaptive.mean, run.uniform.mean, 4 * std::hypot(run.adaptive.sigma, run.uniform.sigma));
 }
 
-// Where pixels do stop (r = 0.2, Le = 10: 0.38462; threshold 0.3 stops most pixels near
-// 160 samples), a relative stopping rule keeps a bias of order threshold²: stopping is
-// likelier when a pixel's running mean is high. Measured +4.0 % here (the old rule: +1.5 %
-// from pixels stopped high, less pixels stopped black at 0); bounded so it cannot grow.
-TEST(Integrator, AdaptiveSamplingBiasAtACoarseThresholdIsBounded) {
+// Where pixels do stop (r = 0.2, Le = 10: 0.38462; threshold 0.3 stops most pixels well
+// before 256 samples), adaptive and uniform must agree within 3σ of their difference
+// (σ of each image mean from its pixel spread; both use the same sampler stream, so the
+// true σ of the difference is smaller and the test is conservative). A stopping rule that
+// looks at the samples it keeps is biased (stopping is likelier when the running mean is
+// high): the previous rule gave +4.0 %.
+TEST(Integrator, AdaptiveSamplingAtACoarseThresholdIsUnbiased) {
   const AdaptiveRun run = render_small_emitter(0.2f, 10, 0.3);
   EXPECT_EQ(run.zero_pixels, 0);
   EXPECT_LT(run.samples_per_pixel, 200);
-  EXPECT_NEAR(run.adaptive.mean / run.uniform.mean, 1.0, 0.06);
+  const double sigma = std::hypot(run.adaptive.sigma, run.uniform.sigma);
+  std::printf("    adaptive / uniform %.4f, difference %+.2f σ\n", run.adaptive.mean / run.uniform.mean,
+              (run.adaptive.mean - run.uniform.mean) / sigma);
+  EXPECT_NEAR(run.adaptive.mean, run.uniform.mean, 3 * sigma);
 }
 
 // Direct light on a diffuse floor (albedo ρ = 0.5, the plane z = 0) from one light above
