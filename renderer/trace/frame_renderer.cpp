@@ -47,20 +47,9 @@ Material make_material(const MaterialSpec& spec) {
 // How many non-finite samples are reported individually before only being counted.
 constexpr int kNonfiniteLogLimit = 5;
 
-// Adaptive sampling's second estimate: the luminance means of a pixel's even and odd
-// samples, and how many of each were non-zero.
+// Adaptive sampling: a neighbourhood with fewer non-zero pilot samples than this gets
+// the full spp (a run of zeros, a small emitter not yet found, estimates no error).
 constexpr int kAdaptiveMinNonzero = 4;
-struct AdaptiveHalves {
-  double mean[2] = {0, 0};
-  int count[2] = {0, 0}, nonzero[2] = {0, 0};
-  void add(int sample_index, double lum) {
-    const int h = sample_index & 1;
-    ++count[h];
-    mean[h] += (lum - mean[h]) / count[h];
-    nonzero[h] += lum != 0.0;
-  }
-  bool enough_nonzero() const { return nonzero[0] >= kAdaptiveMinNonzero && nonzero[1] >= kAdaptiveMinNonzero; }
-};
 
 }  // namespace
 
@@ -144,18 +133,24 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
   settings.mis = rs.mis;
   const Integrator integrator(im.embree, im.lights, im.environment, im.materials, settings);
   const float clamp_luminance = static_cast<float>(rs.clamp);
-  // Adaptive sampling: after min_samples, every 8 samples, a pixel stops once its error
-  // estimate is below threshold × (mean + 0.01). The estimate is the larger of the
-  // standard error of the mean luminance and half the difference between the means of
-  // the even and the odd samples (Cycles' half buffer: for symmetric noise that
-  // difference is independent of the pixel's mean, so stopping on it does not pull the
-  // mean). A pixel never stops before each half has kAdaptiveMinNonzero samples with
-  // non-zero luminance: a run of zeros (a small emitter not yet found) estimates no
-  // error at all. The decision uses the pixel's own samples only, so determinism is kept;
-  // the sampler's prefixes are stratified, so a pixel stopped at N samples is as good
-  // as an N-spp render.
+  // Adaptive sampling, unbiased by construction: a pilot pass of `pilot` samples per
+  // pixel on a separate sampler stream (another seed) measures each pixel's luminance
+  // mean and variance; a pixel's budget is the multiple N of the pilot size
+  // (pilot <= N <= spp) that brings the standard error of its mean below threshold × (mean + 0.01), with mean
+  // and variance pooled over its 3×3 neighbourhood (an isolated dark pixel next to lit
+  // ones keeps sampling). A neighbourhood with fewer than kAdaptiveMinNonzero non-zero
+  // pilot samples gets the full spp: zeros estimate no error at all. The pixel's value is
+  // then a fresh run of N samples from index 0 of the final stream, which is a stratified
+  // prefix. N depends on the pilot only, which is independent of the final stream, so
+  // E[value | N] is the pixel's integral for every N: no bias, whatever the rule. The
+  // pilot is discarded (not in the value, not in the `samples`/`variance` AOVs; counted
+  // in RenderStats::camera_samples as cost). Both passes are pure functions of the pixel
+  // and its neighbours' pilot samples, so thread count and tile size do not matter.
   const double adaptive_threshold = rs.adaptive_threshold;
-  const int min_samples = std::min(spp, std::max(16, spp / 8));
+  const bool adaptive = adaptive_threshold > 0;
+  int pilot = 1;
+  while (pilot * 2 <= std::min(spp, std::max(16, spp / 8))) pilot *= 2;
+  const std::uint64_t pilot_seed = rs.seed ^ 0x9e3779b97f4a7c15ull;
 
   Image image(width, height, im.layout.channels);
   const AovLayout& L = im.layout;
@@ -166,41 +161,93 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
   int tiles_done = 0;
   std::mutex report_mutex;
 
+  // One camera sample of pixel (x, y): nullopt-like `false` when it was non-finite
+  // (never accumulated: counted, and the first few reported with pixel and sample).
+  auto trace_sample = [&](std::uint64_t seed, int x, int y, int s, std::uint64_t* rays, Point2f* offset,
+                          PrimaryHit* primary, Rgbf* value) {
+    PixelSampler sampler(seed, frame, x, y, s);
+    *offset = im.filter.sample(sampler.get_2d());
+    const Point2f lens = sampler.get_2d();
+    const Ray ray = camera.generate_ray(static_cast<float>(x) + 0.5f + offset->x,
+                                        static_cast<float>(y) + 0.5f + offset->y, lens);
+    *value = integrator.trace(ray, sampler, primary, rays);
+    if (!is_finite(*value)) {
+      const std::uint64_t n = nonfinite.fetch_add(1);
+      if (n < kNonfiniteLogLimit) {
+        std::lock_guard<std::mutex> lock(report_mutex);
+        std::fprintf(stderr, "facefarm: warning: frame %d pixel (%d, %d) sample %d: non-finite radiance "
+                     "(%g, %g, %g) discarded\n", frame, x, y, s, value->x, value->y, value->z);
+      }
+      return false;
+    }
+    if (clamp_luminance > 0) {
+      const float lum = luminance(*value);
+      if (lum > clamp_luminance) *value *= clamp_luminance / lum;
+    }
+    return true;
+  };
+
+  // The pilot pass: per pixel, the luminance sum, sum of squares and non-zero count.
+  struct PilotStats {
+    double sum = 0, sum2 = 0;
+    int count = 0, nonzero = 0;
+  };
+  std::vector<PilotStats> pilot_stats(adaptive ? static_cast<std::size_t>(width) * height : 0);
+  auto pilot_pixel = [&](int x, int y, std::uint64_t* rays, std::uint64_t* samples_taken) {
+    PilotStats& p = pilot_stats[static_cast<std::size_t>(y) * width + x];
+    for (int s = 0; s < pilot; ++s) {
+      Point2f offset;
+      PrimaryHit primary;
+      Rgbf value;
+      if (!trace_sample(pilot_seed, x, y, s, rays, &offset, &primary, &value)) continue;
+      const double lum = luminance(value);
+      p.sum += lum;
+      p.sum2 += lum * lum;
+      ++p.count;
+      p.nonzero += lum != 0.0;
+    }
+    *samples_taken += static_cast<std::uint64_t>(pilot);
+  };
+  // A pixel's final sample count: from its 3×3 neighbourhood's pilot statistics only.
+  auto budget = [&](int x, int y) {
+    if (!adaptive) return spp;
+    PilotStats n;
+    for (int yy = std::max(0, y - 1); yy <= std::min(height - 1, y + 1); ++yy)
+      for (int xx = std::max(0, x - 1); xx <= std::min(width - 1, x + 1); ++xx) {
+        const PilotStats& p = pilot_stats[static_cast<std::size_t>(yy) * width + xx];
+        n.sum += p.sum;
+        n.sum2 += p.sum2;
+        n.count += p.count;
+        n.nonzero += p.nonzero;
+      }
+    if (n.nonzero < kAdaptiveMinNonzero || n.count < 2) return spp;
+    const double mean = n.sum / n.count;
+    const double variance = std::max(0.0, (n.sum2 - n.sum * mean) / (n.count - 1));
+    const double target = adaptive_threshold * (mean + 0.01);
+    const double needed = variance / (target * target);
+    // A multiple of the pilot size: under the index shuffle every aligned block of
+    // `pilot` samples is itself a net, so the prefix is a union of stratified blocks.
+    const double blocks = std::ceil(std::min(needed, static_cast<double>(spp)) / pilot);
+    return std::clamp(static_cast<int>(blocks) * pilot, pilot, spp);
+  };
+
   auto render_pixel = [&](int x, int y, std::uint64_t* rays, std::uint64_t* samples_taken) {
     // Per-pixel accumulation in a fixed sample order: the pixel is a function of its own
-    // samples only.
+    // samples (and, adaptive, of its neighbourhood's pilot samples) only.
     Rgbf sum;
     double coverage = 0, lum_mean = 0, lum_m2 = 0;
-    int accepted = 0, taken = 0;
-    AdaptiveHalves halves;
+    int accepted = 0;
     Rgbf albedo_sum;
     Vec3f normal_sum, position_sum;
     double depth_sum = 0;
     int surface_hits = 0, material = -1;
     float best_offset = INFINITY;
-    for (int s = 0; s < spp; ++s) {
-      ++taken;
-      PixelSampler sampler(rs.seed, frame, x, y, s);
-      const Point2f offset = im.filter.sample(sampler.get_2d());
-      const Point2f lens = sampler.get_2d();
-      const Ray ray = camera.generate_ray(static_cast<float>(x) + 0.5f + offset.x,
-                                          static_cast<float>(y) + 0.5f + offset.y, lens);
+    const int samples = budget(x, y);
+    for (int s = 0; s < samples; ++s) {
+      Point2f offset;
       PrimaryHit primary;
-      Rgbf value = integrator.trace(ray, sampler, &primary, rays);
-      if (!is_finite(value)) {
-        // Never accumulated: counted, and the first few reported with pixel and sample.
-        const std::uint64_t n = nonfinite.fetch_add(1);
-        if (n < kNonfiniteLogLimit) {
-          std::lock_guard<std::mutex> lock(report_mutex);
-          std::fprintf(stderr, "facefarm: warning: frame %d pixel (%d, %d) sample %d: non-finite radiance "
-                       "(%g, %g, %g) discarded\n", frame, x, y, s, value.x, value.y, value.z);
-        }
-        continue;
-      }
-      if (clamp_luminance > 0) {
-        const float lum = luminance(value);
-        if (lum > clamp_luminance) value *= clamp_luminance / lum;
-      }
+      Rgbf value;
+      if (!trace_sample(rs.seed, x, y, s, rays, &offset, &primary, &value)) continue;
       ++accepted;
       sum += value;
       // Welford's running variance of the sample luminance.
@@ -209,14 +256,6 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
       lum_mean += delta / accepted;
       lum_m2 += delta * (lum - lum_mean);
       if (primary.surface || primary.light) coverage += 1;
-      halves.add(s, lum);
-      // The error estimate: the larger of the standard error of the mean and Cycles'
-      // half-buffer difference |mean − mean of the even samples| = |even − odd| / 2.
-      const double error =
-          std::max(std::sqrt(lum_m2 / (accepted - 1) / accepted), 0.5 * std::abs(halves.mean[0] - halves.mean[1]));
-      const bool converged =
-          adaptive_threshold > 0 && s + 1 >= min_samples && (s + 1) % 8 == 0 && accepted > 1 &&
-          halves.enough_nonzero() && error <= adaptive_threshold * (lum_mean + 0.01);
       if (primary.surface) {
         ++surface_hits;
         albedo_sum += primary.albedo;
@@ -229,9 +268,8 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
           material = primary.material;
         }
       }
-      if (converged) break;
     }
-    *samples_taken += static_cast<std::uint64_t>(taken);
+    *samples_taken += static_cast<std::uint64_t>(samples);
     const float inv = accepted > 0 ? 1.0f / static_cast<float>(accepted) : 0.0f;
     image.at(x, y, 0) = sum.x * inv;
     image.at(x, y, 1) = sum.y * inv;
@@ -254,7 +292,8 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
       image.at(x, y, L.variance) = accepted > 1 ? static_cast<float>(lum_m2 / (accepted - 1) / accepted) : 0.0f;
   };
 
-  auto render_tiles = [&] {
+  // One pass over the tiles; progress is reported for the final pass only.
+  auto run_pass = [&](auto&& pixel, bool report) {
     tbb::parallel_for(
         tbb::blocked_range<int>(0, tiles, 1),
         [&](const tbb::blocked_range<int>& range) {
@@ -262,8 +301,8 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
           for (int t = range.begin(); t != range.end(); ++t) {
             const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
             for (int y = y0; y < std::min(height, y0 + tile); ++y)
-              for (int x = x0; x < std::min(width, x0 + tile); ++x) render_pixel(x, y, &rays, &samples);
-            if (progress) {
+              for (int x = x0; x < std::min(width, x0 + tile); ++x) pixel(x, y, &rays, &samples);
+            if (report && progress) {
               // Counted under the lock so the callback sees 1, 2, ..., tiles in order.
               std::lock_guard<std::mutex> lock(report_mutex);
               progress(++tiles_done, tiles);
@@ -273,6 +312,10 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
           camera_samples += samples;
         },
         tbb::simple_partitioner());
+  };
+  auto render_tiles = [&] {
+    if (adaptive) run_pass(pilot_pixel, false);
+    run_pass(render_pixel, true);
   };
   if (im.threads > 0) {
     if (!im.arena || im.arena->max_concurrency() != im.threads)
