@@ -28,9 +28,18 @@ struct ImportedMesh {
   std::vector<int> face_groups;         // per face, into group_names
   std::vector<std::string> group_names; // OBJ: usemtl name (or `g` name when there is no usemtl); glTF: material name
   std::vector<int> group_lines;         // OBJ line where the group first appears (0 for glTF)
+  std::vector<int> face_lines;          // OBJ line of each face (0 for glTF), for messages
   // glTF only: index of each file vertex (all primitives concatenated, in order) in the
   // welded `positions` (glTF splits vertices at UV seams; the rig needs them joined).
   std::vector<int> file_vertex_to_welded;
+  // glTF only: the meshes' morph targets (blendshapes), named by the mesh's
+  // extras.targetNames (or "target<i>"), as position deltas per welded vertex in file
+  // units with the node transform's linear part applied (zero where a target is silent).
+  struct MorphTarget {
+    std::string name;
+    std::vector<Vec3> deltas;
+  };
+  std::vector<MorphTarget> morph_targets;
 };
 
 // OBJ: v, vt, vn, f (polygons; a, a/b, a//c, a/b/c; negative = relative), usemtl, g, o.
@@ -38,6 +47,12 @@ ImportedMesh read_obj(const std::filesystem::path& file);
 // glTF 2.0 (.gltf or .glb): every triangle primitive of every mesh node of the default
 // scene, with node transforms applied; vertices at identical positions are welded.
 ImportedMesh read_gltf(const std::filesystem::path& file);
+
+// Faces the subdivider and the rig cannot take are bad input, named by their OBJ line
+// (or glTF face index): a face of zero area (collinear or coincident corners) has no
+// normal, and an edge shared by more than two faces (non-manifold) has no consistent
+// Catmull-Clark neighbourhood. Throws InputError.
+void check_face_geometry(const ImportedMesh& m);
 
 // The rotation+scale from the file's axes to the face frame (no translation).
 struct AxisConversion {

@@ -9,6 +9,7 @@
 #include <array>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "anim/model/bones.h"
@@ -74,6 +75,17 @@ class Rig {
  public:
   Rig(const FaceModel& model, const BoneRadii& radii);
 
+  // Everything the constructor computes, to save and restore (anim/rig/rig_cache): a
+  // Rig made from saved() of another is that Rig, weight for weight.
+  struct Saved {
+    std::vector<std::vector<float>> weights;
+    std::array<double, kBoneCount> radius_m{};
+    std::vector<SeamSide> sides;
+  };
+  explicit Rig(Saved saved)
+      : weights_(std::move(saved.weights)), radius_m_(saved.radius_m), sides_(std::move(saved.sides)) {}
+  Saved saved() const { return {weights_, radius_m_, sides_}; }
+
   // Weights of mesh m, vertex-major: weights(m)[v * kBoneCount + bone]. Skinned and
   // JawBlend meshes have them; Rigid and Jaw meshes have an empty vector.
   const std::vector<float>& weights(int mesh) const { return weights_[mesh]; }
@@ -82,11 +94,14 @@ class Rig {
   }
   double radius_m(int bone) const { return radius_m_[bone]; }
   const std::vector<SeamSide>& seam_sides() const { return sides_; }  // of meshes[0]
+  // The skin vertex nearest each landmark (meshes[0]), where the landmark's motion is read.
+  const std::array<int, kBoneCount>& landmark_vertices() const { return landmark_vertex_; }
 
  private:
   std::vector<std::vector<float>> weights_;
   std::array<double, kBoneCount> radius_m_{};
   std::vector<SeamSide> sides_;
+  std::array<int, kBoneCount> landmark_vertex_{};
 };
 
 }  // namespace facefarm::anim

@@ -80,6 +80,9 @@ void parse_material(TomlReader& r, MaterialSpec& m) {
   m.eta = r.colour("eta", m.eta);
   m.k = r.colour("k", m.k);
   m.mean_free_path_mm = r.colour("mean_free_path", m.mean_free_path_mm);
+  if (m.mean_free_path_mm[0] <= 0 || m.mean_free_path_mm[1] <= 0 || m.mean_free_path_mm[2] <= 0 ||
+      m.mean_free_path_mm[0] > 100 || m.mean_free_path_mm[1] > 100 || m.mean_free_path_mm[2] > 100)
+    r.fail("mean_free_path", "expected mean free paths in (0, 100] mm per channel");
   m.emission = r.colour("emission", m.emission);
   r.finish();
 }
@@ -116,17 +119,51 @@ void parse_render_section(TomlReader& r, RenderSpec& s) {
       r.fail("aovs", "unknown AOV \"" + a + "\"; expected any of albedo, N, Z, P, material, samples, variance");
   }
   s.adaptive_threshold = r.number("adaptive_threshold", s.adaptive_threshold, 0, 1);
+  s.shutter = r.number("shutter", s.shutter, 0, 1, "fraction of the frame interval");
   r.finish();
 }
 
 // [output]
+namespace {
+
+// The first control character (NUL, newline, escape, DEL, ...) in `s`, or -1.
+int first_control_character(const std::string& s) {
+  for (unsigned char c : s)
+    if (c < 0x20 || c == 0x7f) return c;
+  return -1;
+}
+
+// A scene file writes only below the working folder: output.directory from a file is a
+// relative path without "..". The command line (--out, --set) may point anywhere.
+void check_output_directory(const TomlReader& r, const std::filesystem::path& dir) {
+  const std::string text = dir.string();
+  if (const int c = first_control_character(text); c >= 0)
+    r.fail("directory", fmt::format("expected a path without control characters, got byte 0x{:02x}", c));
+  if (r.location("directory").file == "--set") return;
+  if (dir.is_absolute())
+    r.fail("directory", "expected a folder relative to the working folder (a scene file writes only below it; "
+                        "use --out for another place), got \"" + text + "\"");
+  for (const auto& part : dir)
+    if (part == "..")
+      r.fail("directory", "expected a folder without \"..\" (a scene file writes only below the working folder; "
+                          "use --out for another place), got \"" + text + "\"");
+}
+
+}  // namespace
+
 void parse_output_section(TomlReader& r, OutputSpec& o) {
-  if (r.has("directory")) o.directory = r.string("directory", "");
+  if (r.has("directory")) {
+    o.directory = r.string("directory", "");
+    if (o.directory.empty()) r.fail("directory", "expected a non-empty folder");
+    check_output_directory(r, o.directory);
+  }
   o.shot = r.string("shot", o.shot);
   o.name = r.string("name", o.name);
   for (const auto* key : {"shot", "name"}) {
     const std::string& v = std::string(key) == "shot" ? o.shot : o.name;
     // A file-name component that stays inside the output folder and is not hidden.
+    if (const int c = first_control_character(v); c >= 0)
+      r.fail(key, fmt::format("expected a name without control characters, got byte 0x{:02x}", c));
     if (v.empty() || v.front() == '.' || v.find_first_of("/\\ ") != std::string::npos)
       r.fail(key, "expected a non-empty name without spaces or slashes, not starting with '.'");
   }
@@ -134,6 +171,31 @@ void parse_output_section(TomlReader& r, OutputSpec& o) {
   o.frames = r.string("frames", o.frames);
   o.preview = r.boolean("preview", o.preview);
   o.preview_exposure = r.number("preview_exposure", o.preview_exposure, -20, 20, "stops");
+  o.tone_map = r.choice("tone_map", o.tone_map, {"filmic", "srgb"});
+  r.finish();
+}
+
+void parse_sweep_section(TomlReader& r, SweepSpec& o) {
+  for (auto& axis : r.table_array("vary")) {
+    SweepAxisSpec a;
+    a.key = axis.string("key", "");
+    if (a.key.empty()) axis.fail("key", "expected the scene key to vary, e.g. \"animation.timeline[0].alpha\"");
+    const toml::node* values = axis.node("values");
+    if (!values || !values->is_array() || values->as_array()->empty())
+      axis.fail("values", "expected a non-empty array of values, e.g. [0.5, 1.0]");
+    for (const auto& v : *values->as_array()) {
+      std::ostringstream text;
+      if (v.is_table()) text << *v.as_table();
+      else if (v.is_array()) text << *v.as_array();
+      else v.visit([&](const auto& x) { text << x; });
+      a.values.push_back(text.str());
+    }
+    axis.finish();
+    o.vary.push_back(a);
+  }
+  o.sample = static_cast<int>(r.integer("sample", o.sample, 0, 1000000));
+  o.frame = static_cast<int>(r.integer("frame", o.frame, -1, 10000000));
+  o.bones = r.string_list("bones", o.bones);
   r.finish();
 }
 
@@ -150,8 +212,9 @@ std::map<std::string, MaterialSpec> default_materials() {
     s.roughness = rough;
     m[name] = s;
   };
-  add("skin", "diffuse", {0.62, 0.43, 0.34}, 0.45);
-  add("lips", "diffuse", {0.55, 0.27, 0.25}, 0.4);
+  add("skin", "skin", {0.62, 0.43, 0.34}, 0.45);
+  add("lips", "skin", {0.55, 0.27, 0.25}, 0.4);
+  m["lips"].mean_free_path_mm = {0.9, 0.35, 0.2};  // thinner, more vascular than skin
   add("sclera", "diffuse", {0.80, 0.78, 0.74}, 0.3);
   add("iris", "diffuse", {0.20, 0.12, 0.06}, 0.5);
   add("pupil", "diffuse", {0.01, 0.01, 0.01}, 0.5);
@@ -305,6 +368,7 @@ SceneSpec build_scene(const toml::table& doc, const std::string& name,
   else parse_animation_section(*std::make_unique<TomlReader>(toml::table{}, "animation", name, base_dir), s.animation);
   if (auto r = top.table("render")) parse_render_section(*r, s.render);
   if (auto r = top.table("output")) parse_output_section(*r, s.output);
+  if (auto r = top.table("sweep")) parse_sweep_section(*r, s.sweep);
   top.finish();
 
   std::ostringstream resolved;
