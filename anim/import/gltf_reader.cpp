@@ -8,6 +8,7 @@
 #include <numeric>
 #include <optional>
 #include <unordered_map>
+#include <fmt/format.h>
 
 #include "anim/import/mesh_io.h"
 

@@ -22,7 +22,7 @@ namespace facefarm {
 namespace fs = std::filesystem;
 
 DisplayFrame display_frame(const Image& linear, double exposure_stops) {
-  const Image display = tone_map_to_display(linear, {exposure_stops, false});
+  const Image display = tone_map_to_display(linear, {exposure_stops, ToneCurve::Srgb});
   DisplayFrame f{display.width, display.height, {}};
   f.rgb.resize(static_cast<std::size_t>(f.width) * f.height * 3);
   for (int y = 0; y < f.height; ++y)

@@ -259,7 +259,7 @@ void run_landmark_finder(const LandmarkFinderOptions& o, std::ostream& log) {
     FrameRenderer renderer(scene);
     renderer.set_geometry(head.geometry);
     Image img = renderer.render(0);
-    write_png_preview(png, img, {scene.output.preview_exposure, false});
+    write_png_preview(png, img, {scene.output.preview_exposure, ToneCurve::Srgb});
     return img;
   };
   // Pass 1: the whole head from the front, to find the face; pass 2 frames the face
