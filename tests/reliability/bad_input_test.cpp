@@ -87,7 +87,7 @@ const std::vector<BadInput>& catalogue() {
        "{dir}/s.toml:1:1: timeline[0].to: unknown emotion \"glee\"; " + kEmotions},
       {"au_unknown", {{"s.toml", "[[animation.timeline]]\naction_units = [\"99C\"]\n"}}, kRender,
        "{dir}/s.toml:1:1: timeline[0].action_units: unknown action unit 99 in \"99C\"; action_units.toml defines AUs "
-       "1 2 4 5 6 7 9 12 15 17 20 23 24 25 26"},
+       "1 2 4 5 6 7 9 10 11 12 14 15 16 17 18 20 22 23 24 25 26 27 28 29 33 45"},
       {"au_letter", {{"s.toml", "[[animation.timeline]]\naction_units = [\"12Z\"]\n"}}, kRender,
        "{dir}/s.toml:1:1: timeline[0].action_units: bad action unit \"12Z\": intensity must be a letter A-E; "
        "expected [L|R]number[A-E], e.g. \"12\", \"12C\", \"L12B\""},
@@ -128,7 +128,7 @@ const std::vector<BadInput>& catalogue() {
        kRender, "{dir}/e.toml:9:22: joy.timing[0].group: expected a group number 1..8 (Fig. 5)"},
       {"emotions_table_au", {{"s.toml", kEmotionsScene}, {"e.toml", kTablePrefix + "action_units = [\"77E\"]\n"}}, kRender,
        "{dir}/e.toml:8:16: joy.action_units: unknown action unit 77 in \"77E\"; action_units.toml defines AUs 1 2 4 5 "
-       "6 7 9 12 15 17 20 23 24 25 26"},
+       "6 7 9 10 11 12 14 15 16 17 18 20 22 23 24 25 26 27 28 29 33 45"},
       {"emotions_table_missing", {{"s.toml", "[animation]\nemotions_table = \"nope.toml\"\n"}}, kRender,
        "{dir}/s.toml:2:18: animation.emotions_table: expected an existing file, \"{dir}/nope.toml\" not found"},
       // Meshes: empty, truncated, corrupt, out-of-range, non-finite, non-manifold, degenerate.
