@@ -81,10 +81,12 @@ class Rig {
     std::vector<std::vector<float>> weights;
     std::array<double, kBoneCount> radius_m{};
     std::vector<SeamSide> sides;
+    std::array<int, kBoneCount> landmark_vertex{};
   };
   explicit Rig(Saved saved)
-      : weights_(std::move(saved.weights)), radius_m_(saved.radius_m), sides_(std::move(saved.sides)) {}
-  Saved saved() const { return {weights_, radius_m_, sides_}; }
+      : weights_(std::move(saved.weights)), radius_m_(saved.radius_m), sides_(std::move(saved.sides)),
+        landmark_vertex_(saved.landmark_vertex) {}
+  Saved saved() const { return {weights_, radius_m_, sides_, landmark_vertex_}; }
 
   // Weights of mesh m, vertex-major: weights(m)[v * kBoneCount + bone]. Skinned and
   // JawBlend meshes have them; Rigid and Jaw meshes have an empty vector.

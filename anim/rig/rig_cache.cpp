@@ -18,7 +18,7 @@ namespace facefarm::anim {
 namespace {
 
 constexpr char kMagic[8] = {'F', 'F', 'R', 'I', 'G', 'C', 'C', '\n'};
-constexpr std::uint64_t kFormatVersion = 1;
+constexpr std::uint64_t kFormatVersion = 2;  // 2: the landmark vertices of the rig
 constexpr std::uint64_t kChecksumSeed = 0x3c6ef372fe94f82bull;
 
 // 64-bit hash of a byte string, 8 bytes per step (fast enough for tens of MB of
@@ -126,6 +126,7 @@ void write_tables(Writer& w, const RigTables& t) {
   for (const auto& v : t.rig.weights) w.put(v);
   w.put(t.rig.radius_m);
   w.put(t.rig.sides);
+  w.put(t.rig.landmark_vertex);
   w.put<std::uint64_t>(t.subdivision.size());
   for (const SubdivisionTables& s : t.subdivision) {
     w.put(s.topology.name);
@@ -163,6 +164,8 @@ bool consistent(const RigTables& t, const FaceModel& model) {
       if (static_cast<unsigned>(p) >= static_cast<unsigned>(SurfacePart::Count)) return false;
     if (!s.topology.uvs.empty() && s.topology.uvs.size() != 2 * outputs) return false;
   }
+  for (int v : t.rig.landmark_vertex)
+    if (v < 0 || static_cast<std::size_t>(v) >= model.meshes[0].positions.size()) return false;
   return t.rig.sides.empty() || t.rig.sides.size() == model.meshes[0].positions.size();
 }
 
@@ -219,6 +222,7 @@ std::optional<RigTables> load_rig_tables(const std::filesystem::path& directory,
     for (auto& v : t.rig.weights) v = p.get_vector<float>();
     t.rig.radius_m = p.get<decltype(t.rig.radius_m)>();
     t.rig.sides = p.get_vector<SeamSide>();
+    t.rig.landmark_vertex = p.get<decltype(t.rig.landmark_vertex)>();
     const auto meshes = p.get<std::uint64_t>();
     if (meshes != model.meshes.size()) return std::nullopt;
     t.subdivision.resize(meshes);

@@ -291,15 +291,18 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
       update_manifest(dir, header, {{f, record}});
       stats = render_and_write_frame(scene, options, face, renderer, f, on_tiles, poll);
     } catch (const std::exception& e) {
-      // The manifest says which frame broke (or was abandoned) and why; the claim goes,
-      // so a rerun or another worker takes the frame.
-      record.status = dynamic_cast<const Interrupted*>(&e) ? "interrupted" : "failed";
-      record.finished_at = utc_now();
-      record.error = e.what();
-      try {
-        update_manifest(dir, header, {{f, record}});
-      } catch (const std::exception&) {
-        // A full disk may refuse the manifest too; the frame's own error is the one to report.
+      // The manifest says which frame broke and why; an abandoned frame (SIGINT/SIGTERM)
+      // stays "rendering" with no claim, which `status` reports as interrupted. The claim
+      // goes either way, so a rerun or another worker takes the frame.
+      if (!dynamic_cast<const Interrupted*>(&e)) {
+        record.status = "failed";
+        record.finished_at = utc_now();
+        record.error = e.what();
+        try {
+          update_manifest(dir, header, {{f, record}});
+        } catch (const std::exception&) {
+          // A full disk may refuse the manifest too; the frame's own error is the one to report.
+        }
       }
       release_claim(file);
       throw;

@@ -22,6 +22,15 @@ std::vector<std::string> job(const fs::path& out, std::vector<std::string> extra
   return a;
 }
 
+// The failing write names its file: the frame (or preview) being written, or the shot's
+// manifest.json when its per-frame update is the write that meets the full disk first.
+::testing::AssertionResult names_failed_file(const std::string& line, const fs::path& frame_file,
+                                             const fs::path& shot, const std::string& reason) {
+  for (const fs::path& f : {frame_file, shot / "manifest.json"})
+    if (line == "facefarm: failed: cannot write " + f.string() + ": " + reason) return ::testing::AssertionSuccess();
+  return ::testing::AssertionFailure() << "unexpected last line: " << line;
+}
+
 std::string last_line(const std::string& s) {
   const std::size_t end = s.size() && s.back() == '\n' ? s.size() - 1 : s.size();
   const std::size_t b = s.rfind('\n', end ? end - 1 : 0);
@@ -45,7 +54,7 @@ TEST(IoErrors, FileSizeLimitFailsTheFrameAndKeepsTheEarlierOnes) {
         {.file_size_limit_bytes = preview ? 1024 : 2048});
     EXPECT_EQ(r.exit_code, 1) << r.err;
     const std::string file = (shot / (preview ? "frame.0002.png" : "frame.0002.exr")).string();
-    EXPECT_EQ(last_line(r.err), "facefarm: failed: cannot write " + file + ": File too large");
+    EXPECT_TRUE(names_failed_file(last_line(r.err), file, shot, "File too large"));
     EXPECT_FALSE(fs::exists(shot / "frame.0002.exr"));
     EXPECT_FALSE(fs::exists(shot / "frame.0002.png"));
     EXPECT_TRUE(leftovers(out).empty()) << leftovers(out).front();
@@ -105,8 +114,7 @@ TEST(IoErrors, FullTmpfsFailsTheFrameAndKeepsTheEarlierOnes) {
   fs::remove(disk / "spare");
   const ProcessResult r = run_facefarm(dir, job(disk, {"--frames", "2-4"}));
   EXPECT_EQ(r.exit_code, 1) << r.err;
-  EXPECT_EQ(last_line(r.err), "facefarm: failed: cannot write " + (shot / "frame.0002.exr").string() +
-                                  ": No space left on device");
+  EXPECT_TRUE(names_failed_file(last_line(r.err), shot / "frame.0002.exr", shot, "No space left on device"));
   EXPECT_FALSE(fs::exists(shot / "frame.0002.exr"));
   EXPECT_FALSE(fs::exists(shot / "frame.0002.png"));  // the preview of the failed frame is removed
   EXPECT_TRUE(leftovers(disk).empty()) << leftovers(disk).front();

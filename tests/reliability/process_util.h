@@ -112,6 +112,7 @@ inline std::vector<std::string> leftovers(const fs::path& dir) {
   for (const auto& e : fs::recursive_directory_iterator(dir)) {
     if (!e.is_regular_file()) continue;
     const std::string n = e.path().filename().string();
+    if (n == ".facefarm.lock") continue;  // the shot's manifest lock: empty, kept on purpose
     if (n.front() == '.' || n.find(".tmp") != std::string::npos) out.push_back(e.path().string());
   }
   return out;
