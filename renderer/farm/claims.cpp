@@ -1,8 +1,6 @@
 #include "renderer/farm/claims.h"
 
-#include <atomic>
 #include <cerrno>
-#include <csignal>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -126,42 +124,5 @@ void release_claim(const fs::path& frame_file) {
   const fs::path file = claim_path(frame_file);
   if (is_mine(read_claim(file))) ::unlink(file.c_str());
 }
-
-namespace {
-
-// The claim path as a C string the handler can unlink; the handler only reads it
-// after `g_claim_set` says it is complete.
-char g_claim_path[4096];
-std::atomic<bool> g_claim_set{false};
-
-extern "C" void drop_claim_and_reraise(int sig) {
-  if (g_claim_set.load()) ::unlink(g_claim_path);
-  std::signal(sig, SIG_DFL);
-  ::raise(sig);
-}
-
-}  // namespace
-
-void set_claim_to_drop_on_signal(const fs::path& frame_file) {
-  static const bool installed = [] {
-    struct sigaction sa {};
-    sa.sa_handler = drop_claim_and_reraise;
-    sigemptyset(&sa.sa_mask);
-    for (int sig : {SIGINT, SIGTERM}) {
-      struct sigaction old {};
-      sigaction(sig, nullptr, &old);
-      if (old.sa_handler != SIG_IGN) sigaction(sig, &sa, nullptr);  // keep nohup's ignore
-    }
-    return true;
-  }();
-  (void)installed;
-  g_claim_set.store(false);
-  const std::string p = claim_path(frame_file).string();
-  if (p.size() >= sizeof g_claim_path) return;  // too long to keep: no cleanup on signal
-  std::memcpy(g_claim_path, p.c_str(), p.size() + 1);
-  g_claim_set.store(true);
-}
-
-void clear_claim_to_drop_on_signal() { g_claim_set.store(false); }
 
 }  // namespace facefarm

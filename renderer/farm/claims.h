@@ -58,10 +58,4 @@ void refresh_claim(const std::filesystem::path& frame_file);
 // Removes this process's claim (under the shot lock, only if it is still ours).
 void release_claim(const std::filesystem::path& frame_file);
 
-// For signal handlers: the claim this process holds right now, removed with unlink(2)
-// alone (async-signal-safe) when SIGINT or SIGTERM arrives; the handlers are installed
-// by the first call and re-raise the signal with its default action afterwards.
-void set_claim_to_drop_on_signal(const std::filesystem::path& frame_file);
-void clear_claim_to_drop_on_signal();
-
 }  // namespace facefarm

@@ -11,7 +11,7 @@
 #include "anim/core/hash.h"
 #include "anim/core/input_error.h"
 #include "renderer/farm/shot_lock.h"
-#include "renderer/io/atomic_file.h"
+#include "anim/core/atomic_file.h"
 
 namespace facefarm {
 
@@ -160,7 +160,8 @@ void update_manifest_locked(const std::filesystem::path& shot_dir, const Manifes
   }
   merged.shot_frames.assign(shot_frames.begin(), shot_frames.end());
   for (const auto& [number, f] : frames) merged.frames[number] = f;
-  write_text_atomic(file, manifest_to_json(merged));
+  const std::string json = manifest_to_json(merged);
+  write_bytes_atomically(file, json.data(), json.size());
 }
 
 void update_manifest(const std::filesystem::path& shot_dir, const Manifest& header,

@@ -14,7 +14,7 @@
 
 #include "anim/core/input_error.h"
 #include "renderer/farm/subprocess.h"
-#include "renderer/io/atomic_file.h"
+#include "anim/core/atomic_file.h"
 
 namespace facefarm {
 
@@ -157,8 +157,11 @@ void submit_to_slurm(const SlurmSubmission& s, std::ostream& out) {
   if (!sbatch)
     throw std::runtime_error("sbatch not found on PATH: submit from a Slurm login node, or install Slurm's "
                              "client (Debian package slurm-client); --dry-run prints the scripts without it");
-  write_text_atomic(scripts.array_file, scripts.array_script);
-  write_text_atomic(scripts.finish_file, scripts.finish_script);
+  for (const auto& [file, text] : {std::pair{scripts.array_file, scripts.array_script},
+                                   std::pair{scripts.finish_file, scripts.finish_script}}) {
+    fs::create_directories(file.parent_path());
+    write_bytes_atomically(file, text.data(), text.size());
+  }
   for (const auto& f : {scripts.array_file, scripts.finish_file}) ::chmod(f.c_str(), 0755);
   const fs::path log = scripts.array_file.parent_path() / (".sbatch.out-" + std::to_string(::getpid()));
   auto with_path = [&](std::vector<std::string> argv) {
