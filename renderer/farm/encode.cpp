@@ -12,7 +12,7 @@
 #include <fmt/format.h>
 
 #include "anim/core/input_error.h"
-#include "renderer/farm/manifest_reader.h"
+#include "renderer/farm/manifest.h"
 #include "renderer/farm/subprocess.h"
 #include "renderer/io/exr_writer.h"
 #include "renderer/io/preview.h"
@@ -197,9 +197,10 @@ std::vector<fs::path> encode_shot(const fs::path& shot_dir, const EncodeOptions&
     if (!(fps > 0)) fps = 24;
   }
   // The shot's own preview look (exposure and curve from its manifest), unless overridden.
-  const ShotManifest manifest = read_shot_manifest(shot_dir);
-  ToneMapping tone{options.exposure.value_or(manifest_preview_exposure(manifest).value_or(0.0)), ToneCurve::Filmic};
-  if (const auto name = manifest_tone_map(manifest)) parse_tone_curve(*name, &tone.curve);
+  ManifestOutput look;
+  if (fs::exists(manifest_path(shot_dir))) look = manifest_output(read_manifest(manifest_path(shot_dir)));
+  ToneMapping tone{options.exposure.value_or(look.preview_exposure.value_or(0.0)), ToneCurve::Filmic};
+  if (look.tone_map) parse_tone_curve(*look.tone_map, &tone.curve);
   VideoOptions v;
   v.fps = fps;
   const fs::path canonical = fs::weakly_canonical(shot_dir);

@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
+#include <toml++/toml.h>
 
 #include "anim/core/hash.h"
 #include "anim/core/input_error.h"
@@ -168,6 +169,22 @@ void update_manifest(const std::filesystem::path& shot_dir, const Manifest& head
                      const std::map<int, ManifestFrame>& frames) {
   const ShotLock lock(shot_dir);
   update_manifest_locked(shot_dir, header, frames);
+}
+
+ManifestOutput manifest_output(const Manifest& manifest) {
+  ManifestOutput out;
+  if (manifest.resolved_scene.empty()) return out;
+  try {
+    const toml::table doc = toml::parse(manifest.resolved_scene);
+    const auto o = doc["output"];
+    if (auto v = o["name"].value<std::string>()) out.name = *v;
+    if (auto v = o["tone_map"].value<std::string>()) out.tone_map = *v;
+    if (auto v = o["preview_exposure"].value<double>()) out.preview_exposure = *v;
+    if (auto v = o["claim_timeout"].value<double>()) out.claim_timeout_s = *v;
+  } catch (const toml::parse_error&) {
+    // A resolved scene this cannot parse says nothing; the callers keep their defaults.
+  }
+  return out;
 }
 
 std::string hash_file(const std::filesystem::path& file) {

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -63,6 +64,15 @@ void update_manifest(const std::filesystem::path& shot_dir, const Manifest& head
 // The same for a caller that already holds the shot lock.
 void update_manifest_locked(const std::filesystem::path& shot_dir, const Manifest& header,
                             const std::map<int, ManifestFrame>& frames);
+
+// The resolved scene's [output] keys read back by `status` and `encode`: the frames'
+// file name, the preview exposure [stops], the tone curve ("filmic" | "srgb") and the
+// claim timeout [s]; each unset when the resolved scene does not say or does not parse.
+struct ManifestOutput {
+  std::optional<std::string> name, tone_map;
+  std::optional<double> preview_exposure, claim_timeout_s;
+};
+ManifestOutput manifest_output(const Manifest& manifest);
 
 // FNV-1a 64 of a file's bytes as 16 hex digits; throws std::runtime_error if unreadable.
 std::string hash_file(const std::filesystem::path& file);

@@ -1,5 +1,6 @@
 #include "renderer/farm/report.h"
 
+#include <algorithm>
 #include <ctime>
 #include <fstream>
 #include <set>
@@ -9,7 +10,7 @@
 #include <fmt/format.h>
 
 #include "renderer/farm/encode.h"
-#include "renderer/farm/manifest_reader.h"
+#include "renderer/farm/status.h"
 #include "renderer/farm/shot_job.h"
 #include "renderer/io/exr_writer.h"
 
@@ -52,31 +53,37 @@ double exr_render_seconds(const fs::path& exr) {
   return in ? std::atof(in->spec().get_string_attribute("facefarm:render_seconds").c_str()) : 0.0;
 }
 
-ShotStatus shot_status(const JobShot& s, const ShotJobOptions& options) {
-  ShotStatus st;
+// A shot's frame counts against the frames the job asks for, as `facefarm status` sees
+// them (EXRs on disk, live claims, the manifest's failures and timings).
+struct ShotCounts {
+  int expected = 0, done = 0, failed = 0, rendering = 0;
+  double render_seconds = 0;  // the manifest's timings, else the frames' own headers
+  bool manifest = false;
+  int missing() const { return expected - done - failed - rendering; }
+};
+
+ShotCounts shot_counts(const JobShot& s, const ShotJobOptions& options) {
   RenderJobOptions all = options.render;
   all.chunk.clear();  // the report is about the whole shot, whichever chunk ran
   const std::vector<int> frames = job_frames(s.scene, all);
   const fs::path dir = s.scene.output.directory / s.scene.output.shot;
-  const ShotManifest m = read_shot_manifest(dir);
-  st.manifest = m.present;
-  st.expected = static_cast<int>(frames.size());
-  for (int f : frames) {
-    // A finished EXR is the mark of a done frame; the manifest adds failures and timings.
-    const bool on_disk = fs::exists(frame_path(s.scene, f));
-    const auto it = m.frames.find(f);
-    if (on_disk) {
-      ++st.done;
-      // The manifest's timing, else the frame's own facefarm:render_seconds header.
-      if (it != m.frames.end() && it->second.render_seconds > 0) st.render_seconds += it->second.render_seconds;
-      else st.render_seconds += exr_render_seconds(frame_path(s.scene, f));
-    } else if (it != m.frames.end() && it->second.status == "failed") {
-      ++st.failed;
-    } else if (it != m.frames.end() && it->second.status == "rendering") {
-      ++st.rendering;
-    }
-  }
-  return st;
+  const ShotStatus st = shot_status(dir);
+  ShotCounts c;
+  c.manifest = st.has_manifest;
+  c.expected = static_cast<int>(frames.size());
+  auto count = [&](const std::vector<int>& list) {
+    return static_cast<int>(std::count_if(list.begin(), list.end(), [&](int f) {
+      return std::binary_search(frames.begin(), frames.end(), f);
+    }));
+  };
+  c.done = count(st.done);
+  c.failed = count(st.failed);
+  c.rendering = count(st.rendering);
+  c.render_seconds = st.render_seconds;
+  if (!st.has_manifest)
+    for (int f : st.done)
+      if (std::binary_search(frames.begin(), frames.end(), f)) c.render_seconds += exr_render_seconds(frame_path(s.scene, f));
+  return c;
 }
 
 std::string figure_img(const fs::path& dir, const fs::path& rel, const std::string& alt, const std::string& cls) {
@@ -126,7 +133,7 @@ void write_job_report(const ShotJob& job, const ShotJobOptions& options) {
   h << "<th>spp</th><th>resolution</th><th>frames done</th><th>missing</th><th>failed</th>"
        "<th>render time [s]</th><th>status from</th></tr>\n";
   for (const auto& s : job.shots) {
-    const ShotStatus st = shot_status(s, options);
+    const ShotCounts st = shot_counts(s, options);
     h << "<tr><td><a href=\"#" << html_escape(s.name) << "\">" << html_escape(s.name) << "</a></td>";
     for (const auto& k : keys) {
       std::string value;
@@ -144,7 +151,9 @@ void write_job_report(const ShotJob& job, const ShotJobOptions& options) {
 
   h << "<h2>Each shot</h2>\n<div class=\"shots\">\n";
   for (const auto& s : job.shots) {
-    const fs::path rel = s.name;
+    // The shot's folder relative to the job's: its name, or none when the shot is the job.
+    fs::path rel = fs::path(s.scene.output.directory / s.scene.output.shot).lexically_relative(job.dir);
+    if (rel == ".") rel.clear();
     h << "<div class=\"shot\" id=\"" << html_escape(s.name) << "\"><div>" << html_escape(s.label) << "</div>\n";
     h << figure_video(job.dir, rel / (s.name + ".mp4"), "") << "\n";
     h << figure_img(job.dir, rel / "trajectory.png", "trajectories of " + s.name, "") << "\n";

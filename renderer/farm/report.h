@@ -1,6 +1,7 @@
 #pragma once
 // The job folder's index.html: one self-contained page (relative links only, no
-// network, no script) that shows a batch or sweep — the grid video and every shot's
+// network, no script) that shows a batch, a sweep or one rendered shot (its index.html
+// then sits in the shot folder) — the grid video and every shot's
 // video as HTML5 <video>, the contact sheet, the trajectory plots — and a table of each
 // shot's parameters and frame status (from its manifest.json when there is one, else
 // from the frames on disk).
@@ -10,14 +11,6 @@ namespace facefarm {
 
 struct ShotJob;
 struct ShotJobOptions;
-
-// Frame counts of one shot against the frames the job asks for.
-struct ShotStatus {
-  int expected = 0, done = 0, failed = 0, rendering = 0;
-  double render_seconds = 0;  // sum over done frames the manifest timed
-  bool manifest = false;      // read from manifest.json
-  int missing() const { return expected - done - failed - rendering; }
-};
 
 // Writes <job.dir>/index.html atomically.
 void write_job_report(const ShotJob& job, const ShotJobOptions& options);

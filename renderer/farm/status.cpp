@@ -8,7 +8,6 @@
 
 #include <fmt/format.h>
 #include <fmt/ostream.h>
-#include <toml++/toml.h>
 
 #include "anim/core/input_error.h"
 #include "renderer/farm/claims.h"
@@ -24,17 +23,6 @@ namespace {
 // Frame files and claims of a shot: <name>.<frame>.exr and .<name>.<frame>.exr.claim.
 const std::regex kFrameFile(R"(^([^.].*)\.([0-9]+)\.exr$)");
 const std::regex kClaimFile(R"(^\.(.+)\.([0-9]+)\.exr\.claim$)");
-
-// output.name of the resolved scene ("frame" by default), so a folder that also holds
-// other EXRs is read right; "" (any name) when it cannot be told.
-std::string frame_name_of(const Manifest& m) {
-  try {
-    const auto doc = toml::parse(m.resolved_scene);
-    return doc["output"]["name"].value_or(std::string("frame"));
-  } catch (const std::exception&) {
-    return "";
-  }
-}
 
 }  // namespace
 
@@ -69,7 +57,8 @@ ShotStatus shot_status(const fs::path& dir) {
     try {
       m = read_manifest(manifest_path(dir));
       s.has_manifest = true;
-      name = frame_name_of(m);
+      // output.name ("frame" by default), so a folder that also holds other EXRs is read right.
+      name = manifest_output(m).name.value_or("frame");
     } catch (const std::exception& e) {
       s.notes.push_back(std::string("unreadable manifest: ") + e.what());
     }
@@ -97,15 +86,12 @@ ShotStatus shot_status(const fs::path& dir) {
 
   // Remote claims are judged by the shot's own output.claim_timeout, as workers judge them.
   double claim_timeout = OutputSpec{}.claim_timeout_s;
-  try {
-    if (s.has_manifest)
-      claim_timeout = toml::parse(m.resolved_scene)["output"]["claim_timeout"].value_or(claim_timeout);
-  } catch (const std::exception&) {
-  }
+  if (s.has_manifest) claim_timeout = manifest_output(m).claim_timeout_s.value_or(claim_timeout);
   const std::time_t now = std::time(nullptr);
   for (int f : s.expected) {
     if (on_disk.count(f)) {
       s.done.push_back(f);
+      if (const auto r = m.frames.find(f); r != m.frames.end()) s.render_seconds += r->second.render_seconds;
       continue;
     }
     const auto claim = claims.find(f);

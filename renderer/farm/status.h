@@ -18,6 +18,7 @@ struct ShotStatus {
   std::vector<int> rendering;    // not done, held by a live claim
   std::vector<int> failed;       // not done, the manifest says failed
   std::vector<int> missing;      // not done and nobody on it (never started, killed, stale claim)
+  double render_seconds = 0;     // sum of the manifest's render times of the done frames
   std::vector<std::string> notes;  // "frame 3: rendering on nodeA pid 123", first failure reason, ...
   bool complete() const { return !expected.empty() && done.size() == expected.size(); }
 };
