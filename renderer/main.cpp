@@ -22,6 +22,7 @@
 #include "renderer/farm/batch.h"
 #include "renderer/farm/encode.h"
 #include "renderer/farm/render_job.h"
+#include "renderer/farm/shot_job.h"
 #include "renderer/farm/sweep.h"
 #include "renderer/farm/scene_info.h"
 #include "renderer/farm/slurm.h"
@@ -113,10 +114,13 @@ int main(int argc, char** argv) {
         ->check([](const std::string& v) { return v.empty() ? "expected a frame range, got an empty string" : ""; });
     sub->add_option("--chunk", o.job.chunk, "Only chunk K of N of the frame range (K/N)");
     sub->add_option("--set", o.sets, "Override a scene key: key.path=value (repeatable)")->take_all();
-    sub->add_option("--out", o.out_dir, "Output root folder (output.directory)");
-    sub->add_option("--spp", o.spp, "Samples per pixel (render.spp)")->check(CLI::Range(1, 1 << 20));
-    sub->add_option("--res", o.resolution, "Resolution WxH (render.resolution)");
-    sub->add_option("--threads", o.threads, "Threads, 0 = all cores (render.threads)")->check(CLI::Range(0, 1024));
+    // Given twice, the later value wins (a wrapper's defaults are overridden by appending).
+    for (auto* opt : {sub->add_option("--out", o.out_dir, "Output root folder (output.directory)"),
+                      sub->add_option("--spp", o.spp, "Samples per pixel (render.spp)")->check(CLI::Range(1, 1 << 20)),
+                      sub->add_option("--res", o.resolution, "Resolution WxH (render.resolution)"),
+                      sub->add_option("--threads", o.threads, "Threads, 0 = all cores (render.threads)")
+                          ->check(CLI::Range(0, 1024))})
+      opt->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);
   }
   for (auto* sub : {render, batch, sweep}) {
     sub->add_flag("--overwrite", o.job.overwrite, "Render frames whose file already exists");
@@ -146,6 +150,8 @@ int main(int argc, char** argv) {
   encode->add_option("--preview", o.encode.preview, "Also an animated preview: webp or gif")->check(CLI::IsMember({"webp", "gif"}));
   render->add_flag("!--no-trajectories", o.job.export_trajectories,
                    "Do not write trajectory.csv and its plots next to the frames");
+  render->add_flag("--finish-only", o.finish_only,
+                   "Only write the shot's MP4, trajectory plots and index.html from the frames on disk");
 
   auto* status = app.add_subcommand("status", "Done / in-progress / failed / missing frames per shot; exit 3 while any are not done");
   status->add_option("job_dir", o.job_dir, "A shot folder or a folder of shot folders")->required();
@@ -255,6 +261,8 @@ int main(int argc, char** argv) {
       const facefarm::anim::Timeline timeline(scene.animation);
       facefarm::resolve_trajectory_bones(o.trajectory_bones);  // validates before writing
       facefarm::write_trajectory_csv(timeline, o.trajectory_bones, std::filesystem::path(o.csv), o.samples);
+    } else if (o.finish_only) {
+      facefarm::run_shot_job(facefarm::single_shot_job(scene, o.job.command_line), {o.job, false, true});
     } else {
       facefarm::run_render_job(scene, o.job);
     }

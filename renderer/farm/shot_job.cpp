@@ -54,7 +54,7 @@ const ShotFrame* nearest_frame(const std::vector<ShotFrame>& frames, int wanted)
 void warn(const std::string& what) { std::fprintf(stderr, "facefarm: warning: %s\n", what.c_str()); }
 
 // Per shot: its video, and its trajectory plots when the render did not leave them.
-void finish_shot(const JobShot& s, const std::vector<ShotFrame>& frames) {
+void finish_shot(const JobShot& s, const std::vector<ShotFrame>& frames, bool trajectories) {
   const fs::path dir = shot_dir(s);
   if (frames.empty()) {
     warn("shot " + s.name + " has no frames yet; no video");
@@ -66,7 +66,7 @@ void finish_shot(const JobShot& s, const std::vector<ShotFrame>& frames) {
   const ToneMapping tone = preview_tone_mapping(s.scene.output);
   write_video(static_cast<int>(frames.size()), [&](int i) { return read_display_frame(frames[i].exr, tone); }, v);
   std::printf("wrote %s (%zu frames)\n", v.mp4.string().c_str(), frames.size());
-  if (!fs::exists(dir / "trajectory.png") || !fs::exists(dir / "trajectory.csv")) {
+  if (trajectories && (!fs::exists(dir / "trajectory.png") || !fs::exists(dir / "trajectory.csv"))) {
     const auto r = export_job_trajectories(anim::Timeline(s.scene.animation), dir, s.name);
     if (!r.warning.empty()) warn(r.warning);
   }
@@ -171,10 +171,11 @@ void finish_shot_job(const ShotJob& job, const ShotJobOptions& options) {
     });
     frames.push_back(std::move(on_disk));
   }
-  for (std::size_t i = 0; i < job.shots.size(); ++i) finish_shot(job.shots[i], frames[i]);
+  for (std::size_t i = 0; i < job.shots.size(); ++i)
+    finish_shot(job.shots[i], frames[i], options.render.export_trajectories);
 
   const bool any = std::any_of(frames.begin(), frames.end(), [](const auto& f) { return !f.empty(); });
-  if (any) {
+  if (any && job.sheet_and_grid) {
     // Contact sheet: the apex (or the chosen frame) of every shot.
     GridImages sheet = grid_cells(job, job.layout, true, frames, job.neutral_cell, [&](std::size_t i) {
       return nearest_frame(frames[i], job.sheet_frame >= 0 ? job.sheet_frame : apex_frame(job.shots[i].scene));
@@ -198,7 +199,7 @@ void finish_shot_job(const ShotJob& job, const ShotJobOptions& options) {
       return compose_sheet(g.cells, grid_layout, geometry);
     }, v);
     std::printf("wrote %s (%zu frames)\n", v.mp4.string().c_str(), longest);
-  } else {
+  } else if (!any) {
     warn(job.kind + " " + job.dir.string() + " has no frames yet; no sheet or videos");
   }
   if (!job.overlay_bones.empty()) write_overlay_plot(job);
@@ -239,6 +240,21 @@ SceneSpec load_shot_scene(const fs::path& scene_file, const std::vector<std::str
   const anim::Timeline check(s.animation);  // unknown emotions and bad tables fail here, before any render
   (void)check;
   return s;
+}
+
+ShotJob single_shot_job(const SceneSpec& scene, const std::string& command_line) {
+  ShotJob job;
+  job.kind = "render";
+  job.title = scene.output.shot;
+  job.dir = shot_dir(scene);
+  job.sheet_and_grid = false;
+  job.command_line = command_line;
+  JobShot s;
+  s.name = s.label = scene.output.shot;
+  s.scene = scene;
+  job.shots.push_back(std::move(s));
+  job.layout.rows = job.layout.cols = 1;
+  return job;
 }
 
 fs::path job_folder(const SceneSpec& scene) { return scene.output.directory / scene.output.shot; }

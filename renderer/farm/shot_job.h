@@ -24,7 +24,7 @@ struct JobShot {
 };
 
 struct ShotJob {
-  std::string kind;                 // "batch" | "sweep" (for messages and the report)
+  std::string kind;                 // "batch" | "sweep" | "render" (for messages and the report)
   std::string title;                // printed on the sheet and the report
   std::filesystem::path dir;        // the job folder
   std::vector<JobShot> shots;
@@ -33,6 +33,7 @@ struct ShotJob {
   bool neutral_cell = false;        // batch: cell 0 of the sheet is the rest pose (frame 0 of shot 0)
   int sheet_frame = -1;             // frame of the contact sheet; -1 = each shot's apex
   std::vector<std::string> overlay_bones;  // sweep: bones overlaid across points in one plot
+  bool sheet_and_grid = true;       // false (one shot): no contact sheet, no grid video
   std::string command_line;
 };
 
@@ -53,6 +54,11 @@ int run_shot_job(const ShotJob& job, const ShotJobOptions& options);
 
 // Only the finishing (videos, sheet, plots, report) from the frames on disk.
 void finish_shot_job(const ShotJob& job, const ShotJobOptions& options);
+
+// `render --finish-only`: the job of one shot whose folder is also the job folder (its
+// index.html sits beside the frames); finishing writes the shot's MP4, its trajectory
+// plots (unless the render options turn them off) and the report.
+ShotJob single_shot_job(const SceneSpec& scene, const std::string& command_line);
 
 // A scene override setting a string key: key="value" with TOML quoting.
 std::string string_override(const std::string& key, const std::string& value);

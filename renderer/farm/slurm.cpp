@@ -122,15 +122,11 @@ SlurmScripts make_slurm_scripts(const SlurmSubmission& s) {
       "exec {}\n",
       s.chunks, task_line);
 
-  // The finishing job: the shot's video, or the job's videos, sheets, plots and report.
-  std::vector<std::string> finish = {s.facefarm.string()};
-  if (s.command == "render") {
-    finish.insert(finish.end(), {"encode", s.job_dir.string()});
-  } else {
-    finish.insert(finish.end(), {s.command, s.scene});
-    finish.insert(finish.end(), s.pass_through.begin(), s.pass_through.end());
-    finish.push_back("--finish-only");
-  }
+  // The finishing job: the shot's video, plots and report, or the job's videos, sheets,
+  // plots and report, from the frames the tasks left on disk.
+  std::vector<std::string> finish = {s.facefarm.string(), s.command, s.scene};
+  finish.insert(finish.end(), s.pass_through.begin(), s.pass_through.end());
+  finish.push_back("--finish-only");
   out.finish_script = sbatch_header(s, name + "-finish", (dir / (s.command + "-finish-%j.log")).string());
   out.finish_script += fmt::format(
       "# facefarm submit: runs after every array task succeeded (--dependency=afterok).\n"

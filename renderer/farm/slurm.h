@@ -2,8 +2,8 @@
 // `facefarm submit (render|batch|sweep) SCENE --slurm …`: a Slurm job array whose task
 // i renders chunk i+1 of N (`--chunk $((SLURM_ARRAY_TASK_ID+1))/N`; resume and frame
 // claims make requeued or overlapping tasks safe), and a finishing job that runs only
-// after every task succeeded (`--dependency=afterok:<array id>`): `encode` of the shot
-// for render, `batch|sweep … --finish-only` for a job of shots. The scripts are written
+// after every task succeeded (`--dependency=afterok:<array id>`): the same command with
+// `--finish-only` (the shot's or the job's videos, plots, contact sheet and report). The scripts are written
 // into <job folder>/slurm/ and submitted with sbatch (found on PATH).
 #include <filesystem>
 #include <ostream>

@@ -237,14 +237,16 @@ TEST_F(Cli, KilledRenderLeavesNoPartialFrame) {
   ProcessResult r = run(args);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   int exr = 0, png = 0, other = 0;
+  std::string others;
   for (const auto& e : fs::directory_iterator(dir_ / "out" / "tiny")) {
     const std::string name = e.path().filename().string();
     if (name.rfind("trajectory", 0) == 0 || name == "manifest.json" || name == ".facefarm.lock") continue;
     (e.path().extension() == ".exr" ? exr : e.path().extension() == ".png" ? png : other)++;
+    if (e.path().extension() != ".exr" && e.path().extension() != ".png") others += " " + name;
   }
   EXPECT_EQ(exr, 5);
   EXPECT_EQ(png, 5);    // a preview per frame
-  EXPECT_EQ(other, 0);  // stale temporaries cleaned up
+  EXPECT_EQ(other, 0) << "left:" << others;  // stale temporaries cleaned up
   for (int f = 0; f <= 4; ++f) EXPECT_TRUE(frame_is_complete(frame(f)));
 }
 
@@ -301,6 +303,15 @@ TEST_F(Cli, InfoSummarisesWithoutWriting) {
   EXPECT_NE(r.out.find("32x32, 2 spp"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("21 bones"), std::string::npos) << r.out;
   EXPECT_FALSE(fs::exists(dir_ / "out"));
+}
+
+// A shorthand given twice takes the later value, so a wrapper's defaults can be overridden
+// by appending (scripts/demo --res 400x500 --spp 64).
+TEST_F(Cli, RepeatedShorthandTakesTheLastValue) {
+  ProcessResult r = run({"info", std::string(FACEFARM_TEST_DATA) + "/tiny.toml", "--res", "16x16", "--spp", "3",
+                         "--res", "48x40", "--spp", "7"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("48x40, 7 spp"), std::string::npos) << r.out;
 }
 
 }  // namespace

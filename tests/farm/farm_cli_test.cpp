@@ -3,10 +3,7 @@
 // `facefarm status` reports done / in-progress / failed / missing frames with its exit code.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -20,20 +17,13 @@
 #include "renderer/farm/claims.h"
 #include "renderer/farm/manifest.h"
 #include "renderer/farm/worker_identity.h"
-
-extern char** environ;
+#include "tests/support/facefarm_process.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using namespace facefarm;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using facefarm::test::slurp;
 
 class FarmCli : public ::testing::Test {
  protected:
@@ -48,24 +38,9 @@ class FarmCli : public ::testing::Test {
 
   // Starts facefarm with stdout/stderr into <dir>/<log>.out / .err.
   pid_t spawn(std::vector<std::string> args, const std::string& log) {
-    args.insert(args.begin(), FACEFARM_BINARY);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, (dir_ / (log + ".out")).c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&fa, 2, (dir_ / (log + ".err")).c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    pid_t pid = -1;
-    EXPECT_EQ(posix_spawn(&pid, FACEFARM_BINARY, &fa, nullptr, argv.data(), environ), 0);
-    posix_spawn_file_actions_destroy(&fa);
-    return pid;
+    return facefarm::test::spawn_facefarm(std::move(args), dir_ / (log + ".out"), dir_ / (log + ".err"));
   }
-  int wait_exit(pid_t pid) {
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
-  }
+  int wait_exit(pid_t pid) { return facefarm::test::wait_exit(pid); }
   int run(std::vector<std::string> args, const std::string& log = "run") { return wait_exit(spawn(std::move(args), log)); }
 
   std::vector<std::string> render_args(std::vector<std::string> extra = {}) {

@@ -4,9 +4,6 @@
 // sbatch that records its arguments. The real cluster test is tests/slurm/.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <filesystem>
@@ -15,20 +12,13 @@
 
 #include "anim/core/input_error.h"
 #include "renderer/farm/slurm.h"
-
-extern char** environ;
+#include "tests/support/facefarm_process.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using namespace facefarm;
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using facefarm::test::slurp;
 
 class Submit : public ::testing::Test {
  protected:
@@ -43,26 +33,8 @@ class Submit : public ::testing::Test {
 
   // Runs facefarm with PATH = `path`; stdout/stderr into the scratch folder.
   int run(std::vector<std::string> args, const std::string& path) {
-    args.insert(args.begin(), FACEFARM_BINARY);
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    std::vector<std::string> env_text = {"PATH=" + path};
-    for (char** e = environ; *e; ++e)
-      if (std::string(*e).rfind("PATH=", 0) != 0) env_text.push_back(*e);
-    std::vector<char*> env;
-    for (auto& e : env_text) env.push_back(e.data());
-    env.push_back(nullptr);
-    posix_spawn_file_actions_t fa;
-    posix_spawn_file_actions_init(&fa);
-    posix_spawn_file_actions_addopen(&fa, 1, (dir_ / "stdout").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&fa, 2, (dir_ / "stderr").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    pid_t pid = -1;
-    EXPECT_EQ(posix_spawn(&pid, FACEFARM_BINARY, &fa, nullptr, argv.data(), env.data()), 0);
-    posix_spawn_file_actions_destroy(&fa);
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+    return facefarm::test::wait_exit(
+        facefarm::test::spawn_facefarm(std::move(args), dir_ / "stdout", dir_ / "stderr", {"PATH=" + path}));
   }
   std::string scene() const { return std::string(FACEFARM_TEST_DATA) + "/tiny.toml"; }
   fs::path dir_;
@@ -117,7 +89,9 @@ TEST_F(Submit, DryRunPrintsArrayAndFinishScriptsAndWritesNothing) {
   EXPECT_NE(out.find(std::string(" render ") + scene() + " --out " + (dir_ / "out").string() +
                      " --spp 8 --threads \"${SLURM_CPUS_PER_TASK}\" --chunk \"$((SLURM_ARRAY_TASK_ID+1))/4\"\n"),
             std::string::npos) << out;
-  EXPECT_NE(out.find(" encode " + job + "\n"), std::string::npos) << out;
+  // The finishing job: the same render with --finish-only (video, plots, report), no chunk.
+  EXPECT_NE(out.find(std::string(" render ") + scene() + " --out " + (dir_ / "out").string() + " --spp 8 --finish-only\n"),
+            std::string::npos) << out;
   EXPECT_NE(out.find("sbatch --parsable " + job + "/slurm/render.sbatch\n"), std::string::npos) << out;
   EXPECT_NE(out.find("sbatch --parsable '--dependency=afterok:<array job id>' " + job + "/slurm/render-finish.sbatch"),
             std::string::npos) << out;

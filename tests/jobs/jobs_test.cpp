@@ -4,10 +4,7 @@
 // ffmpeg, bad input, and the report opened in headless Chromium.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <OpenImageIO/imageio.h>
@@ -20,9 +17,9 @@
 #include <sstream>
 #include <thread>
 
+#include "renderer/farm/manifest.h"
 #include "renderer/farm/subprocess.h"
-
-extern char** environ;
+#include "tests/support/facefarm_process.h"
 
 namespace {
 
@@ -30,12 +27,7 @@ namespace fs = std::filesystem;
 
 const std::vector<std::string> kSix = {"joy", "sadness", "surprise", "fear", "anger", "disgust"};
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using facefarm::test::slurp;
 
 fs::path scratch(const std::string& name) {
   return fs::temp_directory_path() / ("facefarm_jobs_" + name + "_" + std::to_string(::getpid()));
@@ -58,24 +50,11 @@ struct Result {
 };
 
 pid_t spawn_facefarm(std::vector<std::string> args, const fs::path& dir) {
-  args.insert(args.begin(), FACEFARM_BINARY);
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, (dir / "stdout").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 2, (dir / "stderr").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawn(&pid, FACEFARM_BINARY, &fa, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
+  return facefarm::test::spawn_facefarm(std::move(args), dir / "stdout", dir / "stderr");
 }
 
 Result wait_facefarm(pid_t pid, const fs::path& dir) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(dir / "stdout"), slurp(dir / "stderr")};
+  return {facefarm::test::wait_exit(pid), slurp(dir / "stdout"), slurp(dir / "stderr")};
 }
 
 Result facefarm(std::vector<std::string> args, const fs::path& dir) { return wait_facefarm(spawn_facefarm(args, dir), dir); }
@@ -144,6 +123,15 @@ void check_SixShotFoldersWithFramesOfTheirEmotion() {
     EXPECT_EQ(exr_attribute(shot / "frame.0004.exr", "facefarm:to_state"), e);
     EXPECT_TRUE(fs::exists(shot / "trajectory.png")) << shot;
     EXPECT_TRUE(fs::exists(shot / "trajectory.csv")) << shot;
+    // Its manifest: every frame done, and the resolved scene is this emotion's.
+    const facefarm::Manifest m = facefarm::read_manifest(facefarm::manifest_path(shot));
+    EXPECT_EQ(m.frames.size(), 5u) << shot;
+    for (const auto& [f, record] : m.frames) EXPECT_EQ(record.status, "done") << shot << " frame " << f;
+    EXPECT_EQ(m.shot_frames, (std::vector<int>{0, 1, 2, 3, 4})) << shot;
+    EXPECT_EQ(m.spp, 2);
+    EXPECT_EQ(m.width, 32);
+    EXPECT_EQ(m.height, 40);
+    EXPECT_NE(m.resolved_scene.find("to = '" + e + "'"), std::string::npos) << m.resolved_scene;
   }
   EXPECT_EQ(exr_count(job()), 0) << "no frames outside the shot folders";
 }
@@ -419,6 +407,41 @@ TEST(Jobs, KilledBatchResumesWithTheMissingFramesOnly) {
   EXPECT_EQ(exr_count(job / "joy"), 5);
   EXPECT_EQ(exr_count(job / "fear"), 5);
   for (const auto& [file, time] : before) EXPECT_EQ(fs::last_write_time(file), time) << file;
+  fs::remove_all(dir);
+}
+
+// One rendered shot finished on its own (what the Slurm finishing job of `submit render`
+// runs): its MP4 and its index.html beside the frames, the report linking the video and
+// counting the frames; without frames it renders nothing (the report says 0 / 5).
+TEST(Jobs, RenderFinishOnlyWritesTheShotsVideoAndReport) {
+  const fs::path dir = scratch("render_finish");
+  fs::remove_all(dir);
+  const fs::path scene = write_tiny_scene(dir);
+  const std::vector<std::string> render = {"render", scene.string(), "--out", (dir / "out").string(), "--threads", "2"};
+  std::vector<std::string> finish = render;
+  finish.push_back("--finish-only");
+  const fs::path shot = dir / "out" / "job";
+
+  Result r = facefarm(finish, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(exr_count(shot), 0) << "--finish-only renders nothing";
+  EXPECT_NE(slurp(shot / "index.html").find(">0 / 5</td>"), std::string::npos);
+
+  ASSERT_EQ(facefarm(render, dir).code, 0);
+  r = facefarm(finish, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Probe p = probe(shot / "job.mp4");
+  EXPECT_EQ(p.codec, "h264");
+  EXPECT_EQ(p.frames, 5);
+  EXPECT_EQ(p.width, 32);
+  EXPECT_EQ(p.height, 40);
+  const std::string html = slurp(shot / "index.html");
+  EXPECT_NE(html.find("<video class=\"\" src=\"job.mp4\""), std::string::npos) << html;
+  EXPECT_NE(html.find("<img class=\"\" src=\"trajectory.png\""), std::string::npos) << html;
+  EXPECT_NE(html.find("<td class=\"ok\">5 / 5</td>"), std::string::npos) << html;
+  EXPECT_NE(html.find("<td>manifest.json</td>"), std::string::npos) << html;
+  EXPECT_FALSE(fs::exists(shot / "contact_sheet.png")) << "one shot: no contact sheet";
+  EXPECT_FALSE(fs::exists(shot / "grid.mp4")) << "one shot: no grid video";
   fs::remove_all(dir);
 }
 

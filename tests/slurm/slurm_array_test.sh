@@ -3,12 +3,14 @@
 # munge), started by this script with its own key, socket, ports, config and state
 # folders under one temporary folder, so it needs nothing running beforehand and does not
 # clash with another run of itself (a concurrent ctest) or with a system Slurm. It submits
-# `facefarm submit render … --slurm --chunks 3`, waits, and checks that every frame was
-# rendered exactly once and that the dependent job wrote the video. Daemons are stopped
-# by their recorded pids at exit (and by a watchdog if this script is killed).
+# `facefarm submit render|batch|sweep … --slurm --chunks N` at once, waits, and checks
+# that every frame of every shot was rendered exactly once and that each dependent job
+# wrote its videos, contact sheet, plots and report. Daemons are stopped by their
+# recorded pids at exit (and by a watchdog if this script is killed).
 #
 # Usage: slurm_array_test.sh FACEFARM_BINARY TEST_DATA_DIR
-# Exit: 0 pass, 1 fail, 77 skip (only when not root and no passwordless sudo).
+# Exit: 0 pass, 1 fail, 77 skip (only when Slurm cannot be started here: not root and no
+# passwordless sudo, or slurm-wlm/munge neither installed nor installable).
 set -euo pipefail
 FACEFARM=$(readlink -f "$1")
 DATA=$(readlink -f "$2")
@@ -23,8 +25,10 @@ fi
 
 if ! command -v slurmctld >/dev/null || ! command -v slurmd >/dev/null || ! command -v munged >/dev/null; then
   echo "installing slurm-wlm and munge (apt-get)"
-  DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge >/dev/null ||
-    { DEBIAN_FRONTEND=noninteractive apt-get update -q >/dev/null && DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge >/dev/null; }
+  DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge >/dev/null 2>&1 ||
+    { DEBIAN_FRONTEND=noninteractive apt-get update -q >/dev/null 2>&1 &&
+      DEBIAN_FRONTEND=noninteractive apt-get install -y -q slurm-wlm munge >/dev/null 2>&1; } ||
+    { echo "SKIP: slurm-wlm and munge are not installed and apt-get could not install them"; exit 77; }
 fi
 
 T=$(mktemp -d /tmp/facefarm-slurm.XXXXXX)
@@ -40,7 +44,7 @@ cleanup() {
   [ -n "${WATCHDOG:-}" ] && kill "$WATCHDOG" 2>/dev/null || true
   if [ "$rc" != 0 ]; then
     echo "--- logs ($T) ---"
-    tail -n 20 "$T"/log/* "$T"/out/tiny/slurm/*.log 2>/dev/null || true
+    tail -n 20 "$T"/log/* "$T"/out/tiny/slurm/*.log "$T"/batch/tiny/slurm/*.log "$T"/sweep/tiny/slurm/*.log 2>/dev/null || true
   fi
   [ -z "${FACEFARM_KEEP_SLURM:-}" ] && rm -rf "$T"
   exit "$rc"
@@ -123,34 +127,78 @@ done
 [ "$state" = idle ] || { echo "FAIL: the private Slurm node did not become idle (state '$state')"; exit 1; }
 echo "private Slurm up: node $H, ports $CTLD_PORT/$SLURMD_PORT, folder $T"
 
-# The job: 5 frames of the tiny scene in 3 array tasks, then the video.
+# Three submissions at once, each in its own output folder (the tiny scene: 32x32, 2 spp,
+# 5 frames a shot): render in 3 array tasks, a batch of two emotions and a 2-point
+# sweep in 2 tasks each; each with its dependent finishing job.
 cd "$T"
-"$FACEFARM" submit render "$DATA/tiny.toml" --slurm --chunks 3 --cpus-per-task 1 --time 10:00 \
-  --out "$T/out" --no-trajectories >"$T/submit.out"
-cat "$T/submit.out"
-ARRAY_ID=$(sed -n 's/^submitted array job \([0-9]*\) .*finishing job \([0-9]*\).*/\1/p' "$T/submit.out")
-FINISH_ID=$(sed -n 's/^submitted array job \([0-9]*\) .*finishing job \([0-9]*\).*/\2/p' "$T/submit.out")
-[ -n "$ARRAY_ID" ] && [ -n "$FINISH_ID" ] || { echo "FAIL: no job ids in the submit output"; exit 1; }
-scontrol show job "$FINISH_ID" | grep -q "Dependency=afterok:${ARRAY_ID}" ||
-  { echo "FAIL: the finishing job does not depend on array $ARRAY_ID"; scontrol show job "$FINISH_ID"; exit 1; }
+SUBMITTED=()
+submit() {  # submit NAME facefarm-submit-arguments...; sets ${NAME}_ARRAY and ${NAME}_FINISH
+  local name=$1; shift
+  "$FACEFARM" submit "$@" >"$T/$name.submit.out"
+  cat "$T/$name.submit.out"
+  local a f
+  a=$(sed -n 's/^submitted array job \([0-9]*\) .*finishing job \([0-9]*\).*/\1/p' "$T/$name.submit.out")
+  f=$(sed -n 's/^submitted array job \([0-9]*\) .*finishing job \([0-9]*\).*/\2/p' "$T/$name.submit.out")
+  [ -n "$a" ] && [ -n "$f" ] || { echo "FAIL: no job ids in the output of submit $name"; exit 1; }
+  scontrol show job "$f" | grep -q "Dependency=afterok:${a}" ||
+    { echo "FAIL: the finishing job of $name does not depend on array $a"; scontrol show job "$f"; exit 1; }
+  printf -v "${name}_ARRAY" %s "$a"
+  printf -v "${name}_FINISH" %s "$f"
+  SUBMITTED+=("$a" "$f")
+}
+COMMON=(--slurm --cpus-per-task 1 --time 10:00)
+submit render render "$DATA/tiny.toml" "${COMMON[@]}" --chunks 3 --out "$T/out" --no-trajectories
+submit batch batch "$DATA/tiny.toml" "${COMMON[@]}" --chunks 2 --out "$T/batch" --emotions joy,fear
+submit sweep sweep "$DATA/tiny.toml" "${COMMON[@]}" --chunks 2 --out "$T/sweep" \
+  --vary 'animation.timeline[0].alpha=0.5,1' --bones jaw
 
-for _ in $(seq 600); do
-  [ -z "$(squeue -h -j "$ARRAY_ID,$FINISH_ID" 2>/dev/null)" ] && break
+ids=$(IFS=,; echo "${SUBMITTED[*]}")
+for _ in $(seq 720); do
+  [ -z "$(squeue -h -j "$ids" 2>/dev/null)" ] && break
   sleep 0.5
 done
-[ -z "$(squeue -h -j "$ARRAY_ID,$FINISH_ID" 2>/dev/null)" ] || { echo "FAIL: jobs still queued after 300 s"; squeue; exit 1; }
+[ -z "$(squeue -h -j "$ids" 2>/dev/null)" ] || { echo "FAIL: jobs still queued after 360 s"; squeue; exit 1; }
 
-SHOT="$T/out/tiny"
 fail=0
-# Every frame exactly once: the tasks' logs list each frame's "done" line once in all.
-logs=$(ls "$SHOT"/slurm/render-"${ARRAY_ID}"_*.log | wc -l)
-[ "$logs" = 3 ] || { echo "FAIL: expected 3 task logs, found $logs"; fail=1; }
-rendered=$(cat "$SHOT"/slurm/render-"${ARRAY_ID}"_*.log | sed -n 's/^frame \([0-9]*\) ([0-9]*\/[0-9]*) done in .*/\1/p' | sort -n | tr '\n' ' ')
-[ "$rendered" = "0 1 2 3 4 " ] || { echo "FAIL: frames rendered by the tasks: '$rendered' (expected each of 0-4 once)"; fail=1; }
-for f in 0 1 2 3 4; do
-  [ -s "$SHOT/frame.000$f.exr" ] || { echo "FAIL: frame $f missing"; fail=1; }
-done
-# The manifest agrees: 5 frames done, by 3 different task processes.
+# "frame N (i/n) done in" lines of task logs as "<shot>:<N>" words, in order; a batch or
+# sweep task names each shot first ("batch: shot 1/2 joy").
+frames_done() {
+  awk '/^(batch|sweep): shot [0-9]+\/[0-9]+ /{shot=$4}
+       /^frame [0-9]+ \([0-9]+\/[0-9]+\) done in /{print (shot == "" ? "" : shot ":") $2}' "$@" | sort | tr '\n' ' '
+}
+ffprobe_frames() {
+  ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 "$1" 2>/dev/null
+}
+# The finishing job ran (its log exists) and wrote every file it should.
+check_finish() {  # check_finish NAME JOB_DIR FILE...
+  local name=$1 dir=$2; shift 2
+  local finish_var="${name}_FINISH"
+  [ -s "$dir/slurm/$name-finish-${!finish_var}.log" ] || { echo "FAIL: the finishing job of $name left no log"; fail=1; }
+  for f in "$@"; do
+    [ -s "$dir/$f" ] || { echo "FAIL: $name: the finishing job did not write $dir/$f"; fail=1; continue; }
+    case "$f" in
+      *.mp4) n=$(ffprobe_frames "$dir/$f"); [ "$n" = 5 ] || { echo "FAIL: $dir/$f has '$n' frames, expected 5"; fail=1; } ;;
+    esac
+  done
+  "$FACEFARM" status "$dir" >"$T/$name.status" || { echo "FAIL: facefarm status says $name is incomplete"; cat "$T/$name.status"; fail=1; }
+}
+# The report shows the videos it links to and every shot's 5 frames done.
+check_report() {  # check_report NAME JOB_DIR SHOTS MP4...
+  local name=$1 dir=$2 shots=$3; shift 3
+  local done_cells
+  done_cells=$(grep -o '<td class="ok">5 / 5</td>' "$dir/index.html" | wc -l)
+  [ "$done_cells" = "$shots" ] || { echo "FAIL: $name report: $done_cells shots with '5 / 5' frames done, expected $shots"; fail=1; }
+  for v in "$@"; do
+    grep -q "<video [^>]*src=\"$v\"" "$dir/index.html" || { echo "FAIL: $name report has no <video> of $v"; fail=1; }
+  done
+}
+
+# render: every frame exactly once over the 3 tasks; the manifest agrees (3 pids).
+SHOT="$T/out/tiny"
+logs=$(ls "$SHOT"/slurm/render-"${render_ARRAY}"_*.log | wc -l)
+[ "$logs" = 3 ] || { echo "FAIL: expected 3 render task logs, found $logs"; fail=1; }
+rendered=$(frames_done "$SHOT"/slurm/render-"${render_ARRAY}"_*.log)
+[ "$rendered" = "0 1 2 3 4 " ] || { echo "FAIL: frames rendered by the render tasks: '$rendered' (expected each of 0-4 once)"; fail=1; }
 python3 - "$SHOT/manifest.json" <<'PY' || fail=1
 import json, sys
 m = json.load(open(sys.argv[1]))
@@ -160,16 +208,24 @@ pids = {f["pid"] for f in frames.values()}
 if not ok or len(pids) != 3:
     print("FAIL: manifest frames", frames); sys.exit(1)
 PY
-"$FACEFARM" status "$SHOT" >/dev/null || { echo "FAIL: facefarm status says the shot is incomplete"; fail=1; }
-# The dependent job ran after the array and wrote the video.
-finish_log=$(ls "$SHOT"/slurm/render-finish-"${FINISH_ID}".log 2>/dev/null || true)
-[ -n "$finish_log" ] || { echo "FAIL: the finishing job left no log"; fail=1; }
-mp4=$(ls "$SHOT"/*.mp4 2>/dev/null | head -1 || true)
-if [ -z "$mp4" ]; then
-  echo "FAIL: the finishing job wrote no MP4 in $SHOT"; fail=1
-elif command -v ffprobe >/dev/null; then
-  n=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames -of csv=p=0 "$mp4")
-  [ "$n" = 5 ] || { echo "FAIL: $mp4 has $n frames, expected 5"; fail=1; }
-fi
-[ "$fail" = 0 ] && echo "PASS: 3 array tasks rendered frames 0-4 exactly once; job $FINISH_ID ran after $ARRAY_ID and wrote $(basename "${mp4:-none}")"
+check_finish render "$SHOT" tiny.mp4 index.html
+check_report render "$SHOT" 1 tiny.mp4
+
+# batch: each emotion's frames exactly once over the 2 tasks; videos, plots, sheet, grid, report.
+JOB="$T/batch/tiny"
+rendered=$(frames_done "$JOB"/slurm/batch-"${batch_ARRAY}"_*.log)
+expected=$(for s in fear joy; do for f in 0 1 2 3 4; do echo "$s:$f"; done; done | sort | tr '\n' ' ')
+[ "$rendered" = "$expected" ] || { echo "FAIL: batch frames rendered: '$rendered' (expected '$expected')"; fail=1; }
+check_finish batch "$JOB" joy/joy.mp4 fear/fear.mp4 joy/trajectory.png fear/trajectory.png contact_sheet.png grid.mp4 index.html
+check_report batch "$JOB" 2 joy/joy.mp4 fear/fear.mp4 grid.mp4
+
+# sweep: each point's frames exactly once; videos, labelled sheet, grid, overlay plot, report.
+JOB="$T/sweep/tiny"
+rendered=$(frames_done "$JOB"/slurm/sweep-"${sweep_ARRAY}"_*.log)
+expected=$(for s in alpha-0.5 alpha-1; do for f in 0 1 2 3 4; do echo "$s:$f"; done; done | sort | tr '\n' ' ')
+[ "$rendered" = "$expected" ] || { echo "FAIL: sweep frames rendered: '$rendered' (expected '$expected')"; fail=1; }
+check_finish sweep "$JOB" alpha-0.5/alpha-0.5.mp4 alpha-1/alpha-1.mp4 contact_sheet.png grid.mp4 trajectories_overlay.png index.html
+check_report sweep "$JOB" 2 alpha-0.5/alpha-0.5.mp4 alpha-1/alpha-1.mp4 grid.mp4
+
+[ "$fail" = 0 ] && echo "PASS: render (3 tasks), batch and sweep (2 tasks each) rendered every frame exactly once; their finishing jobs ran after the arrays and wrote the videos, sheets, plots and reports"
 exit "$fail"
