@@ -125,4 +125,23 @@ void release_claim(const fs::path& frame_file) {
   if (is_mine(read_claim(file))) ::unlink(file.c_str());
 }
 
+int remove_dead_claims_of_finished_frames(const fs::path& shot_dir) {
+  std::error_code ec;
+  if (!fs::is_directory(shot_dir, ec)) return 0;
+  const ShotLock lock(shot_dir);
+  int removed = 0;
+  const std::string suffix = ".claim";
+  for (const auto& e : fs::directory_iterator(shot_dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() <= 1 + suffix.size() || name.front() != '.' || !name.ends_with(suffix)) continue;
+    const fs::path frame = shot_dir / name.substr(1, name.size() - 1 - suffix.size());
+    if (!fs::exists(frame, ec)) continue;
+    const auto claim = read_claim(e.path());
+    if (claim && claim->host != this_host()) continue;
+    if (claim && claim_liveness(*claim, 0, std::time(nullptr)) == ClaimLiveness::live) continue;
+    if (::unlink(e.path().c_str()) == 0) ++removed;
+  }
+  return removed;
+}
+
 }  // namespace facefarm

@@ -58,4 +58,9 @@ void refresh_claim(const std::filesystem::path& frame_file);
 // Removes this process's claim (under the shot lock, only if it is still ours).
 void release_claim(const std::filesystem::path& frame_file);
 
+// Claims beside finished frames whose local claimer is gone (killed after writing the
+// frame, before removing the claim; unreadable ones too): removed under the shot lock,
+// since no worker claims a finished frame again. Returns how many were removed.
+int remove_dead_claims_of_finished_frames(const std::filesystem::path& shot_dir);
+
 }  // namespace facefarm

@@ -109,11 +109,14 @@ void prepare_shot_folder(const std::filesystem::path& dir) {
   if (!ok) throw std::runtime_error("cannot write to the output folder " + dir.string() + ": " + std::strerror(err));
 }
 
-// Temporaries of killed processes: frames, previews, trajectory CSVs and plots.
+// Remains of killed processes: temporaries of frames, previews, trajectory CSVs and
+// plots and the manifest, and claims left beside frames they had finished.
 void remove_stale_temporaries_of_shot(const SceneSpec& scene) {
   const std::filesystem::path dir = scene.output.directory / scene.output.shot;
-  for (const std::string& stem : {scene.output.name, std::string("trajectory"), std::string("trajectory_segments")})
+  for (const std::string& stem : {scene.output.name, std::string("trajectory"), std::string("trajectory_segments"),
+                                  std::string("manifest")})
     remove_stale_temporaries(dir, stem);
+  remove_dead_claims_of_finished_frames(dir);
 }
 
 

@@ -124,6 +124,26 @@ TEST_F(Claims, RemoteClaimIsTakenOverOnlyAfterTheTimeout) {
   EXPECT_EQ(claim_frame(frame_, 600, std::nullopt).outcome, ClaimOutcome::held);
 }
 
+// A worker killed after writing its frame but before removing the claim leaves a claim
+// beside a finished frame, which no later worker looks at (finished frames are never
+// claimed): the start of the next job removes it; a live or remote claim stays.
+TEST_F(Claims, DeadClaimOfAFinishedFrameIsRemoved) {
+  std::ofstream(frame_) << "exr";
+  write_claim(this_host(), dead_pid(), std::time(nullptr));
+  EXPECT_EQ(remove_dead_claims_of_finished_frames(dir_), 1);
+  EXPECT_FALSE(fs::exists(claim_path(frame_)));
+  write_claim(this_host(), ::getppid(), std::time(nullptr), process_start_ticks(::getppid()));
+  EXPECT_EQ(remove_dead_claims_of_finished_frames(dir_), 0);
+  EXPECT_TRUE(fs::exists(claim_path(frame_))) << "the claimer lives";
+  write_claim("some-other-node", 1, std::time(nullptr) - 100000);
+  EXPECT_EQ(remove_dead_claims_of_finished_frames(dir_), 0);
+  EXPECT_TRUE(fs::exists(claim_path(frame_))) << "another host's claim is judged by its timeout when claimed";
+  fs::remove(frame_);
+  write_claim(this_host(), dead_pid(), std::time(nullptr));
+  EXPECT_EQ(remove_dead_claims_of_finished_frames(dir_), 0);
+  EXPECT_TRUE(fs::exists(claim_path(frame_))) << "an unfinished frame's stale claim is taken over by claim_frame";
+}
+
 TEST_F(Claims, UnreadableClaimIsStale) {
   std::ofstream(claim_path(frame_)) << "{\"host\": ";  // a claimer killed mid-write
   EXPECT_EQ(claim_frame(frame_, 600, std::nullopt).outcome, ClaimOutcome::claimed);
