@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <iostream>
+#include <map>
+#include <tuple>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -21,6 +23,7 @@
 #include "renderer/farm/interrupt.h"
 #include "renderer/farm/batch.h"
 #include "renderer/farm/encode.h"
+#include "renderer/farm/from_manifest.h"
 #include "renderer/farm/render_job.h"
 #include "renderer/farm/sweep.h"
 #include "renderer/farm/scene_info.h"
@@ -36,6 +39,7 @@ struct Options {
   std::string scene;
   std::vector<std::string> sets;      // --set key=value, in order
   facefarm::RenderJobOptions job;
+  facefarm::FromManifestOptions from_manifest;  // render --from-manifest (renderer/farm/from_manifest.h)
   // Shorthands, turned into --set overrides so they are validated like scene keys.
   std::string out_dir, resolution;
   int spp = 0, threads = -1;
@@ -107,15 +111,16 @@ int main(int argc, char** argv) {
   auto* info = app.add_subcommand("info", "Validate a scene and print a summary (no rendering)");
   auto* batch = app.add_subcommand("batch", "Render the scene once per emotion, then videos, contact sheet, plots, report");
   auto* sweep = app.add_subcommand("sweep", "Render a grid of scene-key values, then videos, contact sheet, overlay plot, report");
+  std::map<CLI::App*, std::vector<CLI::Option*>> scene_keys;  // the options that change the scene
   for (auto* sub : {render, info, batch, sweep}) {
-    sub->add_option("scene", o.scene, "Scene file (TOML)")->required();
+    scene_keys[sub].push_back(sub->add_option("scene", o.scene, "Scene file (TOML)")->required(sub != render));
     sub->add_option("--frames", o.job.frames, "Frame range: 1-100, 1-100x2, 1,5,10-20")
         ->check([](const std::string& v) { return v.empty() ? "expected a frame range, got an empty string" : ""; });
     sub->add_option("--chunk", o.job.chunk, "Only chunk K of N of the frame range (K/N)");
-    sub->add_option("--set", o.sets, "Override a scene key: key.path=value (repeatable)")->take_all();
+    scene_keys[sub].push_back(sub->add_option("--set", o.sets, "Override a scene key: key.path=value (repeatable)")->take_all());
     sub->add_option("--out", o.out_dir, "Output root folder (output.directory)");
-    sub->add_option("--spp", o.spp, "Samples per pixel (render.spp)")->check(CLI::Range(1, 1 << 20));
-    sub->add_option("--res", o.resolution, "Resolution WxH (render.resolution)");
+    scene_keys[sub].push_back(sub->add_option("--spp", o.spp, "Samples per pixel (render.spp)")->check(CLI::Range(1, 1 << 20)));
+    scene_keys[sub].push_back(sub->add_option("--res", o.resolution, "Resolution WxH (render.resolution)"));
     sub->add_option("--threads", o.threads, "Threads, 0 = all cores (render.threads)")->check(CLI::Range(0, 1024));
   }
   for (auto* sub : {render, batch, sweep}) {
@@ -146,6 +151,15 @@ int main(int argc, char** argv) {
   encode->add_option("--preview", o.encode.preview, "Also an animated preview: webp or gif")->check(CLI::IsMember({"webp", "gif"}));
   render->add_flag("!--no-trajectories", o.job.export_trajectories,
                    "Do not write trajectory.csv and its plots next to the frames");
+  // Frames again from a shot's record: the scene is the manifest's, so nothing may change it.
+  auto* from_manifest = render->add_option("--from-manifest", o.from_manifest.manifest,
+                                           "Render frames again from SHOT_DIR/manifest.json into --out "
+                                           "(default SHOT_DIR/from_manifest), every input checked against it");
+  for (auto* key : scene_keys[render]) from_manifest->excludes(key);
+  from_manifest->excludes("--claim-timeout");
+  render->add_flag("--any-version", o.from_manifest.any_version,
+                   "With --from-manifest: render even if another facefarm version wrote the manifest")
+      ->needs(from_manifest);
 
   auto* status = app.add_subcommand("status", "Done / in-progress / failed / missing frames per shot; exit 3 while any are not done");
   status->add_option("job_dir", o.job_dir, "A shot folder or a folder of shot folders")->required();
@@ -209,6 +223,10 @@ int main(int argc, char** argv) {
   for (auto* sub : {render, info, trajectory, mesh, encode, batch, sweep, status, submit, calibrate, fit, landmarks})
     if (sub->parsed()) o.command = sub->get_name();
   o.job.command_line = quoted_command_line(argc, argv);
+  if (render->parsed() && o.scene.empty() && o.from_manifest.manifest.empty()) {
+    std::cerr << "facefarm: error: render: expected a scene file or --from-manifest SHOT_DIR/manifest.json\n";
+    return 2;
+  }
 
   try {
     if (o.command == "status") return facefarm::print_job_status(o.job_dir, std::cout);
@@ -228,6 +246,13 @@ int main(int argc, char** argv) {
           o.command == "batch" ? facefarm::plan_batch(o.scene, scene_overrides(o), o.emotions, o.job.command_line)
                                : facefarm::plan_sweep(o.scene, scene_overrides(o), o.sweep, o.job.command_line);
       facefarm::run_shot_job(job, {o.job, !o.finish_only, !o.no_finish});
+      return 0;
+    }
+    if (!o.from_manifest.manifest.empty()) {
+      auto& m = o.from_manifest;
+      std::tie(m.frames, m.chunk, m.out, m.threads, m.overwrite, m.command_line) =
+          std::tie(o.job.frames, o.job.chunk, o.out_dir, o.threads, o.job.overwrite, o.job.command_line);
+      facefarm::render_from_manifest(m);
       return 0;
     }
     const facefarm::SceneSpec scene = facefarm::load_scene(o.scene, scene_overrides(o));

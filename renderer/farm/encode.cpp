@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "anim/core/input_error.h"
+#include "renderer/farm/interrupt.h"
 #include "renderer/farm/manifest_reader.h"
 #include "renderer/farm/subprocess.h"
 #include "renderer/io/exr_writer.h"
@@ -127,18 +128,36 @@ std::vector<fs::path> write_video(int count, const std::function<DisplayFrame(in
     if (!png_tmp.empty()) fs::remove_all(png_tmp, ec);
     fs::remove(log, ec);
   };
+  // Temporaries of encodes that were killed (their pid is gone): never renamed, only removed.
+  const fs::path folder = options.mp4.parent_path().empty() ? fs::path(".") : options.mp4.parent_path();
+  for (const std::string& s : {stem.filename().string(), stem.filename().string() + "_png"})
+    remove_stale_temporaries(folder, s);
+
+  // SIGINT/SIGTERM: ffmpeg is killed (it has its own process group, so a ^C reaches
+  // only us), the temporaries go, and the caller reports one line and exits 130/143.
+  const InterruptGuard interrupt_guard;
+  const std::string interrupted = fmt::format("while encoding {}: nothing of it written; run the same command again",
+                                              options.mp4.string());
   bool fed = true;
   int code = -1;
   try {
     PipedProcess ff(argv, log);
-    for (int i = 0; i < count && fed; ++i) {
-      const DisplayFrame f = i == 0 ? first : frame(i);
-      if (f.width != first.width || f.height != first.height)
-        throw std::runtime_error(fmt::format("frame {} is {}x{}, the first is {}x{}", i, f.width, f.height,
-                                             first.width, first.height));
-      fed = ff.write(f.rgb.data(), f.rgb.size());
+    try {
+      for (int i = 0; i < count && fed; ++i) {
+        throw_if_interrupted(interrupted);
+        const DisplayFrame f = i == 0 ? first : frame(i);
+        if (f.width != first.width || f.height != first.height)
+          throw std::runtime_error(fmt::format("frame {} is {}x{}, the first is {}x{}", i, f.width, f.height,
+                                               first.width, first.height));
+        fed = ff.write(f.rgb.data(), f.rgb.size());
+      }
+      throw_if_interrupted(interrupted);
+    } catch (...) {
+      ff.kill();
+      throw;
     }
     code = ff.finish();
+    throw_if_interrupted(interrupted);  // during ffmpeg's last frames: nothing renamed yet
   } catch (...) {
     cleanup();
     throw;
@@ -154,8 +173,13 @@ std::vector<fs::path> write_video(int count, const std::function<DisplayFrame(in
     written.push_back(final_path);
   }
   if (!png_dir.empty()) {
-    fs::remove_all(png_dir);
+    // The old sequence is moved aside whole before the new one is renamed in: a kill
+    // half-way through removing it would leave a folder with frames missing.
+    const fs::path old = temporary_path_for(png_dir.string() + ".old");
+    std::error_code ec;
+    if (fs::exists(png_dir)) fs::rename(png_dir, old);
     fs::rename(png_tmp, png_dir);
+    fs::remove_all(old, ec);
     written.push_back(png_dir);
   }
   std::error_code ec;

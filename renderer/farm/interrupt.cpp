@@ -48,6 +48,13 @@ Interrupted::Interrupted(int signal, int abandoned_frame, int frames_finished, i
                             signal_name(signal), frames_finished, frames_total)),
       signal_(signal) {}
 
+Interrupted::Interrupted(int signal, const std::string& what)
+    : std::runtime_error(fmt::format("interrupted by {} {}", signal_name(signal), what)), signal_(signal) {}
+
+void throw_if_interrupted(const std::string& what) {
+  if (const int s = g_pending_signal) throw Interrupted(s, what);
+}
+
 void throw_if_interrupted(int frame, int frames_finished, int frames_total) {
   if (const int s = g_pending_signal) throw Interrupted(s, frame, frames_finished, frames_total);
 }

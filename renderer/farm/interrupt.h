@@ -30,6 +30,8 @@ int pending_interrupt();
 class Interrupted : public std::runtime_error {
  public:
   Interrupted(int signal, int abandoned_frame, int frames_finished, int frames_total);
+  // Outside the frame loop: "interrupted by SIGINT <what>".
+  Interrupted(int signal, const std::string& what);
   int signal() const { return signal_; }
   int exit_code() const { return 128 + signal_; }  // 130 for SIGINT, 143 for SIGTERM
 
@@ -39,5 +41,7 @@ class Interrupted : public std::runtime_error {
 
 // Throws Interrupted if a signal is pending; `frame` is the frame in progress (-1: none).
 void throw_if_interrupted(int frame, int frames_finished, int frames_total);
+// The same for other work: `what` completes "interrupted by SIGTERM ...".
+void throw_if_interrupted(const std::string& what);
 
 }  // namespace facefarm

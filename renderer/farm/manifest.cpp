@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -60,6 +61,15 @@ class JsonFields {
   std::string file_, prefix_;
 };
 
+// nlohmann's parse_error text, "[json.exception.parse_error.101] parse error at line L,
+// column C: what", as a location and the part after it.
+std::pair<SourceLocation, std::string> located_parse_error(const std::string& file, const std::string& message) {
+  static const std::regex at(R"(line (\d+), column (\d+): (.*))");
+  std::smatch m;
+  if (!std::regex_search(message, m, at)) return {{file, 0, 0}, message};
+  return {{file, std::stoi(m[1]), std::stoi(m[2])}, m[3]};
+}
+
 }  // namespace
 
 std::string manifest_to_json(const Manifest& m) {
@@ -77,6 +87,8 @@ std::string manifest_to_json(const Manifest& m) {
   j["resolution"] = {m.width, m.height};
   j["host"] = m.host;
   j["head_file_hash"] = m.head_file_hash;
+  j["scene_dir"] = m.scene_dir;
+  j["input_hashes"] = m.input_hashes;
   j["shot_frames"] = m.shot_frames;
   j["resolved_scene"] = m.resolved_scene;
   j["frames"] = ordered_frames;
@@ -92,7 +104,8 @@ Manifest read_manifest(const std::filesystem::path& file) {
   try {
     j = json::parse(text.str());
   } catch (const json::parse_error& e) {
-    throw InputError({file.string(), 0, 0}, "manifest", std::string("expected JSON: ") + e.what());
+    const auto [where, what] = located_parse_error(file.string(), e.what());
+    throw InputError(where, "manifest", "expected JSON: " + what);
   }
   if (!j.is_object()) throw InputError({file.string(), 0, 0}, "manifest", "expected a JSON object");
   const JsonFields top(j, file.string(), "");
@@ -111,6 +124,8 @@ Manifest read_manifest(const std::filesystem::path& file) {
   m.host = top.get<std::string>("host", "a string");
   m.resolved_scene = top.get<std::string>("resolved_scene", "TOML text");
   m.head_file_hash = top.get<std::string>("head_file_hash", "a hash or \"builtin\"");
+  m.scene_dir = top.get<std::string>("scene_dir", "a folder", false);
+  m.input_hashes = top.get<std::map<std::string, std::string>>("input_hashes", "an object of scene key -> hash", false);
   m.shot_frames = top.get<std::vector<int>>("shot_frames", "a list of frame numbers", false);
   const auto frames = j.find("frames");
   if (frames == j.end() || !frames->is_object()) top.fail("frames", "expected an object of frame number -> record");

@@ -38,6 +38,12 @@ struct Manifest {
   std::string host;            // of the last writer
   std::string resolved_scene;  // TOML text
   std::string head_file_hash;  // FNV-1a 64 of the imported head file, or "builtin"
+  // The absolute folder the resolved scene's relative paths are read from (the scene
+  // file's folder); "" in manifests written before it was recorded.
+  std::string scene_dir;
+  // The other files the frames depend on, by scene key ("environment.map",
+  // "face.landmarks_file") -> FNV-1a 64 of their bytes; only those the scene uses.
+  std::map<std::string, std::string> input_hashes;
   // Every frame the shot is meant to have (before --chunk), merged over all writers,
   // so `facefarm status` knows what is missing even for chunks that never started.
   std::vector<int> shot_frames;

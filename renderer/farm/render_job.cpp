@@ -16,6 +16,7 @@
 #include "anim/model/timeline.h"
 #include "renderer/core/progress.h"
 #include "renderer/farm/claims.h"
+#include "renderer/farm/from_manifest.h"
 #include "renderer/farm/interrupt.h"
 #include "renderer/farm/manifest.h"
 #include "renderer/farm/trajectory_export.h"
@@ -68,13 +69,17 @@ namespace {
 
 // The bone trajectories of the whole shot, as CSV and figures, beside its frames; of a
 // chunked farm job only the first chunk writes them, so tasks never race. A resumed job
-// with nothing left to render still writes them if they are missing.
+// with nothing left to render still writes them if any of them is missing.
 void export_trajectories_if_wanted(const SceneSpec& scene, const RenderJobOptions& options,
                                    const anim::FacePipeline& face, bool only_if_missing) {
   if (!options.export_trajectories) return;
   if (!options.chunk.empty() && parse_chunk(options.chunk).index != 1) return;
   const std::filesystem::path dir = scene.output.directory / scene.output.shot;
-  if (only_if_missing && std::filesystem::exists(dir / "trajectory.csv")) return;
+  // Any of them missing (a kill between the CSVs and the plots): write them all again.
+  const auto present = [&](const char* name) { return std::filesystem::exists(dir / name); };
+  if (only_if_missing && present("trajectory.csv") && present("trajectory_segments.csv") &&
+      present("trajectory.png") && present("trajectory.pdf"))
+    return;
   const auto result = export_job_trajectories(face.timeline(), dir, scene.output.shot);
   if (!result.warning.empty()) std::fprintf(stderr, "facefarm: warning: %s\n", result.warning.c_str());
 }
@@ -133,6 +138,8 @@ Manifest manifest_header(const SceneSpec& scene, const RenderJobOptions& options
   m.host = this_host();
   m.resolved_scene = scene.resolved_toml;
   m.head_file_hash = scene.face.source == "builtin" ? "builtin" : hash_file(scene.face.mesh_path);
+  m.scene_dir = scene_dir_of(scene);
+  m.input_hashes = input_file_hashes(scene);
   m.shot_frames = shot_frames(scene, options);
   return m;
 }

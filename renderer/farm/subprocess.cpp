@@ -35,7 +35,7 @@ namespace {
 
 // Spawns argv with the given stdin fd (-1 = /dev/null) and output to log (or inherited).
 int spawn(const std::vector<std::string>& argv, int stdin_fd, int close_in_child,
-          const std::filesystem::path& log) {
+          const std::filesystem::path& log, bool own_process_group = false) {
   std::vector<char*> args;
   std::vector<std::string> copy = argv;
   for (auto& a : copy) args.push_back(a.data());
@@ -49,8 +49,15 @@ int spawn(const std::vector<std::string>& argv, int stdin_fd, int close_in_child
     posix_spawn_file_actions_addopen(&fa, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
     posix_spawn_file_actions_adddup2(&fa, 1, 2);
   }
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  if (own_process_group) {
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+    posix_spawnattr_setpgroup(&attr, 0);
+  }
   pid_t pid = -1;
-  const int rc = posix_spawn(&pid, args[0], &fa, nullptr, args.data(), environ);
+  const int rc = posix_spawn(&pid, args[0], &fa, &attr, args.data(), environ);
+  posix_spawnattr_destroy(&attr);
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) throw std::runtime_error("cannot start " + argv[0] + ": " + std::strerror(rc));
   return pid;
@@ -72,7 +79,7 @@ PipedProcess::PipedProcess(const std::vector<std::string>& argv, const std::file
   int fds[2];
   if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error(std::string("pipe: ") + std::strerror(errno));
   try {
-    pid_ = spawn(argv, fds[0], fds[1], log);
+    pid_ = spawn(argv, fds[0], fds[1], log, /*own_process_group=*/true);
   } catch (...) {
     ::close(fds[0]);
     ::close(fds[1]);
@@ -106,6 +113,11 @@ int PipedProcess::finish() {
   const int code = pid_ > 0 ? wait_exit_code(pid_) : -1;
   pid_ = -1;
   return code;
+}
+
+void PipedProcess::kill() {
+  if (pid_ > 0) ::kill(pid_, SIGKILL);
+  finish();
 }
 
 int run_process(const std::vector<std::string>& argv, const std::filesystem::path& log) {

@@ -19,6 +19,8 @@ std::optional<std::filesystem::path> find_program(const std::string& program);
 class PipedProcess {
  public:
   // argv[0] must be an absolute path (see find_program). log: "" = inherit stderr.
+  // The child gets a process group of its own, so a ^C at the terminal reaches only
+  // facefarm, which then decides what happens to the child (encode: kill, clean up).
   // Throws std::runtime_error if the process cannot be started.
   PipedProcess(const std::vector<std::string>& argv, const std::filesystem::path& log);
   ~PipedProcess();  // closes stdin and reaps the child if finish() was not called
@@ -29,6 +31,8 @@ class PipedProcess {
   bool write(const void* data, std::size_t bytes);
   // Closes stdin and waits; returns the exit code (128 + signal if killed).
   int finish();
+  // Kills the child (SIGKILL) and reaps it: for a job abandoned half-way.
+  void kill();
 
  private:
   int pid_ = -1;

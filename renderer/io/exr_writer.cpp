@@ -62,7 +62,7 @@ void remove_stale_temporaries(const std::filesystem::path& dir, const std::strin
     const std::string pid_text = name.substr(name.rfind('-') + 1);
     const pid_t pid = static_cast<pid_t>(std::atol(pid_text.c_str()));
     if (pid > 0 && (::kill(pid, 0) == 0 || errno == EPERM)) continue;
-    std::filesystem::remove(entry.path(), ec);
+    std::filesystem::remove_all(entry.path(), ec);  // a PNG-sequence temporary is a folder
   }
 }
 

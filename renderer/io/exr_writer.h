@@ -29,7 +29,8 @@ bool is_colour_channel(const std::string& name);
 void write_exr_atomic(const std::filesystem::path& final_path, const Image& image,
                       const ExrOptions& options);
 
-// Removes temporaries left in `dir` by killed renders of frames named `stem.*`.
+// Removes temporaries (".<stem>.*.tmp-<pid>", files or folders) left in `dir` by killed
+// processes: frames named `stem.*`, videos `stem.mp4`, ...; those of live pids are kept.
 void remove_stale_temporaries(const std::filesystem::path& dir, const std::string& stem);
 
 }  // namespace facefarm

@@ -395,6 +395,7 @@ SceneSpec parse_scene(const std::string& text, const std::string& display_name,
   for (const auto& o : overrides) apply_override(doc, o);
   SceneSpec s = build_scene(doc, display_name, base_dir);
   s.source_file = display_name;
+  s.base_dir = base_dir;
   return s;
 }
 

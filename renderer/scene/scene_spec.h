@@ -109,6 +109,7 @@ struct SweepSpec {
 
 struct SceneSpec {
   std::filesystem::path source_file;  // the scene file as given
+  std::filesystem::path base_dir;     // the folder its relative paths are read from
   std::string source_hash;            // hash of the resolved scene (after --set)
   std::string resolved_toml;          // the resolved scene, for manifests/metadata
   CameraSpec camera;

@@ -31,12 +31,6 @@ std::vector<std::string> job(const fs::path& out, std::vector<std::string> extra
   return ::testing::AssertionFailure() << "unexpected last line: " << line;
 }
 
-std::string last_line(const std::string& s) {
-  const std::size_t end = s.size() && s.back() == '\n' ? s.size() - 1 : s.size();
-  const std::size_t b = s.rfind('\n', end ? end - 1 : 0);
-  return s.substr(b == std::string::npos ? 0 : b + 1, end - (b == std::string::npos ? 0 : b + 1));
-}
-
 // A small tmpfs of `kib` KiB at `at` (root only); false if it cannot be mounted here.
 bool mount_tmpfs(const fs::path& at, int kib, bool read_only = false) {
   fs::create_directories(at);

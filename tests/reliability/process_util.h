@@ -118,6 +118,13 @@ inline std::vector<std::string> leftovers(const fs::path& dir) {
   return out;
 }
 
+// The last line of a process's output, without its newline.
+inline std::string last_line(const std::string& s) {
+  const std::size_t end = s.size() && s.back() == '\n' ? s.size() - 1 : s.size();
+  const std::size_t b = s.rfind('\n', end ? end - 1 : 0);
+  return s.substr(b == std::string::npos ? 0 : b + 1, end - (b == std::string::npos ? 0 : b + 1));
+}
+
 inline std::string frame_name(int f) {
   char name[32];
   std::snprintf(name, sizeof name, "frame.%04d.exr", f);
