@@ -73,24 +73,44 @@ struct AccessorView {
   std::size_t stride = 0;
   int components = 0;
 
+  // Every index and byte extent is checked before anything is read: the accessor, its
+  // buffer view and the buffer exist, the view lies inside the buffer and the accessor's
+  // elements inside the view. Sizes come from the file, so the arithmetic avoids wrapping.
   AccessorView(const tinygltf::Model& m, int index, const std::filesystem::path& file,
                const std::string& what)
       : model(&m) {
     if (index < 0 || index >= static_cast<int>(m.accessors.size()))
       fail_at(file, 0, what, "accessor index out of range");
     acc = &m.accessors[index];
+    const std::string where = what + ": accessor " + std::to_string(index);
     if (acc->bufferView < 0 || acc->bufferView >= static_cast<int>(m.bufferViews.size()))
       fail_at(file, 0, what, "accessor without a buffer view (sparse accessors are not supported)");
     const auto& bv = m.bufferViews[acc->bufferView];
-    const auto& buf = m.buffers.at(bv.buffer);
+    const std::string view = "buffer view " + std::to_string(acc->bufferView);
+    if (bv.buffer < 0 || bv.buffer >= static_cast<int>(m.buffers.size()))
+      fail_at(file, 0, where, fmt::format("{} names buffer {}; the file has {} buffer(s)", view, bv.buffer, m.buffers.size()));
+    const auto& buf = m.buffers[bv.buffer];
+    if (bv.byteOffset > buf.data.size() || bv.byteLength > buf.data.size() - bv.byteOffset)
+      fail_at(file, 0, where, fmt::format("{} ({} bytes from offset {}) lies outside buffer {} ({} bytes)", view,
+                                          bv.byteLength, bv.byteOffset, bv.buffer, buf.data.size()));
     components = tinygltf::GetNumComponentsInType(acc->type);
     const int csize = tinygltf::GetComponentSizeInBytes(acc->componentType);
-    stride = acc->ByteStride(bv) > 0 ? acc->ByteStride(bv) : components * csize;
+    if (components <= 0 || csize <= 0) fail_at(file, 0, where, "unknown element type or component type");
+    const std::size_t element = static_cast<std::size_t>(components) * csize;
+    const int byte_stride = acc->ByteStride(bv);
+    stride = byte_stride > 0 ? static_cast<std::size_t>(byte_stride) : element;
+    if (stride < element)
+      fail_at(file, 0, where, fmt::format("byte stride {} is smaller than an element ({} bytes)", stride, element));
+    // count elements need (count - 1) * stride + element bytes after the accessor's offset.
+    const bool fits = acc->byteOffset <= bv.byteLength &&
+                      (acc->count == 0 || (element <= bv.byteLength - acc->byteOffset &&
+                                           acc->count - 1 <= (bv.byteLength - acc->byteOffset - element) / stride));
+    if (!fits)
+      fail_at(file, 0, where, fmt::format("{} element(s) of {} byte(s) do not fit in {} ({} bytes from offset {})",
+                                          acc->count, element, view, bv.byteLength, acc->byteOffset));
     base = buf.data.data() + bv.byteOffset + acc->byteOffset;
-    const std::size_t end = bv.byteOffset + acc->byteOffset + (acc->count ? (acc->count - 1) * stride : 0) +
-                            components * csize;
-    if (end > buf.data.size()) fail_at(file, 0, what, "accessor reads past the end of its buffer");
   }
+  bool is_float() const { return acc->componentType == TINYGLTF_COMPONENT_TYPE_FLOAT; }
   double get(std::size_t i, int c) const {
     const unsigned char* p = base + i * stride;
     switch (acc->componentType) {
@@ -140,11 +160,18 @@ ImportedMesh read_gltf(const std::filesystem::path& file) {
     const auto pos_it = prim.attributes.find("POSITION");
     if (pos_it == prim.attributes.end()) fail_at(file, 0, where, "primitive without POSITION");
     const AccessorView pos(model, pos_it->second, file, where + ".POSITION");
-    if (pos.components != 3 || pos.acc->componentType != TINYGLTF_COMPONENT_TYPE_FLOAT)
+    if (pos.components != 3 || !pos.is_float())
       fail_at(file, 0, where + ".POSITION", "expected float VEC3 positions");
     const auto uv_it = prim.attributes.find("TEXCOORD_0");
     std::optional<AccessorView> uv;
-    if (uv_it != prim.attributes.end()) uv.emplace(model, uv_it->second, file, where + ".TEXCOORD_0");
+    if (uv_it != prim.attributes.end()) {
+      uv.emplace(model, uv_it->second, file, where + ".TEXCOORD_0");
+      const int ct = uv->acc->componentType;
+      const bool normalised_int = uv->acc->normalized && (ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE ||
+                                                          ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT);
+      if (uv->components != 2 || !(uv->is_float() || normalised_int))
+        fail_at(file, 0, where + ".TEXCOORD_0", "expected VEC2 texture coordinates (float, or normalised unsigned byte/short)");
+    }
     const std::size_t n = pos.acc->count;
     if (uv && uv->acc->count != n) fail_at(file, 0, where + ".TEXCOORD_0", "count differs from POSITION");
 
@@ -180,7 +207,7 @@ ImportedMesh read_gltf(const std::filesystem::path& file) {
         name = names.Get(static_cast<int>(t)).Get<std::string>();
       const std::string twhere = where + ".targets[" + std::to_string(t) + "].POSITION";
       const AccessorView dv(model, it->second, file, twhere);
-      if (dv.components != 3 || dv.acc->count != n) fail_at(file, 0, twhere, "expected one float VEC3 delta per vertex");
+      if (dv.components != 3 || !dv.is_float() || dv.acc->count != n) fail_at(file, 0, twhere, "expected one float VEC3 delta per vertex");
       auto [slot, fresh] = targets.try_emplace(name);
       if (fresh) target_order.push_back(name);
       slot->second.resize(m.positions.size());
@@ -204,6 +231,10 @@ ImportedMesh read_gltf(const std::filesystem::path& file) {
     std::vector<std::uint32_t> idx;
     if (prim.indices >= 0) {
       const AccessorView iv(model, prim.indices, file, where + ".indices");
+      const int ct = iv.acc->componentType;
+      if (iv.components != 1 || !(ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE || ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT ||
+                                  ct == TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT))
+        fail_at(file, 0, where + ".indices", "expected SCALAR indices of unsigned byte, short or int");
       for (std::size_t i = 0; i < iv.acc->count; ++i) idx.push_back(static_cast<std::uint32_t>(iv.get(i, 0)));
     } else {
       idx.resize(n);

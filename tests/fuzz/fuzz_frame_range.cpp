@@ -1,5 +1,6 @@
 // Fuzzes the frame-range and chunk parsers: line 1 is a range, line 2 a chunk K/N.
 // Ranges with 6+ digit numbers are skipped: valid, but millions of frames only slow the fuzzer.
+#include <algorithm>
 #include <cstdint>
 #include <string>
 
@@ -19,7 +20,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const auto frames = facefarm::parse_frame_range(range, "--frames");
     const auto c = facefarm::parse_chunk(chunk);
     const auto part = facefarm::frames_of_chunk(frames, c);
-    if (part.size() > frames.size()) __builtin_trap();
+    // A chunk is a part of the sorted range (render_job refuses an empty one).
+    if (!std::includes(frames.begin(), frames.end(), part.begin(), part.end())) __builtin_trap();
   } catch (const facefarm::InputError&) {
   }
   return 0;
