@@ -3,6 +3,7 @@
 // targets (blendshapes) carried as per-vertex position deltas.
 #include <algorithm>
 #include <array>
+#include <cstring>
 #include <functional>
 #include <map>
 #include <numeric>
@@ -111,19 +112,26 @@ struct AccessorView {
     base = buf.data.data() + bv.byteOffset + acc->byteOffset;
   }
   bool is_float() const { return acc->componentType == TINYGLTF_COMPONENT_TYPE_FLOAT; }
+  // Components are copied out byte-wise: a view may start at any byte offset.
+  template <typename T>
+  T load(const unsigned char* p, int c) const {
+    T v;
+    std::memcpy(&v, p + c * sizeof(T), sizeof(T));
+    return v;
+  }
   double get(std::size_t i, int c) const {
     const unsigned char* p = base + i * stride;
     switch (acc->componentType) {
-      case TINYGLTF_COMPONENT_TYPE_FLOAT: return reinterpret_cast<const float*>(p)[c];
+      case TINYGLTF_COMPONENT_TYPE_FLOAT: return load<float>(p, c);
       case TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE: {
         const double v = p[c];
         return acc->normalized ? v / 255.0 : v;
       }
       case TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT: {
-        const double v = reinterpret_cast<const std::uint16_t*>(p)[c];
+        const double v = load<std::uint16_t>(p, c);
         return acc->normalized ? v / 65535.0 : v;
       }
-      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return reinterpret_cast<const std::uint32_t*>(p)[c];
+      case TINYGLTF_COMPONENT_TYPE_UNSIGNED_INT: return load<std::uint32_t>(p, c);
       default: return 0;
     }
   }

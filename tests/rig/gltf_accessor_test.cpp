@@ -89,6 +89,22 @@ TEST(GltfAccessors, TheWellFormedTriangleReads) {
   EXPECT_EQ(m.face_sizes.size(), 1u);
 }
 
+// Buffer views at odd byte offsets (out of the glTF spec, but seen in the wild and by
+// fuzz_gltf): the values are read exactly, without a misaligned float or short load
+// (which UBSan, in scripts/test-sanitizers and the fuzzer, reports as undefined behaviour).
+TEST(GltfAccessors, UnalignedBufferViewsReadTheirValues) {
+  const std::string buffer =  // 1 pad byte, 3 float VEC3 (0,0,0) (0.25,0,0) (0,0.5,0), indices 0 1 2
+      R"("buffers":[{"byteLength":43,"uri":"data:application/octet-stream;base64,)"
+      R"(AAAAAAAAAAAAAAAAAAAAgD4AAAAAAAAAAAAAAAAAAAA/AAAAAAAAAQACAA=="}],)";
+  const std::string views =
+      R"("bufferViews":[{"buffer":0,"byteOffset":1,"byteLength":36},{"buffer":0,"byteOffset":37,"byteLength":6}],)";
+  const auto m = fa::read_gltf(write_gltf("unaligned.gltf", kHead + buffer + views + kAccessors));
+  ASSERT_EQ(m.positions.size(), 3u);
+  EXPECT_EQ(m.positions[1].x, 0.25);
+  EXPECT_EQ(m.positions[2].y, 0.5);
+  EXPECT_EQ(m.face_indices, (std::vector<int>{0, 1, 2}));
+}
+
 TEST(GltfAccessors, MalformedAccessorsAreLocatedInputErrors) {
   for (const auto& c : cases()) {
     const auto file = write_gltf(std::string(c.name) + ".gltf", c.json);
