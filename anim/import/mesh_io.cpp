@@ -443,14 +443,19 @@ FaceModel import_face(const FaceSpec& spec) {
     }
   }
 
-  // Eye centres: sphere fits of the eye pieces on each side (before re-centring).
+  // Eye centres: sphere fits of the eye pieces on each side. The side is decided against
+  // the face's own midline (the mean X of the four lid landmarks), not the file's origin,
+  // so a head placed anywhere in its file gets the same eyes.
   FaceModel model;
+  const int upl = *bone_index("upperlid.l"), lol = *bone_index("lowerlid.l");
+  const int upr = *bone_index("upperlid.r"), lor = *bone_index("lowerlid.r");
+  const double midline_x = (landmarks[upl].x + landmarks[lol].x + landmarks[upr].x + landmarks[lor].x) / 4.0;
   // Sclera vertices lie on the eyeball sphere; the cornea and the iris bulge, so the
   // iris is used only without a sclera part and the cornea only without either.
   std::vector<Vec3> eye_pts[2], sclera_pts[2], iris_pts[2];
   for (const auto& [root, c] : comps) {
     if (!c.eye || c.skin) continue;
-    const int side = c.sum.x / c.count > 0 ? 0 : 1;
+    const int side = c.sum.x / c.count > midline_x ? 0 : 1;
     for (int f : c.faces) {
       const SurfacePart p = face_part[f];
       for (int k = face_start[f]; k < face_start[f + 1]; ++k) {
@@ -464,11 +469,27 @@ FaceModel import_face(const FaceSpec& spec) {
     if (sclera_pts[s].size() >= 8) eye_pts[s] = sclera_pts[s];
     else if (iris_pts[s].size() >= 8) eye_pts[s] = iris_pts[s];
   }
-  const int upl = *bone_index("upperlid.l"), lol = *bone_index("lowerlid.l");
-  const int upr = *bone_index("upperlid.r"), lor = *bone_index("lowerlid.r");
-  if (eye_pts[0].size() >= 8 && eye_pts[1].size() >= 8) {
-    model.eye_centre_l = sphere_centre(eye_pts[0]);
-    model.eye_centre_r = sphere_centre(eye_pts[1]);
+  const bool any_eye_part = !eye_pts[0].empty() || !eye_pts[1].empty();
+  if (any_eye_part) {
+    // Eye parts were mapped: both sides must fit, near their lids (an eyeball is
+    // 24 mm across; its centre within 25 mm of the lid landmarks' midpoint).
+    const char* side_name[2] = {"left", "right"};
+    const Vec3 lids[2] = {(landmarks[upl] + landmarks[lol]) * 0.5, (landmarks[upr] + landmarks[lor]) * 0.5};
+    Vec3* centre[2] = {&model.eye_centre_l, &model.eye_centre_r};
+    for (int s = 0; s < 2; ++s) {
+      if (eye_pts[s].size() < 8)
+        throw InputError(spec.where, "face.parts",
+                         std::string("the subject's ") + side_name[s] +
+                             " eye has no eye surface (sclera, iris, pupil or cornea) to fit: map its materials, "
+                             "or map no eye part at all");
+      *centre[s] = sphere_centre(eye_pts[s]);
+      const double off_m = length(*centre[s] - lids[s]);
+      if (!std::isfinite(off_m) || off_m > 0.025)
+        throw InputError(spec.where, "face.parts",
+                         std::string("the sphere fit of the subject's ") + side_name[s] +
+                             " eye lies " + fmt::format("{:.1f}", off_m * 1000.0) +
+                             " mm from its lid landmarks (expected within 25 mm): check the eye parts and landmarks");
+    }
   } else {
     // No sclera: behind the lid landmarks by a typical eyeball radius (12 mm).
     model.eye_centre_l = (landmarks[upl] + landmarks[lol]) * 0.5 + Vec3{0, 0.012, 0};

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <fstream>
+#include <sstream>
 
 #include "anim/core/input_error.h"
 #include "anim/import/mesh_io.h"
@@ -214,4 +215,49 @@ TEST(MeshIo, PartRangeOutOfRangeIsAnError) {
   fa::FaceSpec s = facefarm::test::ict_face_spec();
   s.part_ranges.push_back({0, 26384, "mouth", {}});  // faces are 0..26383
   EXPECT_THROW(fa::import_face(s), InputError);
+}
+
+// Defect 6 of issue 8: the eye sides were decided by the sign of X before the mesh was
+// re-centred, so a head placed off the origin put both eyes on one side (and silently
+// fell back to guessed centres, scaling every offset). The same head shifted 8 cm in X
+// must import to the same face frame.
+TEST(MeshIo, IctHeadShiftedInXKeepsItsEyesAndItsScale) {
+  FACEFARM_REQUIRE_ICT();
+  const fa::FaceSpec spec = facefarm::test::ict_face_spec();
+  std::ifstream in(spec.mesh_path);
+  std::ostringstream shifted;
+  for (std::string line; std::getline(in, line);) {
+    if (line.rfind("v ", 0) == 0) {
+      std::istringstream v(line.substr(2));
+      double x, y, z;
+      v >> x >> y >> z;
+      shifted << "v " << (x + 8.0) << ' ' << y << ' ' << z << '\n';  // file units: cm
+    } else {
+      shifted << line << '\n';
+    }
+  }
+  fa::FaceSpec moved = spec;
+  moved.mesh_path = temp_file("ict_shifted.obj", shifted.str());
+  const fa::FaceModel a = fa::import_face(spec);
+  const fa::FaceModel b = fa::import_face(moved);
+  EXPECT_NEAR(b.reference_length_m, a.reference_length_m, 1e-6);
+  EXPECT_NEAR(length(b.eye_centre_l - a.eye_centre_l), 0.0, 1e-6);
+  EXPECT_NEAR(length(b.eye_centre_r - a.eye_centre_r), 0.0, 1e-6);
+  for (int i = 0; i < fa::kBoneCount; ++i) EXPECT_NEAR(length(b.landmarks[i] - a.landmarks[i]), 0.0, 1e-6) << i;
+}
+
+// A head whose eye parts are present but cannot be fitted on both sides is an input
+// error naming the eye parts, not a silent guess.
+TEST(MeshIo, EyePartsOnOneSideOnlyAreAnError) {
+  FACEFARM_REQUIRE_ICT();
+  fa::FaceSpec s = facefarm::test::ict_face_spec();
+  s.part_map["M_IrisRight"] = "none";
+  s.part_map["M_ScleraRight"] = "none";
+  try {
+    fa::import_face(s);
+    FAIL() << "expected InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "face.parts");
+    EXPECT_NE(e.what_expected().find("right eye"), std::string::npos) << e.what_expected();
+  }
 }
