@@ -5,10 +5,13 @@
 
 #include "anim/model/bones.h"
 #include "anim/rig/face_model.h"
+#include "anim/rig/folds.h"
+#include "anim/rig/lid_slide.h"
 #include "anim/head/head_builder.h"
 #include "anim/import/mesh_io.h"
 #include "anim/rig/rig.h"
 #include "anim/rig/rig_cache.h"
+#include "anim/rig/skin_tint.h"
 #include "anim/rig/skinning.h"
 #include "anim/rig/subdivision.h"
 #include "anim/model/timeline.h"
@@ -40,7 +43,11 @@ struct FacePipeline::Impl {
   std::vector<Subdivider> subdividers;   // one per cage
   std::vector<FrameMesh> rigid_meshes;   // evaluated once; empty FrameMesh for moving cages
   std::vector<float> debug_colours;      // per output vertex of the skin, when debugging weights
+  std::vector<float> skin_albedo_scale;  // per output vertex of the skin: painted brows, lid margins
   SkinningOptions skinning;
+  FoldSet folds;                         // AU-driven folds of the skin cage (empty: none)
+  LidSlide lid_slide;                    // lids kept on the globe (issue 8, defect 3)
+  std::vector<int> globe_clearance;      // refined skin vertices that may meet a globe
   std::vector<Vec3> scratch;
 
   void place(FrameMesh& m) const {
@@ -82,6 +89,25 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
       I.place(I.rigid_meshes[m]);
     }
   }
+  if (I.model.meshes[0].motion == CageMesh::Motion::Skinned) {
+    I.lid_slide = paint_lid_slide(I.model);
+    FrameMesh rest = I.subdividers[0].topology();
+    I.subdividers[0].evaluate(I.model.meshes[0].positions, rest);
+    I.globe_clearance = globe_clearance_candidates(I.lid_slide, rest.positions);
+  }
+  // AU-driven folds, painted on the rest skin, scaled by face.folds.
+  if (face.folds > 0 && I.model.meshes[0].motion == CageMesh::Motion::Skinned) {
+    const ActionUnitTable aus = animation.action_units_table.empty() ? ActionUnitTable::builtin()
+                                                                     : ActionUnitTable::load(animation.action_units_table);
+    I.folds = paint_folds(I.model, aus);
+    for (Fold& f : I.folds.folds)
+      for (float& d : f.depth_m) d = static_cast<float>(d * face.folds);
+  }
+  // Painted brows and lid margins: once on the rest cage, refined like the surface.
+  if (face.brows > 0 || face.lid_margins > 0) {
+    const SkinTint tint = paint_skin_tint(I.model, {face.brows, face.lid_margins});
+    I.skin_albedo_scale = albedo_scale(I.subdividers[0].refine_scalar(tint.brow), I.subdividers[0].refine_scalar(tint.lid_margin));
+  }
   if (!face.debug_weights_bone.empty()) {
     const auto bone = bone_index(face.debug_weights_bone);
     if (!bone) throw InputError(face.where, "face.debug_weights_bone", "unknown bone \"" + face.debug_weights_bone + "\"");
@@ -121,11 +147,14 @@ FrameGeometry FacePipeline::geometry_for_pose(const BonePose& pose) {
       continue;
     }
     skin_mesh(I.model, *I.rig, static_cast<int>(m), pose, I.skinning, I.scratch);
+    if (m == 0) apply_lid_slide(I.lid_slide, I.scratch), apply_folds(I.folds, pose, I.scratch);
     g.meshes[m] = I.subdividers[m].topology();
     I.subdividers[m].evaluate(I.scratch, g.meshes[m]);
+    if (m == 0) apply_globe_clearance(I.lid_slide, I.globe_clearance, g.meshes[m].positions);
     I.place(g.meshes[m]);
   }
   if (!I.debug_colours.empty()) g.meshes[0].vertex_colours = I.debug_colours;
+  g.meshes[0].albedo_scale = I.skin_albedo_scale;
   return g;
 }
 
@@ -139,6 +168,7 @@ std::vector<CageMesh> FacePipeline::cage_for_pose(const BonePose& pose) {
   std::vector<CageMesh> out = I.model.meshes;
   for (std::size_t m = 0; m < out.size(); ++m) {
     skin_mesh(I.model, *I.rig, static_cast<int>(m), pose, I.skinning, I.scratch);
+    if (m == 0) apply_lid_slide(I.lid_slide, I.scratch), apply_folds(I.folds, pose, I.scratch);
     for (std::size_t v = 0; v < I.scratch.size(); ++v) out[m].positions[v] = I.scratch[v] + I.face.position;
   }
   return out;

@@ -39,6 +39,9 @@ struct FrameMesh {
   // Optional linear RGB per vertex; when present the renderer uses it as the diffuse
   // albedo (debug views such as the bone-weight display).
   std::vector<float> vertex_colours;
+  // Optional linear-RGB multiplier per vertex of the material's albedo (painted brows and
+  // lid margins of the skin; see anim/rig/skin_tint.h). Empty = 1.
+  std::vector<float> albedo_scale;
   bool deforming = true;            // false: positions are the same in every frame
 
   std::size_t vertex_count() const { return positions.size() / 3; }

@@ -27,6 +27,9 @@ void parse_face_section(TomlReader& r, anim::FaceSpec& f) {
   f.subdivision_level = static_cast<int>(r.integer("subdivision_level", f.subdivision_level, 0, 4));
   f.jaw_hinge = r.boolean("jaw_hinge", f.jaw_hinge);
   f.cache = r.boolean("cache", f.cache);
+  f.brows = r.number("brows", f.brows, 0.0, 1.0);
+  f.lid_margins = r.number("lid_margins", f.lid_margins, 0.0, 1.0);
+  f.folds = r.number("folds", f.folds, 0.0, 2.0);
   f.position = r.vec3("position", f.position);
   f.debug_weights_bone = r.string("debug_weights_bone", "");
   if (!f.debug_weights_bone.empty() && !anim::bone_index(f.debug_weights_bone))

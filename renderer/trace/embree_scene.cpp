@@ -131,6 +131,8 @@ bool EmbreeScene::update(const anim::FrameGeometry& geometry, const anim::FrameG
     const auto& in = *inputs[i];
     same_topology = in.vertex_count() == meshes_[i].vertex_count && in.triangles == meshes_[i].triangles &&
                     in.parts == meshes_[i].parts && in.vertex_colours.empty() == meshes_[i].colours.empty() &&
+                    in.albedo_scale.empty() == meshes_[i].albedo_scale.empty() &&
+                    (in.albedo_scale.empty() || in.albedo_scale.size() == in.positions.size()) &&
                     in.normals.size() == in.positions.size() &&
                     (in.vertex_colours.empty() || in.vertex_colours.size() == in.positions.size()) &&
                     (meshes_[i].vertices_close != nullptr) == (close != nullptr && in.deforming);
@@ -148,6 +150,7 @@ bool EmbreeScene::update(const anim::FrameGeometry& geometry, const anim::FrameG
       std::memcpy(m.vertices + 4 * v, in.positions.data() + 3 * v, 3 * sizeof(float));
     m.normals = in.normals;
     m.colours = in.vertex_colours;
+    m.albedo_scale = in.albedo_scale;
     rtcUpdateGeometryBuffer(m.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
     if (m.vertices_close) {
       for (std::size_t v = 0; v < m.vertex_count; ++v)
@@ -170,7 +173,8 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     if (in.triangle_count() == 0) continue;
     if (in.positions.size() % 3 || in.normals.size() != in.positions.size() ||
         in.parts.size() != in.triangle_count() ||
-        (!in.vertex_colours.empty() && in.vertex_colours.size() != in.positions.size()))
+        (!in.vertex_colours.empty() && in.vertex_colours.size() != in.positions.size()) ||
+        (!in.albedo_scale.empty() && in.albedo_scale.size() != in.positions.size()))
       throw std::runtime_error(fmt::format("mesh \"{}\": inconsistent buffers ({} positions, {} normals, "
                                            "{} colours, {} parts for {} triangles)", in.name, in.positions.size(),
                                            in.normals.size(), in.vertex_colours.size(), in.parts.size(),
@@ -195,6 +199,7 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     m.triangles = in.triangles;
     m.normals = in.normals;
     m.colours = in.vertex_colours;
+    m.albedo_scale = in.albedo_scale;
     m.parts = in.parts;
     m.geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Padded to 16 bytes per vertex: Embree reads vertices with 16-byte loads.
@@ -332,6 +337,11 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
   if (hit->has_vertex_colour) {
     auto colour = [&](std::uint32_t i) { return Vec3f{m.colours[3 * i], m.colours[3 * i + 1], m.colours[3 * i + 2]}; };
     hit->vertex_colour = colour(i0) * w + colour(i1) * u + colour(i2) * v;
+  }
+  hit->albedo_scale = Rgbf(1.0f);
+  if (!m.albedo_scale.empty()) {
+    auto scale = [&](std::uint32_t i) { return Vec3f{m.albedo_scale[3 * i], m.albedo_scale[3 * i + 1], m.albedo_scale[3 * i + 2]}; };
+    hit->albedo_scale = scale(i0) * w + scale(i1) * u + scale(i2) * v;
   }
   hit->geometry = rh.hit.geomID;
   hit->primitive = prim;

@@ -25,6 +25,7 @@ struct SurfaceHit {
   int material = -1;    // index into the renderer's material table
   bool has_vertex_colour = false;
   Rgbf vertex_colour;   // interpolated FrameMesh::vertex_colours
+  Rgbf albedo_scale{1.0f};  // interpolated FrameMesh::albedo_scale (1 without one)
   unsigned geometry = 0, primitive = 0;
 };
 
@@ -71,7 +72,7 @@ class EmbreeScene {
     unsigned id = 0;
     bool deforming = true;
     std::vector<std::uint32_t> triangles;
-    std::vector<float> normals, colours;
+    std::vector<float> normals, colours, albedo_scale;
     std::vector<int> materials;  // per triangle
     float* vertices = nullptr;   // Embree-owned vertex buffer, xyz + pad per vertex
     float* vertices_close = nullptr;  // time step 1 (shutter close) when moving, else null

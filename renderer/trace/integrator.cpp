@@ -135,6 +135,7 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
         if (bsdf.type != BsdfType::SkinSpecular) bsdf.type = BsdfType::Diffuse;
         bsdf.albedo = vmin(vmax(hit.vertex_colour, Rgbf(0.0f)), Rgbf(1.0f));
       }
+      bsdf.albedo = bsdf.albedo * hit.albedo_scale;  // painted brows and lid margins
       wo_world = -ray.dir;
       ng = hit.ng;
       ns = hit.ns;

@@ -21,6 +21,7 @@
 #include "anim/model/bones.h"
 #include "anim/model/emotions.h"
 #include "anim/model/facs.h"
+#include "anim/rig/face_pipeline.h"
 #include "anim/rig/rig.h"
 #include "anim/rig/skinning.h"
 #include "tests/rig/rig_test_util.h"
@@ -403,7 +404,11 @@ TEST(CalibrateIct, SkinnedActionUnitsAgainstTheScans) {
   const fa::ShapeMapping& mapping = fa::ict_shape_mapping();
   std::string table = "AU   skinning   sites cos  sites ratio  face rel. RMS\n";
   std::vector<Vec3> out;
-  for (bool follow : {false, true})
+  // Modes: plain linear skinning; landmark-following; the whole per-frame pipeline
+  // (landmark-following + lids on the globe + AU-driven folds), what a render uses.
+  fa::FacePipeline pipeline(spec, {});
+  const char* mode_name[3] = {"plain", "follow", "pipeline"};
+  for (int mode : {0, 1, 2})
   for (const auto& e : mapping.entries) {
     if (e.from_base) continue;
     // The scanned displacement of every face vertex, metres, face frame.
@@ -415,8 +420,9 @@ TEST(CalibrateIct, SkinnedActionUnitsAgainstTheScans) {
     fa::BonePose pose;
     pose.offset = fa::ActionUnitTable::builtin().find(e.number)->displacement;
     fa::SkinningOptions opt;
-    opt.landmarks_follow_bones = follow;
-    fa::skin_mesh(head, rig, 0, pose, opt, out);
+    opt.landmarks_follow_bones = mode == 1;
+    if (mode < 2) fa::skin_mesh(head, rig, 0, pose, opt, out);
+    else out = pipeline.cage_for_pose(pose)[0].positions;
     double err2 = 0, ref2 = 0, dot_sites = 0, skinned2 = 0, scanned2 = 0;
     for (int v = 0; v < kFace; ++v) {
       if (cage[v] < 0) continue;
@@ -431,7 +437,7 @@ TEST(CalibrateIct, SkinnedActionUnitsAgainstTheScans) {
       dot_sites += dot(d, scan[v]), skinned2 += dot(d, d), scanned2 += dot(scan[v], scan[v]);
     }
     const double rel = std::sqrt(err2 / ref2);
-    table += fmt::format("AU{:<3} {:>9} {:9.3f} {:12.2f} {:14.2f}\n", e.number, follow ? "follow" : "plain", dot_sites / std::sqrt(skinned2 * scanned2),
+    table += fmt::format("AU{:<3} {:>9} {:9.3f} {:12.2f} {:14.2f}\n", e.number, mode_name[mode], dot_sites / std::sqrt(skinned2 * scanned2),
                          std::sqrt(skinned2 / scanned2), rel);
     EXPECT_LT(rel, 1.0) << "AU" << e.number;
   }

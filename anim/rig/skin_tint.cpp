@@ -1,0 +1,103 @@
+#include "anim/rig/skin_tint.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <utility>
+
+#include "anim/model/bones.h"
+#include "anim/rig/lid_slide.h"
+
+namespace facefarm::anim {
+
+namespace {
+
+double smoothstep(double a, double b, double x) {
+  const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
+  return t * t * (3.0 - 2.0 * t);
+}
+
+// Brow hair coverage at p (face frame, metres) for the brow between the inner and outer
+// landmarks of one side, mirrored to |x|.
+double brow_coverage(const Vec3& p, Vec3 inner, Vec3 outer) {
+  inner.x = std::fabs(inner.x);
+  outer.x = std::fabs(outer.x);
+  const double span = outer.x - inner.x;
+  if (!(span > 1e-3)) return 0.0;
+  const double t = (std::fabs(p.x) - inner.x) / span;
+  const double t0 = -0.004 / span, t1 = 1.0 + 0.006 / span;
+  if (t <= t0 || t >= t1) return 0.0;
+  const double tc = std::clamp(t, 0.0, 1.0);
+  // Centre line through both landmarks with a 1.5 mm arch; taller at the head.
+  const double zc = inner.z + tc * (outer.z - inner.z) + 0.0015 * std::sin(std::numbers::pi * tc);
+  const double yc = inner.y + tc * (outer.y - inner.y);
+  const double half = 0.0055 + tc * (0.0025 - 0.0055);
+  const double along = smoothstep(t0, t0 + 0.004 / span, t) * (1.0 - smoothstep(t1 - 0.003 / span, t1, t));
+  const double across = 1.0 - smoothstep(half - 0.0015, half + 0.0005, std::fabs(p.z - zc));
+  const double depth = 1.0 - smoothstep(0.006, 0.010, std::fabs(p.y - yc));
+  return along * across * depth;
+}
+
+}  // namespace
+
+SkinTint paint_skin_tint(const FaceModel& model, const SkinTintOptions& options) {
+  const CageMesh& skin = model.meshes.at(0);
+  const std::size_t n = skin.positions.size();
+  SkinTint t{std::vector<float>(n, 0.0f), std::vector<float>(n, 0.0f)};
+  const auto L = [&](const char* name) { return model.landmarks[*bone_index(name)]; };
+
+  // Brows: each side from its own landmarks.
+  if (options.brow_density > 0) {
+    const Vec3 in_l = L("brow.inner.l"), out_l = L("brow.outer.l"), in_r = L("brow.inner.r"), out_r = L("brow.outer.r");
+    for (std::size_t v = 0; v < n; ++v) {
+      const Vec3& p = skin.positions[v];
+      const double c = p.x >= 0 ? brow_coverage(p, in_l, out_l) : brow_coverage(p, in_r, out_r);
+      t.brow[v] = static_cast<float>(options.brow_density * c);
+    }
+  }
+
+  // Lid margins: the builder's named margin rows, or the skin's boundary in front of an eye.
+  if (options.lid_margin_density > 0) {
+    const double upper = options.lid_margin_density, lower = 0.6 * options.lid_margin_density;
+    bool named = false;
+    for (const char* side : {"l", "r"})
+      for (const auto& [which, density] : {std::pair{"upper", upper}, std::pair{"lower", lower}}) {
+        const auto it = skin.vertex_sets.find(std::string("eye.") + side + ".margin." + which);
+        if (it == skin.vertex_sets.end()) continue;
+        named = true;
+        for (int v : it->second) t.lid_margin[v] = static_cast<float>(density);
+      }
+    if (!named) {
+      // No named rows: the skin that touches the globe in front of an eye (rest radius
+      // within 1.2 mm of the globe's) is the lid's inner margin, seen as the lash line.
+      const double radius[2] = {globe_radius(model, model.eye_centre_l), globe_radius(model, model.eye_centre_r)};
+      const Vec3 centre[2] = {model.eye_centre_l, model.eye_centre_r};
+      for (std::size_t v = 0; v < n; ++v) {
+        const Vec3& p = skin.positions[v];
+        for (int e = 0; e < 2; ++e) {
+          const Vec3& c = centre[e];
+          const double R = radius[e], r = length(p - c);
+          if (R > 0 && r < R + 0.0012 && r > R - 0.002 && -(p.y - c.y) > 0.5 * r)
+            t.lid_margin[v] = static_cast<float>(p.z > c.z ? upper : lower);
+        }
+      }
+    }
+  }
+  return t;
+}
+
+std::vector<float> albedo_scale(const std::vector<float>& brow, const std::vector<float>& lid_margin) {
+  // Dark brown brow hair (linear 0.09, 0.055, 0.04) over the default skin (0.62, 0.43,
+  // 0.34); the lash line near black.
+  static constexpr float hair[3] = {0.09f / 0.62f, 0.055f / 0.43f, 0.04f / 0.34f};
+  static constexpr float lash[3] = {0.12f, 0.11f, 0.11f};
+  const std::size_t n = std::min(brow.size(), lid_margin.size());
+  std::vector<float> s(3 * n);
+  for (std::size_t v = 0; v < n; ++v) {
+    const float b = std::clamp(brow[v], 0.0f, 1.0f), m = std::clamp(lid_margin[v], 0.0f, 1.0f);
+    for (int c = 0; c < 3; ++c) s[3 * v + c] = (1.0f - b * (1.0f - hair[c])) * (1.0f - m * (1.0f - lash[c]));
+  }
+  return s;
+}
+
+}  // namespace facefarm::anim

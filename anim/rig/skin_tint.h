@@ -1,0 +1,34 @@
+#pragma once
+// Painted skin tint: a per-vertex multiplier of the skin material's albedo for the parts
+// of a face a viewer reads expressions from: eyebrows (hair colour over the brow, so
+// AU1/AU2/AU4 show) and the dark lid margins (lash line, so the eye opening of AU5/AU7
+// shows). Painted once on the rest cage in the face frame and refined with the surface,
+// so it moves with the skin.
+
+#include <vector>
+
+#include "anim/rig/face_model.h"
+
+namespace facefarm::anim {
+
+struct SkinTintOptions {
+  double brow_density = 0.7;        // 0..1: share of the brow area covered by hair; 0 = no brows
+  double lid_margin_density = 0.6;  // 0..1: darkness of the lash line at the lid margins; 0 = none
+};
+
+// Densities in 0..1 per skin-cage vertex (meshes[0]).
+struct SkinTint {
+  std::vector<float> brow;        // brow hair coverage
+  std::vector<float> lid_margin;  // lash-line darkness
+};
+//  Brows follow the brow.inner/brow.outer landmarks
+// (a band 11 mm tall at the head, 5 mm at the tail, from 4 mm medial of the inner landmark
+// to 6 mm beyond the outer one); lid margins are the builder's eye.*.margin.* vertex sets,
+// or else the skin touching the globe in front of an eye (within 1.2 mm of its radius).
+SkinTint paint_skin_tint(const FaceModel& model, const SkinTintOptions& options);
+
+// Linear-RGB albedo multipliers (3 per vertex) from the two densities (any vertex set):
+// dark brown hair over the default skin colour for brows, near-black for the lash line.
+std::vector<float> albedo_scale(const std::vector<float>& brow, const std::vector<float>& lid_margin);
+
+}  // namespace facefarm::anim

@@ -1,0 +1,135 @@
+// Painted brows and lid margins (anim/rig/skin_tint) and AU-driven folds
+// (anim/rig/folds): where they are, how strong, and that they follow the AU.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "anim/model/bones.h"
+#include "anim/model/facs.h"
+#include "anim/rig/face_pipeline.h"
+#include "anim/rig/folds.h"
+#include "anim/rig/skin_tint.h"
+#include "rig_test_util.h"
+
+namespace fa = facefarm::anim;
+using facefarm::Vec3;
+
+namespace {
+
+fa::BonePose au_pose(const char* code) {
+  fa::BonePose p;
+  p.offset = fa::ActionUnitTable::builtin().action_unit(code);
+  return p;
+}
+
+// Brow density of the skin-cage vertex nearest a face-frame point.
+float density_near(const fa::FaceModel& m, const std::vector<float>& d, Vec3 p) {
+  const auto& pos = m.meshes[0].positions;
+  std::size_t best = 0;
+  for (std::size_t v = 1; v < pos.size(); ++v)
+    if (length(pos[v] - p) < length(pos[best] - p)) best = v;
+  return d[best];
+}
+
+void expect_brows_on_the_brow_landmarks(const fa::FaceModel& m) {
+  const fa::SkinTint t = fa::paint_skin_tint(m, {});
+  ASSERT_EQ(t.brow.size(), m.meshes[0].positions.size());
+  for (const char* b : {"brow.inner.l", "brow.inner.r", "brow.outer.l", "brow.outer.r"}) {
+    const Vec3 lm = m.landmarks[*fa::bone_index(b)];
+    EXPECT_GT(density_near(m, t.brow, lm), 0.5f) << b;                        // on the brow: hair
+    EXPECT_EQ(density_near(m, t.brow, lm + Vec3{0, 0, 0.015}), 0.0f) << b;   // 15 mm up: forehead
+  }
+  // No hair on the midline (glabella) nor on the lids.
+  const Vec3 mid = (m.landmarks[*fa::bone_index("brow.inner.l")] + m.landmarks[*fa::bone_index("brow.inner.r")]) * 0.5;
+  EXPECT_EQ(density_near(m, t.brow, mid), 0.0f);
+  EXPECT_EQ(density_near(m, t.brow, m.landmarks[*fa::bone_index("upperlid.l")]), 0.0f);
+  // Lid margins painted on both eyes, nothing else.
+  const auto n = std::count_if(t.lid_margin.begin(), t.lid_margin.end(), [](float x) { return x > 0; });
+  EXPECT_GT(n, 8);
+  for (std::size_t v = 0; v < t.lid_margin.size(); ++v)
+    if (t.lid_margin[v] > 0)
+      ASSERT_LT(std::min(length(m.meshes[0].positions[v] - m.eye_centre_l), length(m.meshes[0].positions[v] - m.eye_centre_r)),
+                0.020);
+}
+
+}  // namespace
+
+TEST(SkinTint, BuiltinHeadBrowsFollowTheBrowLandmarksAndLidMarginsTheLidRows) {
+  fa::FacePipeline p(facefarm::test::builtin_face_spec(1), {});
+  expect_brows_on_the_brow_landmarks(p.model());
+}
+
+TEST(SkinTint, IctHeadBrowsAndLidMarginsFromItsBoundary) {
+  FACEFARM_REQUIRE_ICT();
+  fa::FacePipeline p(facefarm::test::ict_face_spec(1), {});
+  expect_brows_on_the_brow_landmarks(p.model());
+}
+
+TEST(SkinTint, AlbedoScaleIsOneOffTheBrowsAndHairColourOnThem) {
+  const auto s = fa::albedo_scale({0.0f, 1.0f, 0.0f}, {0.0f, 0.0f, 1.0f});
+  ASSERT_EQ(s.size(), 9u);
+  for (int c = 0; c < 3; ++c) EXPECT_EQ(s[c], 1.0f);
+  // Full brow density: dark brown hair (0.09, 0.055, 0.04) over the skin (0.62, 0.43, 0.34).
+  EXPECT_NEAR(s[3] * 0.62f, 0.09f, 1e-6);
+  EXPECT_NEAR(s[4] * 0.43f, 0.055f, 1e-6);
+  EXPECT_NEAR(s[5] * 0.34f, 0.04f, 1e-6);
+  EXPECT_NEAR(s[6], 0.12f, 1e-6);  // the lash line
+  // The pipeline hands the refined scale to the renderer with the skin, and can turn it off.
+  fa::FaceSpec spec = facefarm::test::builtin_face_spec(1);
+  fa::FacePipeline on(spec, {});
+  const auto g = on.geometry_for_pose({});
+  ASSERT_EQ(g.meshes[0].albedo_scale.size(), 3 * g.meshes[0].vertex_count());
+  EXPECT_LT(*std::min_element(g.meshes[0].albedo_scale.begin(), g.meshes[0].albedo_scale.end()), 0.5f);
+  spec.brows = 0;
+  spec.lid_margins = 0;
+  fa::FacePipeline off(spec, {});
+  EXPECT_TRUE(off.geometry_for_pose({}).meshes[0].albedo_scale.empty());
+}
+
+// A fold's activation is its AU's: 1 at the AU's full intensity, the letter's fraction
+// below it, 0 at rest and for AUs that move the bone the other way.
+TEST(Folds, ActivationIsTheAuIntensityRecoveredFromItsKeyBone) {
+  fa::FacePipeline p(facefarm::test::builtin_face_spec(1), {});
+  const fa::FoldSet set = fa::paint_folds(p.model(), fa::ActionUnitTable::builtin());
+  ASSERT_EQ(set.folds.size(), 4u);  // nasolabial l/r, glabella l/r
+  for (const auto& f : set.folds) {
+    const bool nl = f.name.rfind("nasolabial", 0) == 0;
+    EXPECT_NEAR(fa::fold_activation(f, au_pose(nl ? "12" : "4")), 1.0, 1e-12) << f.name;
+    EXPECT_NEAR(fa::fold_activation(f, au_pose(nl ? "12C" : "4B")), nl ? 0.6 : 0.4, 1e-12) << f.name;
+    EXPECT_EQ(fa::fold_activation(f, {}), 0.0) << f.name;
+    EXPECT_EQ(fa::fold_activation(f, au_pose(nl ? "15" : "1")), 0.0) << f.name;  // corners down / brows up
+  }
+}
+
+// At AU12 E the nasolabial groove is 1.2 mm deep along the rest normal (the cage
+// vertex nearest the fold line), with the cheek bulging outside it; folds off = none.
+void expect_folds_at_full_activation(const fa::FaceSpec& base) {
+  fa::FaceSpec spec = base;
+  fa::FacePipeline with(spec, {});
+  spec.folds = 0;
+  fa::FacePipeline without(spec, {});
+  const auto a = with.cage_for_pose(au_pose("12")), b = without.cage_for_pose(au_pose("12"));
+  const fa::FoldSet set = fa::paint_folds(with.model(), fa::ActionUnitTable::builtin());
+  double deepest = 0, highest = 0;
+  for (std::size_t v = 0; v < a[0].positions.size(); ++v) {
+    const double d = dot(a[0].positions[v] - b[0].positions[v], set.rest_normals[v]);
+    deepest = std::min(deepest, d);
+    highest = std::max(highest, d);
+  }
+  EXPECT_LT(deepest, -0.0006);   // at least half the 1.2 mm groove on a cage vertex
+  EXPECT_GE(deepest, -0.0012 - 1e-9);
+  EXPECT_GT(highest, 0.0004);    // the cheek bulge
+  // At rest the folds are exactly absent.
+  const auto r1 = with.cage_for_pose({}), r0 = without.cage_for_pose({});
+  EXPECT_EQ(r1[0].positions, r0[0].positions);
+}
+
+TEST(Folds, NasolabialGrooveAtFullSmileOnTheBuiltinHead) {
+  expect_folds_at_full_activation(facefarm::test::builtin_face_spec(1));
+}
+
+TEST(Folds, NasolabialGrooveAtFullSmileOnTheIctHead) {
+  FACEFARM_REQUIRE_ICT();
+  expect_folds_at_full_activation(facefarm::test::ict_face_spec(1));
+}
