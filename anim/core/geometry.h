@@ -1,5 +1,7 @@
 #pragma once
 // Small geometric queries on double-precision points (any consistent length unit).
+#include <vector>
+
 #include "anim/core/vec3.h"
 
 namespace facefarm {
@@ -9,5 +11,9 @@ namespace facefarm {
 double point_triangle_distance(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
 // The same closest point as barycentric weights (wa, wb, wc) of a, b, c (sum 1).
 Vec3 closest_point_barycentric(const Vec3& p, const Vec3& a, const Vec3& b, const Vec3& c);
+
+// Least-squares sphere centre through points (same units); the mean of the points when
+// they are degenerate (coplanar or fewer than four).
+Vec3 fit_sphere_centre(const std::vector<Vec3>& pts);
 
 }  // namespace facefarm

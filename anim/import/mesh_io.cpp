@@ -292,46 +292,6 @@ LandmarkSource read_landmarks(const FaceSpec& spec) {
 
 namespace {
 
-// Least-squares sphere through points: |p|^2 = 2 c.p + k, solved by normal equations.
-Vec3 sphere_centre(const std::vector<Vec3>& pts) {
-  double A[4][4] = {}, rhs[4] = {};
-  for (const Vec3& p : pts) {
-    const double row[4] = {2 * p.x, 2 * p.y, 2 * p.z, 1};
-    const double y = dot(p, p);
-    for (int i = 0; i < 4; ++i) {
-      rhs[i] += row[i] * y;
-      for (int j = 0; j < 4; ++j) A[i][j] += row[i] * row[j];
-    }
-  }
-  // Gaussian elimination with partial pivoting (4x4).
-  int perm[4] = {0, 1, 2, 3};
-  for (int c = 0; c < 4; ++c) {
-    int best = c;
-    for (int r = c + 1; r < 4; ++r)
-      if (std::abs(A[r][c]) > std::abs(A[best][c])) best = r;
-    std::swap(A[c], A[best]);
-    std::swap(rhs[c], rhs[best]);
-    std::swap(perm[c], perm[best]);
-    if (std::abs(A[c][c]) < 1e-30) {
-      Vec3 mean;
-      for (const Vec3& p : pts) mean += p;
-      return mean / std::max<std::size_t>(1, pts.size());
-    }
-    for (int r = c + 1; r < 4; ++r) {
-      const double f = A[r][c] / A[c][c];
-      for (int k = c; k < 4; ++k) A[r][k] -= f * A[c][k];
-      rhs[r] -= f * rhs[c];
-    }
-  }
-  double x[4];
-  for (int r = 3; r >= 0; --r) {
-    double s = rhs[r];
-    for (int k = r + 1; k < 4; ++k) s -= A[r][k] * x[k];
-    x[r] = s / A[r][r];
-  }
-  return {x[0], x[1], x[2]};
-}
-
 bool is_eye_part(SurfacePart p) {
   return p == SurfacePart::Sclera || p == SurfacePart::Iris || p == SurfacePart::Pupil || p == SurfacePart::Cornea;
 }
@@ -482,7 +442,7 @@ FaceModel import_face(const FaceSpec& spec) {
                          std::string("the subject's ") + side_name[s] +
                              " eye has no eye surface (sclera, iris, pupil or cornea) to fit: map its materials, "
                              "or map no eye part at all");
-      *centre[s] = sphere_centre(eye_pts[s]);
+      *centre[s] = fit_sphere_centre(eye_pts[s]);
       const double off_m = length(*centre[s] - lids[s]);
       if (!std::isfinite(off_m) || off_m > 0.025)
         throw InputError(spec.where, "face.parts",
