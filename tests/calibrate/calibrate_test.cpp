@@ -352,16 +352,20 @@ TEST(CalibrateIct, EveryEmotionApexMovesItsKeyBonesInTheScansDirections) {
       {"surprise", "jaw", 2, -1},          {"fear", "brow.inner.l", 2, +1},    {"fear", "upperlid.l", 2, +1},
       {"fear", "lip.corner.l", 0, +1},     {"fear", "jaw", 2, -1},             {"anger", "brow.inner.l", 2, -1},
       {"anger", "brow.inner.l", 0, -1},    {"anger", "lip.upper", 2, -1},      {"disgust", "lip.upper", 2, +1},
-      {"disgust", "cheek2.l", 2, +1},      {"disgust", "brow.inner.l", 2, -1}, {"disgust", "lip.bottom", 2, -1}};
+      {"disgust", "cheek2.l", 2, +1},      {"disgust", "brow.inner.l", 2, -1}};
+  // (disgust no longer has AU16: its lower lip parts by the FACS-derived AU25B only.)
   for (const auto& e : facs) {
     const fa::Emotion* em = emotions.find(e.emotion);
     ASSERT_TRUE(em) << e.emotion;
     const int b = bone(e.bone);
     Vec3 apex, scan;
     for (int k = 0; k < 3; ++k) apex[k] = em->coord[b][k].u;
+    // The scans' displacement; AUs without a scan (AU23, AU25) count with the FACS-derived
+    // values calibrate copies from the base table, which the apex uses too (anger's 23E
+    // pushes the upper lip forward).
     for (const auto& r : em->action_units)
       for (const auto& u : raw.units)
-        if (u.number == r.number && u.measured) scan += u.displacement[b] * r.fraction();
+        if (u.number == r.number) scan += u.displacement[b] * r.fraction();  // unmeasured: copied from the base
     EXPECT_GT(e.sign * apex[e.coordinate], 0.004) << e.emotion << " " << e.bone << " coordinate " << e.coordinate
                                                   << " (0.25 mm in the FACS direction)";
     EXPECT_GT(facefarm::dot(apex, scan) / (facefarm::length(apex) * facefarm::length(scan)), 0.9)
