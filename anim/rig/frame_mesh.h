@@ -20,6 +20,7 @@ enum class SurfacePart : std::uint8_t {
   MouthInterior,
   Teeth,
   Other,
+  Garment,  // the built-in bust's top, which hides where the neck ends
   Count
 };
 
@@ -39,6 +40,9 @@ struct FrameMesh {
   // Optional linear RGB per vertex; when present the renderer uses it as the diffuse
   // albedo (debug views such as the bone-weight display).
   std::vector<float> vertex_colours;
+  // Optional linear RGB multiplier per vertex of the material's (base) colour: the skin's
+  // colour variation made by code (skin_tint.h). 1 = unchanged; ignored under vertex_colours.
+  std::vector<float> albedo_tint;
   bool deforming = true;            // false: positions are the same in every frame
 
   std::size_t vertex_count() const { return positions.size() / 3; }

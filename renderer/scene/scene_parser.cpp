@@ -84,6 +84,10 @@ void parse_material(TomlReader& r, MaterialSpec& m) {
       m.mean_free_path_mm[0] > 100 || m.mean_free_path_mm[1] > 100 || m.mean_free_path_mm[2] > 100)
     r.fail("mean_free_path", "expected mean free paths in (0, 100] mm per channel");
   m.emission = r.colour("emission", m.emission);
+  m.pattern = r.choice("pattern", m.pattern, {"none", "iris", "sclera"});
+  m.shadow_transparent = r.boolean("shadow_transparent", m.shadow_transparent);
+  m.bump = r.number("bump", m.bump, 0, 2);
+  m.bump_scale_mm = r.number("bump_scale", m.bump_scale_mm, 1e-3, 10, "mm");
   r.finish();
 }
 
@@ -216,14 +220,23 @@ std::map<std::string, MaterialSpec> default_materials() {
   add("skin", "skin", {0.62, 0.43, 0.34}, 0.45);
   add("lips", "skin", {0.55, 0.27, 0.25}, 0.4);
   m["lips"].mean_free_path_mm = {0.9, 0.35, 0.2};  // thinner, more vascular than skin
+  m["skin"].bump = 0.25;
+  m["lips"].bump = 0.12;
+  m["lips"].bump_scale_mm = 0.25;
   add("sclera", "diffuse", {0.80, 0.78, 0.74}, 0.3);
+  m["sclera"].pattern = "sclera";
   add("iris", "diffuse", {0.20, 0.12, 0.06}, 0.5);
+  m["iris"].pattern = "iris";
   add("pupil", "diffuse", {0.01, 0.01, 0.01}, 0.5);
   add("cornea", "dielectric", {1, 1, 1}, 0.02);
   m["cornea"].ior = 1.376;
+  m["cornea"].shadow_transparent = true;
   add("mouth", "diffuse", {0.25, 0.06, 0.06}, 0.5);
   add("teeth", "diffuse", {0.85, 0.82, 0.72}, 0.3);
   add("other", "diffuse", {0.5, 0.5, 0.5}, 0.5);
+  add("garment", "diffuse", {0.055, 0.06, 0.075}, 0.8);  // charcoal knit
+  m["garment"].bump = 0.35;
+  m["garment"].bump_scale_mm = 1.2;
   return m;
 }
 

@@ -61,6 +61,10 @@ struct MaterialSpec {
   Rgb mean_free_path_mm{1.2, 0.5, 0.25};  // skin: per channel
   Rgb emission{0, 0, 0};           // emitted radiance, W·sr⁻¹·m⁻² (both sides; found by
                                    // BSDF sampling only, meant for test scenes)
+  std::string pattern = "none";    // "none" | "iris" | "sclera": procedural eye detail
+  bool shadow_transparent = false; // shadow rays pass through (the cornea)
+  double bump = 0.0;               // pore relief: normal slope amplitude, 0 = off, [0, 2]
+  double bump_scale_mm = 0.35;     // pore feature size, mm, (0, 10]
 };
 
 struct RenderSpec {

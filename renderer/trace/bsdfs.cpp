@@ -161,7 +161,7 @@ float Bsdf::pdf(const Vec3f& wo, const Vec3f& wi) const {
       m = normalize(m);
       if (m.z < 0) m = -m;
       if (dot(m, wi) * cos_i < 0 || dot(m, wo) * cos_o < 0) return 0;
-      const float r = fresnel_dielectric(dot(wo, m), eta);
+      const float r = reflect_choice(fresnel_dielectric(dot(wo, m), eta));
       // Visible normals are sampled for wo mirrored into the upper hemisphere.
       const Vec3f wo_up = cos_o > 0 ? wo : -wo;
       const float pm = ggx.visible_pdf(wo_up, m);
@@ -206,7 +206,7 @@ bool Bsdf::sample(const Vec3f& wo, float uc, Point2f u, BsdfSample* out) const {
     case BsdfType::Dielectric: {
       if (wo.z == 0) return false;
       const Vec3f m = ggx.sample_visible(wo, u);
-      const float r = fresnel_dielectric(dot(wo, m), eta);
+      const float r = reflect_choice(fresnel_dielectric(dot(wo, m), eta));
       if (uc < r) {
         const Vec3f wi = reflect(wo, m);
         if (!same_hemisphere(wo, wi)) return false;

@@ -1,4 +1,5 @@
 #pragma once
+#include <algorithm>
 // BSDFs in the local shading frame (+Z = shading normal, outward). wo and wi both point
 // away from the surface. eval() returns f(wo, wi)·|cos θi|; pdf() is per solid angle of
 // wi; sample() returns the weight f·|cos θi| / pdf. Lambertian and GGX conductor are
@@ -51,6 +52,13 @@ struct Bsdf {
   Rgbf conductor_eta{0.2f, 0.9f, 1.1f}, conductor_k{3.9f, 2.4f, 2.2f};
   float eta = 1.5f;                    // dielectric: inside / outside
   SkinSpecular skin;                   // skin specular lobes
+  // Dielectric: the probability of sampling reflection is max(F, reflect_floor), so a
+  // faint reflection (the cornea's catch light, F ≈ 3 %) gets samples; weights and
+  // pdf() follow the same choice. 0 = choose by F alone.
+  float reflect_floor = 0.0f;
+  float reflect_choice(float fresnel) const {
+    return fresnel >= 1.0f ? 1.0f : std::max(fresnel, reflect_floor);
+  }
 
   Rgbf eval(const Vec3f& wo, const Vec3f& wi) const;
   float pdf(const Vec3f& wo, const Vec3f& wi) const;

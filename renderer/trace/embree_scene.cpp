@@ -45,6 +45,26 @@ void collect_exact_ties(const RTCFilterFunctionNArguments* args) {
     }
   }
 }
+
+// Shadow rays: hits on shadow-transparent geometries are rejected (traversal goes on)
+// and remembered, so next-event estimation can tell the segment crossed one.
+struct ShadowContext {
+  RTCIntersectContext context;  // first member: Embree passes its address back
+  const std::vector<char>* transparent = nullptr;
+  bool crossed = false;
+};
+
+void pass_shadow_transparent(const RTCFilterFunctionNArguments* args) {
+  auto* shadow = reinterpret_cast<ShadowContext*>(args->context);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const unsigned g = RTCHitN_geomID(args->hit, args->N, i);
+    if (g < shadow->transparent->size() && (*shadow->transparent)[g]) {
+      args->valid[i] = 0;
+      shadow->crossed = true;
+    }
+  }
+}
 }  // namespace
 
 void EmbreeScene::error_callback(void* user, RTCError code, const char* message) {
@@ -94,6 +114,8 @@ void EmbreeScene::release_meshes() {
   }
   meshes_.clear();
   mesh_of_geometry_.clear();
+  transparent_geometry_.clear();
+  has_transparent_ = false;
 }
 
 std::size_t EmbreeScene::triangle_count() const {
@@ -131,10 +153,13 @@ bool EmbreeScene::update(const anim::FrameGeometry& geometry, const anim::FrameG
     const auto& in = *inputs[i];
     same_topology = in.vertex_count() == meshes_[i].vertex_count && in.triangles == meshes_[i].triangles &&
                     in.parts == meshes_[i].parts && in.vertex_colours.empty() == meshes_[i].colours.empty() &&
+                    in.albedo_tint.empty() == meshes_[i].tints.empty() &&
+                    (in.albedo_tint.empty() || in.albedo_tint.size() == in.positions.size()) &&
                     in.normals.size() == in.positions.size() &&
                     (in.vertex_colours.empty() || in.vertex_colours.size() == in.positions.size()) &&
                     (meshes_[i].vertices_close != nullptr) == (close != nullptr && in.deforming);
   }
+  eyes_ = find_eye_frames(geometry);
   if (!same_topology) {
     rebuild(geometry, close, material_of);
     return false;
@@ -148,6 +173,7 @@ bool EmbreeScene::update(const anim::FrameGeometry& geometry, const anim::FrameG
       std::memcpy(m.vertices + 4 * v, in.positions.data() + 3 * v, 3 * sizeof(float));
     m.normals = in.normals;
     m.colours = in.vertex_colours;
+    m.tints = in.albedo_tint;
     rtcUpdateGeometryBuffer(m.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
     if (m.vertices_close) {
       for (std::size_t v = 0; v < m.vertex_count; ++v)
@@ -170,7 +196,8 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     if (in.triangle_count() == 0) continue;
     if (in.positions.size() % 3 || in.normals.size() != in.positions.size() ||
         in.parts.size() != in.triangle_count() ||
-        (!in.vertex_colours.empty() && in.vertex_colours.size() != in.positions.size()))
+        (!in.vertex_colours.empty() && in.vertex_colours.size() != in.positions.size()) ||
+        (!in.albedo_tint.empty() && in.albedo_tint.size() != in.positions.size()))
       throw std::runtime_error(fmt::format("mesh \"{}\": inconsistent buffers ({} positions, {} normals, "
                                            "{} colours, {} parts for {} triangles)", in.name, in.positions.size(),
                                            in.normals.size(), in.vertex_colours.size(), in.parts.size(),
@@ -195,6 +222,7 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     m.triangles = in.triangles;
     m.normals = in.normals;
     m.colours = in.vertex_colours;
+    m.tints = in.albedo_tint;
     m.parts = in.parts;
     m.geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Padded to 16 bytes per vertex: Embree reads vertices with 16-byte loads.
@@ -219,13 +247,22 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     }
     std::memcpy(index, in.triangles.data(), in.triangles.size() * sizeof(std::uint32_t));
     m.materials.resize(in.triangle_count());
-    for (std::size_t t = 0; t < in.triangle_count(); ++t) m.materials[t] = material_of(in, in.parts[t]);
+    m.shadow_transparent = true;
+    for (std::size_t t = 0; t < in.triangle_count(); ++t) {
+      m.materials[t] = material_of(in, in.parts[t]);
+      const auto mi = static_cast<std::size_t>(m.materials[t]);
+      m.shadow_transparent = m.shadow_transparent && mi < shadow_transparent_materials_.size() &&
+                             shadow_transparent_materials_[mi];
+    }
     // Deforming meshes refit their BVH on later updates instead of rebuilding it.
     rtcSetGeometryBuildQuality(m.geometry, m.deforming ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
     rtcCommitGeometry(m.geometry);
     m.id = rtcAttachGeometry(scene_, m.geometry);
     if (mesh_of_geometry_.size() <= m.id) mesh_of_geometry_.resize(m.id + 1, -1);
     mesh_of_geometry_[m.id] = static_cast<int>(meshes_.size());
+    if (transparent_geometry_.size() <= m.id) transparent_geometry_.resize(m.id + 1, 0);
+    transparent_geometry_[m.id] = m.shadow_transparent ? 1 : 0;
+    has_transparent_ = has_transparent_ || m.shadow_transparent;
     meshes_.push_back(std::move(m));
   }
   rtcCommitScene(scene_);
@@ -333,15 +370,30 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
     auto colour = [&](std::uint32_t i) { return Vec3f{m.colours[3 * i], m.colours[3 * i + 1], m.colours[3 * i + 2]}; };
     hit->vertex_colour = colour(i0) * w + colour(i1) * u + colour(i2) * v;
   }
+  hit->has_tint = !m.tints.empty();
+  if (hit->has_tint) {
+    auto tint = [&](std::uint32_t i) { return Vec3f{m.tints[3 * i], m.tints[3 * i + 1], m.tints[3 * i + 2]}; };
+    hit->tint = tint(i0) * w + tint(i1) * u + tint(i2) * v;
+  }
   hit->geometry = rh.hit.geomID;
   hit->primitive = prim;
   return true;
 }
 
-bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time) const {
+void EmbreeScene::set_shadow_transparent_materials(std::vector<bool> by_material) {
+  shadow_transparent_materials_ = std::move(by_material);
+}
+
+bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time,
+                           bool* crossed_transparent) const {
   if (meshes_.empty()) return false;
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
+  ShadowContext shadow;
+  rtcInitIntersectContext(&shadow.context);
+  if (has_transparent_) {
+    shadow.context.filter = &pass_shadow_transparent;
+    shadow.transparent = &transparent_geometry_;
+  }
+  RTCIntersectContext& context = shadow.context;
   RTCRay r;
   r.org_x = origin.x; r.org_y = origin.y; r.org_z = origin.z;
   r.dir_x = dir.x; r.dir_y = dir.y; r.dir_z = dir.z;
@@ -352,6 +404,7 @@ bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, fl
   r.id = 0;
   r.flags = 0;
   rtcOccluded1(scene_, &context, &r);
+  if (crossed_transparent) *crossed_transparent = shadow.crossed;
   return r.tfar < 0.0f;  // Embree sets tfar = -inf on a hit
 }
 

@@ -27,6 +27,10 @@ Material make_material(const MaterialSpec& spec) {
   Material m;
   m.name = spec.name;
   m.emission = to_rgbf(spec.emission);
+  m.pattern = spec.pattern == "iris" ? EyePattern::Iris : spec.pattern == "sclera" ? EyePattern::Sclera : EyePattern::None;
+  m.shadow_transparent = spec.shadow_transparent;
+  m.bump = static_cast<float>(spec.bump);
+  m.bump_scale_m = static_cast<float>(spec.bump_scale_mm * 1e-3);
   Bsdf& b = m.bsdf;
   b.albedo = to_rgbf(spec.albedo);
   b.ggx.alpha = std::max(kMinAlpha, static_cast<float>(spec.roughness * spec.roughness));
@@ -37,6 +41,9 @@ Material make_material(const MaterialSpec& spec) {
   } else if (spec.type == "dielectric") {
     b.type = BsdfType::Dielectric;
     b.eta = static_cast<float>(spec.ior);
+    // The cornea (shadow-transparent): its iris is lit by NEE, so a third of the samples
+    // can go to the wet reflection and its catch light instead of to caustics.
+    if (spec.shadow_transparent) b.reflect_floor = 0.35f;
   } else if (spec.type == "skin") {
     // Two specular lobes around the material's roughness (the dual-lobe split of skin
     // shaders: 0.75× and 1.3× the roughness, 85 : 15) over the random walk.
@@ -100,6 +107,9 @@ FrameRenderer::FrameRenderer(const SceneSpec& scene) : impl_(std::make_unique<Im
     im.material_index["default"] = 0;
     im.materials.push_back(make_material(fallback));
   }
+  std::vector<bool> transparent;
+  for (const Material& m : im.materials) transparent.push_back(m.shadow_transparent);
+  im.embree.set_shadow_transparent_materials(transparent);
   for (int p = 0; p < static_cast<int>(anim::SurfacePart::Count); ++p) {
     const std::string part(anim::surface_part_name(static_cast<anim::SurfacePart>(p)));
     auto it = scene.part_materials.find(part);

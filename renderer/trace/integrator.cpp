@@ -5,6 +5,7 @@
 
 #include "renderer/core/rng.h"
 #include "renderer/trace/skin.h"
+#include "renderer/trace/skin_detail.h"
 
 namespace facefarm {
 
@@ -71,6 +72,11 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
   // `hit` is where a subsurface walk left the skin: shaded as a Lambertian surface of
   // albedo 1 (the walk's weight is in beta), without tracing a ray to it.
   bool walk_exit = false;
+  // Shadow-transparent rule: `after_surface` once the path has left a scattering vertex
+  // that is not shadow-transparent (its NEE saw through the cornea); `nee_counted` while
+  // the current segment chain from that vertex has crossed a shadow-transparent surface,
+  // whose light that vertex's NEE has already counted in full.
+  bool after_surface = false, nee_counted = false;
 
   for (int depth = 0;;) {
     Bsdf bsdf;
@@ -105,6 +111,7 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
       // Emission found by this ray: full weight from the camera, MIS-weighted against NEE
       // after a bounce, or left to NEE alone when MIS is off.
       if (light_hit >= 0) {
+        if (nee_counted) break;
         if (depth == 0) {
           radiance += beta * light_radiance;
           if (primary) primary->light = true;
@@ -116,7 +123,7 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
         break;
       }
       if (!has_hit) {
-        if (environment_.active()) {
+        if (environment_.active() && !nee_counted) {
           if (depth == 0) {
             if (environment_.visible_to_camera()) radiance += beta * environment_.eval(ray.dir);
           } else if (settings_.mis) {
@@ -134,10 +141,23 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
         // Vertex colours are the diffuse (or, for skin, the base) colour.
         if (bsdf.type != BsdfType::SkinSpecular) bsdf.type = BsdfType::Diffuse;
         bsdf.albedo = vmin(vmax(hit.vertex_colour, Rgbf(0.0f)), Rgbf(1.0f));
+      } else if (hit.has_tint) {
+        bsdf.albedo = vmin(vmax(bsdf.albedo * hit.tint, Rgbf(0.0f)), Rgbf(1.0f));
+      }
+      if (material->pattern != EyePattern::None) {
+        if (const EyeFrame* eye = nearest_eye(scene_.eyes(), hit.p)) {
+          bsdf.albedo = material->pattern == EyePattern::Iris ? iris_albedo(bsdf.albedo, *eye, hit.p)
+                                                              : sclera_albedo(bsdf.albedo, *eye, hit.p);
+        }
       }
       wo_world = -ray.dir;
       ng = hit.ng;
       ns = hit.ns;
+      if (material->bump != 0.0f) {
+        ns = perturb_normal(ns, hit.p, material->bump, material->bump_scale_m);
+        // Keep the shading normal on the geometric side (grazing views).
+        if (dot(ns, ng) * dot(hit.ns, ng) <= 0.0f) ns = hit.ns;
+      }
       // Skin seen from outside scatters below its surface; seen from inside (an open
       // mesh, through a hole) it is a plain diffuse surface of its base colour.
       if (bsdf.type == BsdfType::SkinSpecular) {
@@ -156,7 +176,14 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
         primary->distance = hit.t;
         primary->material = hit.material;
       }
-      if (!is_black(material->emission)) radiance += beta * material->emission;
+      if (!is_black(material->emission) && !nee_counted) radiance += beta * material->emission;
+      // The shadow-transparent rule's bookkeeping (see the flags above).
+      if (material->shadow_transparent) {
+        nee_counted = nee_counted || after_surface;
+      } else {
+        after_surface = true;
+        nee_counted = false;
+      }
     }
 
     const int vertex = depth + 1;
@@ -171,7 +198,11 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
     const float p_bsdf = subsurface ? clampf(fresnel_dielectric(wo.z, bsdf.skin.eta), 0.1f, 0.9f) : 1.0f;
 
     // Next-event estimation: one point on light li, chosen with probability p_choice.
+    // On a shadow-transparent vertex whose chain a surface's NEE already covers, the
+    // light it would scatter towards that surface is left out with the rest of the chain.
+    const bool skip_nee = material && material->shadow_transparent && nee_counted;
     auto add_direct_light = [&](std::size_t li, float p_choice, const Point2f& u_point) {
+      if (skip_nee) return;
       Vec3f wi;
       Rgbf li_radiance;
       float pdf = 0, distance = INFINITY;
@@ -196,9 +227,13 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
       const Vec3f origin = offset_ray_origin(hit.p, ng, wi);
       const float tmax = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : INFINITY;
       ++*rays;
-      if (scene_.occluded(origin, wi, tmax, ray.time) || other_light_blocks(li, origin, wi, tmax)) return;
+      bool crossed = false;
+      if (scene_.occluded(origin, wi, tmax, ray.time, &crossed) || other_light_blocks(li, origin, wi, tmax)) return;
       const float p_light = p_choice * pdf;
-      const float w = settings_.mis ? power_heuristic(p_light, p_bsdf * bsdf.pdf(wo, wi_local)) : 1.0f;
+      // Through a shadow-transparent surface BSDF sampling never counts this light, so
+      // NEE takes it in full.
+      const bool nee_only = crossed && !(material && material->shadow_transparent);
+      const float w = settings_.mis && !nee_only ? power_heuristic(p_light, p_bsdf * bsdf.pdf(wo, wi_local)) : 1.0f;
       radiance += beta * f * li_radiance * (w / p_light);
     };
     if (sample_all_lights_) {

@@ -11,6 +11,7 @@
 #include "renderer/trace/bsdfs.h"
 #include "renderer/trace/embree_scene.h"
 #include "renderer/trace/environment.h"
+#include "renderer/trace/eye_pattern.h"
 #include "renderer/trace/lights.h"
 #include "renderer/trace/sampler.h"
 
@@ -24,6 +25,17 @@ struct Material {
   // hit mesh (skin.h) with these mean free paths (metres, per channel).
   bool subsurface = false;
   Rgbf mean_free_path_m{1.2e-3f, 0.5e-3f, 0.25e-3f};
+  // Procedural detail made by code (eye_pattern.h): the albedo times an iris or sclera
+  // pattern in the nearest eye's frame.
+  EyePattern pattern = EyePattern::None;
+  // Shadow rays pass through this material (the cornea). Light reached by a path that
+  // crossed it after a scattering vertex is then counted by that vertex's next-event
+  // estimate alone (MIS weight 1), never twice: see docs/eyes.md.
+  bool shadow_transparent = false;
+  // Pores (skin_detail.h): normal perturbation slope amplitude (0 = off) and feature
+  // size in metres.
+  float bump = 0.0f;
+  float bump_scale_m = 0.35e-3f;
 };
 
 struct PathSettings {
