@@ -111,7 +111,13 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   auto zl = [&](double z) { return s.nasion_z + (z - s.nasion_z) * fh; };
 
   // Cranium and neck.
-  double head = sd_blob(p, {0, 0.071, 0.035}, {s.head_half_width, 0.099, 0.087}, 2.6);
+  // The vault: a rounder blob than a box, widest over the parietal eminences (above and
+  // behind the ears), with the occiput bulging behind; not a capsule.
+  double head = sd_blob(p, {0, 0.073, 0.033}, {s.head_half_width * 0.93, 0.099, 0.089}, 2.2);
+  const double parietal = sd_ellipsoid(p, {0, 0.094, 0.052}, {s.head_half_width * 0.91, 0.082, 0.068});
+  head = smin(head, parietal, 0.03);
+  const double occiput = sd_ellipsoid(p, {0, 0.128, 0.006}, {0.050, 0.050, 0.056});
+  head = smin(head, occiput, 0.03);
   // Elliptic neck, 112 mm wide and 104 mm deep.
   const double neck = sd_capsule(Vec3{p.x * (0.052 / 0.056), p.y, p.z}, {0, 0.064, -0.060}, {0, 0.070, -0.32}, 0.052);
   head = smin(head, neck, 0.03);

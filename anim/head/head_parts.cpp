@@ -287,4 +287,51 @@ void add_eyes_and_teeth(const HeadShape& s, FaceModel* model) {
   model->meshes.push_back(std::move(lower));
 }
 
+void add_garment(const HeadShape& s, FaceModel* model) {
+  CageMesh g;
+  g.name = "garment";
+  g.motion = CageMesh::Motion::Rigid;
+  // Rings top to bottom: {z, half width x, half depth y, centre y, superellipse exponent}.
+  // Ring 0 lies inside the neck at the collar's height, ring 1 is the collar's lip: the
+  // flat band between them meets the neck all round, so no gap shows the neck's cut.
+  const double w = s.head_half_width / 0.0745;
+  struct Ring { double z, a, b, yc, n; };
+  const std::vector<Ring> rings = {
+      {-0.158, 0.040, 0.038, 0.066, 2.0},     {-0.158, 0.063 * w, 0.059, 0.066, 2.2},
+      {-0.168, 0.072 * w, 0.066, 0.067, 2.3}, {-0.184, 0.112 * w, 0.080, 0.070, 2.6},
+      {-0.204, 0.160 * w, 0.092, 0.072, 3.0}, {-0.236, 0.190 * w, 0.100, 0.075, 3.4},
+      {-0.290, 0.204 * w, 0.106, 0.076, 3.4}, {-0.380, 0.198 * w, 0.110, 0.076, 3.2},
+      {-0.425, 0.150 * w, 0.085, 0.076, 2.6}};
+  const int segments = 32;
+  const double kTwoPi = 2 * kPi;
+  // Pole at each end, rings between; faces wound outward (normals away from the axis).
+  const int top = 0;
+  g.positions.push_back({0, rings.front().yc, rings.front().z});
+  for (const Ring& r : rings) {
+    for (int k = 0; k < segments; ++k) {
+      const double t = kTwoPi * k / segments;
+      const double c = std::cos(t), sn = std::sin(t);
+      const double e = 2.0 / r.n;
+      g.positions.push_back({r.a * std::copysign(std::pow(std::abs(c), e), c),
+                             r.yc + r.b * std::copysign(std::pow(std::abs(sn), e), sn), r.z});
+    }
+  }
+  const int bottom = static_cast<int>(g.positions.size());
+  g.positions.push_back({0, rings.back().yc, rings.back().z - 0.008});
+  auto v = [&](int ring, int k) { return 1 + ring * segments + ((k % segments) + segments) % segments; };
+  const int nr = static_cast<int>(rings.size());
+  // Angle increases from +X towards +Y (counter-clockwise seen from above), rings go
+  // down: (k, next ring, k + 1) order faces outward.
+  for (int k = 0; k < segments; ++k) add_face(g, {top, v(0, k), v(0, k + 1)}, SurfacePart::Garment);
+  for (int r = 0; r + 1 < nr; ++r) {
+    for (int k = 0; k < segments; ++k)
+      add_face(g, {v(r, k), v(r + 1, k), v(r + 1, k + 1), v(r, k + 1)}, SurfacePart::Garment);
+  }
+  for (int k = 0; k < segments; ++k) add_face(g, {bottom, v(nr - 1, k + 1), v(nr - 1, k)}, SurfacePart::Garment);
+  // The collar's fold stays crisp.
+  for (int k = 0; k < segments; ++k) crease(g, v(1, k), v(1, k + 1), 1.5f);
+  symmetrize(g);
+  model->meshes.push_back(std::move(g));
+}
+
 }  // namespace facefarm::anim

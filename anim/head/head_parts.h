@@ -24,4 +24,10 @@ void add_cylindrical_uvs(CageMesh& mesh, const Vec3& centre);
 // irises), teeth.upper (Rigid) and teeth.lower (Jaw).
 void add_eyes_and_teeth(const HeadShape& shape, FaceModel* model);
 
+// Appends "garment" (Rigid): a closed crew-neck top over the shoulders and upper chest,
+// its collar closing flat onto the neck above the neck's cut, so a bust is framed
+// without the cut showing. Lofted from superellipse rings; widths follow the head's
+// width (biacromial ~390 mm at the norm).
+void add_garment(const HeadShape& shape, FaceModel* model);
+
 }  // namespace facefarm::anim

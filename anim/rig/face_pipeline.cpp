@@ -10,6 +10,7 @@
 #include "anim/rig/rig.h"
 #include "anim/rig/rig_cache.h"
 #include "anim/rig/skinning.h"
+#include "anim/rig/skin_tint.h"
 #include "anim/rig/subdivision.h"
 #include "anim/model/timeline.h"
 
@@ -40,6 +41,7 @@ struct FacePipeline::Impl {
   std::vector<Subdivider> subdividers;   // one per cage
   std::vector<FrameMesh> rigid_meshes;   // evaluated once; empty FrameMesh for moving cages
   std::vector<float> debug_colours;      // per output vertex of the skin, when debugging weights
+  std::vector<float> skin_tint;          // per output vertex of the skin (skin_tint.h), or empty
   SkinningOptions skinning;
   std::vector<Vec3> scratch;
 
@@ -80,6 +82,22 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
       I.rigid_meshes[m] = I.subdividers[m].topology();
       I.subdividers[m].evaluate(cage.positions, I.rigid_meshes[m]);
       I.place(I.rigid_meshes[m]);
+    }
+  }
+  {
+    // The skin's colour map: per cage vertex, refined like any other vertex quantity.
+    const std::vector<float> cage_tint =
+        skin_tint_of_cage(I.model, SkinTintOptions{face.skin_variation, face.beard_shadow});
+    if (!cage_tint.empty()) {
+      const std::size_t n = I.model.meshes[0].positions.size();
+      std::vector<std::vector<float>> refined(3);
+      for (int c = 0; c < 3; ++c) {
+        std::vector<float> channel(n);
+        for (std::size_t v = 0; v < n; ++v) channel[v] = cage_tint[3 * v + c];
+        refined[c] = I.subdividers[0].refine_scalar(channel);
+      }
+      for (std::size_t v = 0; v < refined[0].size(); ++v)
+        for (int c = 0; c < 3; ++c) I.skin_tint.push_back(refined[c][v]);
     }
   }
   if (!face.debug_weights_bone.empty()) {
@@ -126,6 +144,7 @@ FrameGeometry FacePipeline::geometry_for_pose(const BonePose& pose) {
     I.place(g.meshes[m]);
   }
   if (!I.debug_colours.empty()) g.meshes[0].vertex_colours = I.debug_colours;
+  if (!I.skin_tint.empty()) g.meshes[0].albedo_tint = I.skin_tint;
   return g;
 }
 

@@ -52,6 +52,8 @@ struct FaceSpec {
   std::string debug_weights_bone;   // non-empty: colour skin by this bone's weight
   Vec3 position{0, 0, 0};           // metres: where the head's origin sits in the world
   bool cache = true;                // keep rig weights and subdivision tables on disk (rig_cache)
+  double skin_variation = 1.0;      // regional skin colour variation (skin_tint.h), [0, 2]
+  double beard_shadow = 0.0;        // beard shadow darkness, [0, 1]
   SourceLocation where;
 };
 
