@@ -50,7 +50,7 @@ void collect_exact_ties(const RTCFilterFunctionNArguments* args) {
 // and remembered, so next-event estimation can tell the segment crossed one.
 struct ShadowContext {
   RTCIntersectContext context;  // first member: Embree passes its address back
-  const std::vector<char>* transparent = nullptr;
+  const std::vector<std::vector<char>>* transparent = nullptr;  // [geometry][primitive]
   bool crossed = false;
 };
 
@@ -58,8 +58,8 @@ void pass_shadow_transparent(const RTCFilterFunctionNArguments* args) {
   auto* shadow = reinterpret_cast<ShadowContext*>(args->context);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
-    const unsigned g = RTCHitN_geomID(args->hit, args->N, i);
-    if (g < shadow->transparent->size() && (*shadow->transparent)[g]) {
+    const unsigned g = RTCHitN_geomID(args->hit, args->N, i), p = RTCHitN_primID(args->hit, args->N, i);
+    if (g < shadow->transparent->size() && p < (*shadow->transparent)[g].size() && (*shadow->transparent)[g][p]) {
       args->valid[i] = 0;
       shadow->crossed = true;
     }
@@ -247,12 +247,15 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     }
     std::memcpy(index, in.triangles.data(), in.triangles.size() * sizeof(std::uint32_t));
     m.materials.resize(in.triangle_count());
-    m.shadow_transparent = true;
+    // Shadow-transparent triangles, by primitive (a mesh may mix them with opaque ones:
+    // the ICT head's eyes hold the corneal shell and the iris in one mesh).
+    std::vector<char> transparent_prims(in.triangle_count(), 0);
+    bool any_transparent = false;
     for (std::size_t t = 0; t < in.triangle_count(); ++t) {
       m.materials[t] = material_of(in, in.parts[t]);
       const auto mi = static_cast<std::size_t>(m.materials[t]);
-      m.shadow_transparent = m.shadow_transparent && mi < shadow_transparent_materials_.size() &&
-                             shadow_transparent_materials_[mi];
+      transparent_prims[t] = mi < shadow_transparent_materials_.size() && shadow_transparent_materials_[mi];
+      any_transparent = any_transparent || transparent_prims[t];
     }
     // Deforming meshes refit their BVH on later updates instead of rebuilding it.
     rtcSetGeometryBuildQuality(m.geometry, m.deforming ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
@@ -260,9 +263,9 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     m.id = rtcAttachGeometry(scene_, m.geometry);
     if (mesh_of_geometry_.size() <= m.id) mesh_of_geometry_.resize(m.id + 1, -1);
     mesh_of_geometry_[m.id] = static_cast<int>(meshes_.size());
-    if (transparent_geometry_.size() <= m.id) transparent_geometry_.resize(m.id + 1, 0);
-    transparent_geometry_[m.id] = m.shadow_transparent ? 1 : 0;
-    has_transparent_ = has_transparent_ || m.shadow_transparent;
+    if (transparent_geometry_.size() <= m.id) transparent_geometry_.resize(m.id + 1);
+    if (any_transparent) transparent_geometry_[m.id] = std::move(transparent_prims);
+    has_transparent_ = has_transparent_ || any_transparent;
     meshes_.push_back(std::move(m));
   }
   rtcCommitScene(scene_);

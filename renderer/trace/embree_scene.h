@@ -62,7 +62,7 @@ class EmbreeScene {
                 bool* crossed_transparent = nullptr) const;
   // Materials (by index) that shadow rays pass through (the cornea: a deliberate rule so
   // that irises are lit by next-event estimation instead of by caustic paths). Applies
-  // from the next geometry rebuild; a mesh is transparent when all its triangles are.
+  // from the next geometry rebuild; per triangle (by its material).
   void set_shadow_transparent_materials(std::vector<bool> by_material);
   // The eyes' frames of the current geometry (eye_pattern.h); empty without eyes.
   const std::vector<EyeFrame>& eyes() const { return eyes_; }
@@ -83,7 +83,6 @@ class EmbreeScene {
     bool deforming = true;
     std::vector<std::uint32_t> triangles;
     std::vector<float> normals, colours, tints;
-    bool shadow_transparent = false;
     std::vector<int> materials;  // per triangle
     float* vertices = nullptr;   // Embree-owned vertex buffer, xyz + pad per vertex
     float* vertices_close = nullptr;  // time step 1 (shutter close) when moving, else null
@@ -106,7 +105,7 @@ class EmbreeScene {
   std::vector<Mesh> meshes_;
   std::vector<int> mesh_of_geometry_;  // Embree geometry id -> index in meshes_
   std::vector<bool> shadow_transparent_materials_;
-  std::vector<char> transparent_geometry_;  // by Embree geometry id
+  std::vector<std::vector<char>> transparent_geometry_;  // [geometry id][primitive]: 1 = shadow-transparent
   bool has_transparent_ = false;
   std::vector<EyeFrame> eyes_;
   Vec3f bounds_min_, bounds_max_;

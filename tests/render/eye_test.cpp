@@ -117,6 +117,22 @@ TEST(Cornea, ShadowRaysPassShadowTransparentMaterials) {
   opaque.set_shadow_transparent_materials({false, false});
   opaque.set_geometry(g, material_of);
   EXPECT_TRUE(opaque.occluded({0, 0, 0}, {0, 0, 1}, 2.0f, 0.0f, &crossed));
+  // Per triangle: one mesh holding a transparent and an opaque quad (the ICT eyes hold
+  // the corneal shell and the iris in one mesh).
+  {
+    anim::FrameMesh both = quad_at_z(0.5f, 1, anim::SurfacePart::Cornea);
+    const anim::FrameMesh second = quad_at_z(-0.5f, 1, anim::SurfacePart::Skin);
+    for (float v : second.positions) both.positions.push_back(v);
+    for (float v : second.normals) both.normals.push_back(v);
+    for (std::uint32_t i : second.triangles) both.triangles.push_back(i + 4);
+    both.parts.insert(both.parts.end(), second.parts.begin(), second.parts.end());
+    EmbreeScene mixed;
+    mixed.set_shadow_transparent_materials({false, true});
+    mixed.set_geometry(test::single(both), material_of);
+    EXPECT_FALSE(mixed.occluded({0, 0, 0}, {0, 0, 1}, 2.0f, 0.0f, &crossed));
+    EXPECT_TRUE(crossed);
+    EXPECT_TRUE(mixed.occluded({0, 0, 0}, {0, 0, -1}, 2.0f, 0.0f, &crossed));
+  }
   // Behind a transparent quad an opaque one still blocks.
   g.meshes.push_back(quad_at_z(0.8f, 1, anim::SurfacePart::Skin));
   scene.set_geometry(g, material_of);
