@@ -11,6 +11,7 @@
 #include "anim/import/mesh_io.h"
 #include "anim/rig/rig.h"
 #include "anim/rig/rig_cache.h"
+#include "anim/rig/skin_colour.h"
 #include "anim/rig/skin_tint.h"
 #include "anim/rig/skinning.h"
 #include "anim/rig/subdivision.h"
@@ -107,6 +108,24 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
   if (face.brows > 0 || face.lid_margins > 0) {
     const SkinTint tint = paint_skin_tint(I.model, {face.brows, face.lid_margins});
     I.skin_albedo_scale = albedo_scale(I.subdividers[0].refine_scalar(tint.brow), I.subdividers[0].refine_scalar(tint.lid_margin));
+  }
+  {
+    // The skin's colour variation (skin_colour.h): per cage vertex, refined like any other
+    // vertex quantity, multiplied into the same per-vertex albedo scale.
+    const std::vector<float> cage_colour =
+        skin_colour_of_cage(I.model, SkinColourOptions{face.skin_variation, face.beard_shadow});
+    if (!cage_colour.empty()) {
+      const std::size_t n = I.model.meshes[0].positions.size();
+      std::vector<std::vector<float>> refined(3);
+      for (int c = 0; c < 3; ++c) {
+        std::vector<float> channel(n);
+        for (std::size_t v = 0; v < n; ++v) channel[v] = cage_colour[3 * v + c];
+        refined[c] = I.subdividers[0].refine_scalar(channel);
+      }
+      if (I.skin_albedo_scale.empty()) I.skin_albedo_scale.assign(3 * refined[0].size(), 1.0f);
+      for (std::size_t v = 0; v < refined[0].size(); ++v)
+        for (int c = 0; c < 3; ++c) I.skin_albedo_scale[3 * v + c] *= refined[c][v];
+    }
   }
   if (!face.debug_weights_bone.empty()) {
     const auto bone = bone_index(face.debug_weights_bone);

@@ -55,6 +55,8 @@ struct FaceSpec {
   double lid_margins = 0.6;         // 0..1 darkness of the painted lash line; 0 = none
   double folds = 1.0;               // 0..2 scale of the AU-driven folds (anim/rig/folds.h); 0 = none
   bool cache = true;                // keep rig weights and subdivision tables on disk (rig_cache)
+  double skin_variation = 1.0;      // regional skin colour variation (skin_colour.h), [0, 2]
+  double beard_shadow = 0.0;        // beard shadow darkness, [0, 1]
   SourceLocation where;
 };
 

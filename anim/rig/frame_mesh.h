@@ -20,6 +20,7 @@ enum class SurfacePart : std::uint8_t {
   MouthInterior,
   Teeth,
   Other,
+  Garment,  // the built-in bust's top, which hides where the neck ends
   Count
 };
 

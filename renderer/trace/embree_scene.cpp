@@ -45,6 +45,26 @@ void collect_exact_ties(const RTCFilterFunctionNArguments* args) {
     }
   }
 }
+
+// Shadow rays: hits on shadow-transparent geometries are rejected (traversal goes on)
+// and remembered, so next-event estimation can tell the segment crossed one.
+struct ShadowContext {
+  RTCIntersectContext context;  // first member: Embree passes its address back
+  const std::vector<std::vector<char>>* transparent = nullptr;  // [geometry][primitive]
+  bool crossed = false;
+};
+
+void pass_shadow_transparent(const RTCFilterFunctionNArguments* args) {
+  auto* shadow = reinterpret_cast<ShadowContext*>(args->context);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const unsigned g = RTCHitN_geomID(args->hit, args->N, i), p = RTCHitN_primID(args->hit, args->N, i);
+    if (g < shadow->transparent->size() && p < (*shadow->transparent)[g].size() && (*shadow->transparent)[g][p]) {
+      args->valid[i] = 0;
+      shadow->crossed = true;
+    }
+  }
+}
 }  // namespace
 
 void EmbreeScene::error_callback(void* user, RTCError code, const char* message) {
@@ -94,6 +114,8 @@ void EmbreeScene::release_meshes() {
   }
   meshes_.clear();
   mesh_of_geometry_.clear();
+  transparent_geometry_.clear();
+  has_transparent_ = false;
 }
 
 std::size_t EmbreeScene::triangle_count() const {
@@ -137,6 +159,7 @@ bool EmbreeScene::update(const anim::FrameGeometry& geometry, const anim::FrameG
                     (in.vertex_colours.empty() || in.vertex_colours.size() == in.positions.size()) &&
                     (meshes_[i].vertices_close != nullptr) == (close != nullptr && in.deforming);
   }
+  eyes_ = find_eye_frames(geometry);
   if (!same_topology) {
     rebuild(geometry, close, material_of);
     return false;
@@ -224,13 +247,25 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     }
     std::memcpy(index, in.triangles.data(), in.triangles.size() * sizeof(std::uint32_t));
     m.materials.resize(in.triangle_count());
-    for (std::size_t t = 0; t < in.triangle_count(); ++t) m.materials[t] = material_of(in, in.parts[t]);
+    // Shadow-transparent triangles, by primitive (a mesh may mix them with opaque ones:
+    // the ICT head's eyes hold the corneal shell and the iris in one mesh).
+    std::vector<char> transparent_prims(in.triangle_count(), 0);
+    bool any_transparent = false;
+    for (std::size_t t = 0; t < in.triangle_count(); ++t) {
+      m.materials[t] = material_of(in, in.parts[t]);
+      const auto mi = static_cast<std::size_t>(m.materials[t]);
+      transparent_prims[t] = mi < shadow_transparent_materials_.size() && shadow_transparent_materials_[mi];
+      any_transparent = any_transparent || transparent_prims[t];
+    }
     // Deforming meshes refit their BVH on later updates instead of rebuilding it.
     rtcSetGeometryBuildQuality(m.geometry, m.deforming ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
     rtcCommitGeometry(m.geometry);
     m.id = rtcAttachGeometry(scene_, m.geometry);
     if (mesh_of_geometry_.size() <= m.id) mesh_of_geometry_.resize(m.id + 1, -1);
     mesh_of_geometry_[m.id] = static_cast<int>(meshes_.size());
+    if (transparent_geometry_.size() <= m.id) transparent_geometry_.resize(m.id + 1);
+    if (any_transparent) transparent_geometry_[m.id] = std::move(transparent_prims);
+    has_transparent_ = has_transparent_ || any_transparent;
     meshes_.push_back(std::move(m));
   }
   rtcCommitScene(scene_);
@@ -348,10 +383,20 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
   return true;
 }
 
-bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time) const {
+void EmbreeScene::set_shadow_transparent_materials(std::vector<bool> by_material) {
+  shadow_transparent_materials_ = std::move(by_material);
+}
+
+bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time,
+                           bool* crossed_transparent) const {
   if (meshes_.empty()) return false;
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
+  ShadowContext shadow;
+  rtcInitIntersectContext(&shadow.context);
+  if (has_transparent_) {
+    shadow.context.filter = &pass_shadow_transparent;
+    shadow.transparent = &transparent_geometry_;
+  }
+  RTCIntersectContext& context = shadow.context;
   RTCRay r;
   r.org_x = origin.x; r.org_y = origin.y; r.org_z = origin.z;
   r.dir_x = dir.x; r.dir_y = dir.y; r.dir_z = dir.z;
@@ -362,6 +407,7 @@ bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, fl
   r.id = 0;
   r.flags = 0;
   rtcOccluded1(scene_, &context, &r);
+  if (crossed_transparent) *crossed_transparent = shadow.crossed;
   return r.tfar < 0.0f;  // Embree sets tfar = -inf on a hit
 }
 

@@ -13,6 +13,7 @@
 
 #include "anim/rig/frame_mesh.h"
 #include "renderer/core/math.h"
+#include "renderer/trace/eye_pattern.h"
 
 namespace facefarm {
 
@@ -54,8 +55,16 @@ class EmbreeScene {
   // Closest hit on Embree geometry `geometry` only (the others are passed through);
   // the subsurface walk's boundary; hits before tnear are skipped. Thread-safe.
   bool intersect_geometry(const Ray& ray, unsigned geometry, SurfaceHit* hit, float tnear = 0) const;
-  // Any hit in (0, tmax); thread-safe.
-  bool occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time = 0) const;
+  // Any hit in (0, tmax) on a geometry that is not shadow-transparent; thread-safe.
+  // *crossed_transparent (if given) tells whether the segment passed through one.
+  bool occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time = 0,
+                bool* crossed_transparent = nullptr) const;
+  // Materials (by index) that shadow rays pass through (the cornea: a deliberate rule so
+  // that irises are lit by next-event estimation instead of by caustic paths). Applies
+  // from the next geometry rebuild; per triangle (by its material).
+  void set_shadow_transparent_materials(std::vector<bool> by_material);
+  // The eyes' frames of the current geometry (eye_pattern.h); empty without eyes.
+  const std::vector<EyeFrame>& eyes() const { return eyes_; }
 
   Vec3f bounds_min() const { return bounds_min_; }
   Vec3f bounds_max() const { return bounds_max_; }
@@ -94,6 +103,10 @@ class EmbreeScene {
   RTCScene scene_ = nullptr;
   std::vector<Mesh> meshes_;
   std::vector<int> mesh_of_geometry_;  // Embree geometry id -> index in meshes_
+  std::vector<bool> shadow_transparent_materials_;
+  std::vector<std::vector<char>> transparent_geometry_;  // [geometry id][primitive]: 1 = shadow-transparent
+  bool has_transparent_ = false;
+  std::vector<EyeFrame> eyes_;
   Vec3f bounds_min_, bounds_max_;
   mutable std::mutex error_mutex_;
   std::string pending_error_;
