@@ -83,6 +83,7 @@ TEST(SkinTint, AlbedoScaleIsOneOffTheBrowsAndHairColourOnThem) {
   EXPECT_LT(*std::min_element(g.meshes[0].albedo_scale.begin(), g.meshes[0].albedo_scale.end()), 0.5f);
   spec.brows = 0;
   spec.lid_margins = 0;
+  spec.skin_variation = 0;  // the colour map (skin_colour.h) shares the same per-vertex scale
   fa::FacePipeline off(spec, {});
   EXPECT_TRUE(off.geometry_for_pose({}).meshes[0].albedo_scale.empty());
 }

@@ -185,7 +185,7 @@ INSTANTIATE_TEST_SUITE_P(
         Malformed{"part_unknown_material", "[parts]\nskin = \"velvet\"\n",
                   "s.toml:2:8: parts.skin: no material named \"velvet\" in [materials]"},
         Malformed{"unknown_part", "[parts]\nhair = \"skin\"\n",
-                  "s.toml:2:8: parts.hair: unknown surface part; expected skin, lips, sclera, iris, pupil, cornea, mouth, teeth or other"},
+                  "s.toml:2:8: parts.hair: unknown surface part; expected skin, lips, sclera, iris, pupil, cornea, mouth, teeth, other or garment"},
         Malformed{"face_mesh_missing", "[face]\nsource = \"obj\"\nmesh = \"nope.obj\"\n",
                   "s.toml:3:8: face.mesh: expected an existing file, \"" FACEFARM_TEST_DATA "/nope.obj\" not found"},
         Malformed{"face_mesh_required", "[face]\nsource = \"obj\"\n",
