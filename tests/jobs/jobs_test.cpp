@@ -95,6 +95,40 @@ std::pair<int, int> image_size(const fs::path& file) {
   return {in->spec().width, in->spec().height};
 }
 
+// Rows and columns of image cells in a contact sheet: pixels other than the sheet's grey
+// background (38) that lie in a vertical run of at least `min_run` of them (rendered
+// cells; label text is far shorter), grouped into contiguous x and y bands.
+std::pair<int, int> sheet_cell_grid(const fs::path& file, int min_run) {
+  auto in = OIIO::ImageInput::open(file.string());
+  if (!in) return {0, 0};
+  const int w = in->spec().width, h = in->spec().height, nc = in->spec().nchannels;
+  std::vector<std::uint8_t> px(static_cast<std::size_t>(w) * h * nc);
+  in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, px.data());
+  auto ink = [&](int x, int y) {
+    for (int c = 0; c < 3; ++c)
+      if (px[(static_cast<std::size_t>(y) * w + x) * nc + c] != 38) return true;
+    return false;
+  };
+  std::vector<char> col_used(w, 0), row_used(h, 0);
+  for (int x = 0; x < w; ++x) {
+    for (int y = 0; y < h;) {
+      int end = y;
+      while (end < h && ink(x, end)) ++end;
+      if (end - y >= min_run) {
+        col_used[x] = 1;
+        for (int k = y; k < end; ++k) row_used[k] = 1;
+      }
+      y = end + 1;
+    }
+  }
+  auto bands = [](const std::vector<char>& used) {
+    int n = 0;
+    for (std::size_t i = 0; i < used.size(); ++i) n += used[i] && (i == 0 || !used[i - 1]);
+    return n;
+  };
+  return {bands(col_used), bands(row_used)};
+}
+
 std::string exr_attribute(const fs::path& exr, const std::string& key) {
   auto in = OIIO::ImageInput::open(exr.string());
   return in ? in->spec().get_string_attribute(key) : "";
@@ -365,6 +399,8 @@ TEST(Jobs, TwoByTwoSweep) {
   const auto [w, h] = image_size(job / "contact_sheet.png");
   EXPECT_GT(w, 2 * 32);
   EXPECT_GT(h, 2 * 40);
+  // Exactly two columns and two rows of 32x40 cells (alpha by emotion).
+  EXPECT_EQ(sheet_cell_grid(job / "contact_sheet.png", 30), std::make_pair(2, 2));
   EXPECT_EQ(probe(job / "grid.mp4").frames, 2);
   EXPECT_GT(image_size(job / "trajectories_overlay.png").first, 0);
   const std::string html = slurp(job / "index.html");
