@@ -25,6 +25,7 @@
 #include "anim/rig/rig.h"
 #include "anim/rig/skinning.h"
 #include "tests/rig/rig_test_util.h"
+#include "tests/support/scratch_dir.h"
 
 namespace {
 
@@ -82,10 +83,7 @@ Vec3 face_units(const Vec3& file_cm) { return Vec3{file_cm.x, -file_cm.z, file_c
 class Calibrate : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("facefarm_calibrate_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-            "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
+    dir_ = facefarm::test::fresh_scratch_dir("calibrate");
     fs::create_directories(dir_ / "shapes");
     write("head.obj", obj_text(grid_positions()));
     std::string scene = "[face]\nsource = \"obj\"\nmesh = \"head.obj\"\nunits_to_metres = 0.01\nup_axis = \"y\"\n"

@@ -16,6 +16,7 @@
 
 #include "tests/reliability/process_util.h"  // spawning the binary, reading frames
 #include "renderer/farm/manifest.h"
+#include "tests/support/scratch_dir.h"
 
 extern char** environ;
 
@@ -30,11 +31,7 @@ using facefarm::reliability::slurp;
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("facefarm_cli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-            "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = facefarm::test::fresh_scratch_dir("cli");
   }
   void TearDown() override { fs::remove_all(dir_); }
 

@@ -14,6 +14,7 @@
 
 #include "renderer/farm/claims.h"
 #include "renderer/farm/worker_identity.h"
+#include "tests/support/scratch_dir.h"
 
 namespace {
 
@@ -23,11 +24,7 @@ using namespace facefarm;
 class Claims : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("facefarm_claims_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = facefarm::test::fresh_scratch_dir("claims");
     frame_ = dir_ / "frame.0003.exr";
   }
   void TearDown() override { fs::remove_all(dir_); }

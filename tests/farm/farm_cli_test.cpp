@@ -18,6 +18,7 @@
 #include "renderer/farm/manifest.h"
 #include "renderer/farm/worker_identity.h"
 #include "tests/support/facefarm_process.h"
+#include "tests/support/scratch_dir.h"
 
 namespace {
 
@@ -28,11 +29,7 @@ using facefarm::test::slurp;
 class FarmCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("facefarm_farmcli_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = facefarm::test::fresh_scratch_dir("farmcli");
   }
   void TearDown() override { fs::remove_all(dir_); }
 

@@ -13,6 +13,7 @@
 #include "anim/core/input_error.h"
 #include "renderer/farm/slurm.h"
 #include "tests/support/facefarm_process.h"
+#include "tests/support/scratch_dir.h"
 
 namespace {
 
@@ -23,11 +24,7 @@ using facefarm::test::slurp;
 class Submit : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("facefarm_submit_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = facefarm::test::fresh_scratch_dir("submit");
   }
   void TearDown() override { fs::remove_all(dir_); }
 

@@ -16,6 +16,7 @@
 
 #include "anim/fit/tracks.h"
 #include "fit_test_util.h"
+#include "tests/support/scratch_dir.h"
 
 namespace facefarm::fit {
 namespace {
@@ -30,10 +31,7 @@ struct CliRun {
 class FitCli : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           fmt::format("facefarm_fit_{}_{}", ::testing::UnitTest::GetInstance()->current_test_info()->name(), ::getpid());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = facefarm::test::fresh_scratch_dir("fit");
   }
   void TearDown() override { fs::remove_all(dir_); }
 

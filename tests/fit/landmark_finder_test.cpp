@@ -17,6 +17,7 @@
 #include <toml++/toml.h>
 
 #include "renderer/farm/landmark_finder.h"
+#include "tests/support/scratch_dir.h"
 
 namespace facefarm {
 namespace {
@@ -26,9 +27,7 @@ namespace fs = std::filesystem;
 class LandmarkFinder : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() / fmt::format("facefarm_lm_{}_{}", ::testing::UnitTest::GetInstance()->current_test_info()->name(), ::getpid());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = facefarm::test::fresh_scratch_dir("lm");
   }
   void TearDown() override {
     unsetenv("FACEFARM_FACE_DETECTOR");
