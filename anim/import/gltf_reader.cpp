@@ -3,7 +3,10 @@
 // targets (blendshapes) carried as per-vertex position deltas.
 #include <algorithm>
 #include <array>
+#include <cstdint>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <functional>
 #include <map>
 #include <numeric>
@@ -307,6 +310,37 @@ ImportedMesh read_gltf(const std::filesystem::path& file) {
     m.morph_targets.push_back({name, std::move(d)});
   }
   return m;
+}
+
+// Only the JSON is read (a .glb's first chunk): the buffers themselves are what gets hashed.
+std::vector<std::filesystem::path> gltf_external_buffers(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (text.size() >= 20 && text.compare(0, 4, "glTF") == 0) {
+    std::uint32_t json_length = 0;  // little-endian chunk length after the 12-byte header
+    std::memcpy(&json_length, text.data() + 12, 4);
+    text = text.substr(20, std::min<std::size_t>(json_length, text.size() - 20));
+  }
+  const nlohmann::json doc = nlohmann::json::parse(text, nullptr, false);
+  std::vector<std::filesystem::path> files;
+  if (!doc.is_object() || !doc.contains("buffers") || !doc["buffers"].is_array()) return files;
+  for (const auto& buffer : doc["buffers"]) {
+    if (!buffer.is_object() || !buffer.contains("uri") || !buffer["uri"].is_string()) continue;
+    const std::string uri = buffer["uri"].get<std::string>();
+    if (uri.rfind("data:", 0) == 0) continue;
+    std::string decoded;
+    for (std::size_t i = 0; i < uri.size(); ++i) {
+      if (uri[i] == '%' && i + 2 < uri.size() && std::isxdigit(static_cast<unsigned char>(uri[i + 1])) &&
+          std::isxdigit(static_cast<unsigned char>(uri[i + 2]))) {
+        decoded += static_cast<char>(std::stoi(uri.substr(i + 1, 2), nullptr, 16));
+        i += 2;
+      } else {
+        decoded += uri[i];
+      }
+    }
+    files.push_back(file.parent_path() / decoded);
+  }
+  return files;
 }
 
 }  // namespace facefarm::anim

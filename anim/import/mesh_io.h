@@ -47,6 +47,11 @@ ImportedMesh read_obj(const std::filesystem::path& file);
 // glTF 2.0 (.gltf or .glb): every triangle primitive of every mesh node of the default
 // scene, with node transforms applied; vertices at identical positions are welded.
 ImportedMesh read_gltf(const std::filesystem::path& file);
+// The files a glTF head reads besides itself: each buffer's external uri (data: URIs and a
+// .glb's own binary chunk excluded), resolved against the file's folder, percent-escapes
+// decoded, in buffer order. What a manifest must hash to identify the head; empty for a
+// file it cannot parse (the import reports that).
+std::vector<std::filesystem::path> gltf_external_buffers(const std::filesystem::path& file);
 
 // Faces the subdivider and the rig cannot take are bad input, named by their OBJ line
 // (or glTF face index): a face of zero area (collinear or coincident corners) has no

@@ -10,6 +10,7 @@
 
 #include "anim/core/hash.h"
 #include "anim/core/input_error.h"
+#include "anim/import/mesh_io.h"
 #include "anim/model/timeline.h"
 #include "renderer/farm/frame_range.h"
 #include "renderer/farm/manifest.h"
@@ -24,10 +25,21 @@ std::string scene_dir_of(const SceneSpec& scene) {
   return dir.lexically_normal().string();
 }
 
+std::map<std::string, fs::path> input_files(const SceneSpec& scene) {
+  std::map<std::string, fs::path> files;
+  if (scene.environment.type == "map") files["environment.map"] = scene.environment.map_path;
+  if (!scene.face.landmarks_file.empty()) files["face.landmarks_file"] = scene.face.landmarks_file;
+  // A .gltf head's geometry lives in its buffers: the head file's own hash misses them.
+  if (scene.face.source == "gltf") {
+    const std::vector<fs::path> buffers = anim::gltf_external_buffers(scene.face.mesh_path);
+    for (std::size_t i = 0; i < buffers.size(); ++i) files[fmt::format("face.mesh.buffers[{}]", i)] = buffers[i];
+  }
+  return files;
+}
+
 std::map<std::string, std::string> input_file_hashes(const SceneSpec& scene) {
   std::map<std::string, std::string> hashes;
-  if (scene.environment.type == "map") hashes["environment.map"] = hash_file(scene.environment.map_path);
-  if (!scene.face.landmarks_file.empty()) hashes["face.landmarks_file"] = hash_file(scene.face.landmarks_file);
+  for (const auto& [key, file] : input_files(scene)) hashes[key] = hash_file(file);
   return hashes;
 }
 
@@ -92,6 +104,7 @@ void check_input_files(const Manifest& m, const SceneSpec& s, const fs::path& ma
                                    now, m.head_file_hash, manifest_file.string(), kRefusal));
   }
   const std::map<std::string, std::string> now = input_file_hashes(s);
+  const std::map<std::string, fs::path> files = input_files(s);
   for (const auto& [key, recorded] : m.input_hashes) {
     const auto it = now.find(key);
     if (it == now.end())
@@ -99,8 +112,7 @@ void check_input_files(const Manifest& m, const SceneSpec& s, const fs::path& ma
                        fmt::format("is recorded, but the resolved_scene uses no {}: the manifest was edited; {}", key,
                                    kRefusal));
     if (it->second != recorded) {
-      const fs::path file = key == "environment.map" ? s.environment.map_path : s.face.landmarks_file;
-      throw InputError({file.string(), 0, 0}, key,
+      throw InputError({files.at(key).string(), 0, 0}, key,
                        fmt::format("the file hashes to {}, the manifest's input_hashes.{} is {} (in {}): it changed "
                                    "since the shot was rendered; {}",
                                    it->second, key, recorded, manifest_file.string(), kRefusal));

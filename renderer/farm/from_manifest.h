@@ -39,8 +39,10 @@ int render_from_manifest(const FromManifestOptions& options);
 
 // What a manifest records about a scene's inputs, so the checks above can be made:
 // the absolute folder its relative paths are read from, and the hashes of the input
-// files other than the head and the tables (environment map, landmark sidecar).
+// files other than the head file and the tables (environment map, landmark sidecar, a
+// .gltf head's external buffers as face.mesh.buffers[i]), by scene key.
 std::string scene_dir_of(const SceneSpec& scene);
+std::map<std::string, std::filesystem::path> input_files(const SceneSpec& scene);
 std::map<std::string, std::string> input_file_hashes(const SceneSpec& scene);
 
 }  // namespace facefarm

@@ -10,6 +10,8 @@
 
 #include "anim/core/hash.h"
 #include "anim/model/timeline.h"
+#include "anim/import/mesh_io.h"
+#include "renderer/farm/from_manifest.h"
 #include "renderer/farm/manifest.h"
 #include "renderer/scene/scene_parser.h"
 #include "tests/reliability/process_util.h"
@@ -254,6 +256,53 @@ TEST_F(FromManifest, ChangedHeadLandmarksOrTablesAreRefusedNamingTheFileAndBothH
 
   ASSERT_EQ(from_manifest({"--frames", "6"}).exit_code, 0);
   EXPECT_EQ(differing_values(rerendered(6), shot() / frame_name(6)), 0);
+}
+
+}  // namespace
+}  // namespace facefarm::reliability
+
+namespace facefarm::reliability {
+namespace {
+
+// A .gltf head's geometry is in its external buffers: the manifest hashes each one
+// (percent-escaped uri decoded, data: URIs and a .glb's own chunk skipped), so an edited
+// .bin is a changed input even though the .gltf's bytes are the same.
+TEST(ManifestInputs, AGltfHeadsExternalBuffersAreHashed) {
+  const fs::path dir = scratch_dir("manifest_inputs");
+  write_text(dir / "my head.bin", std::string(12, '\1'));
+  write_text(dir / "second.bin", std::string(8, '\2'));
+  write_text(dir / "head.gltf", R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":12,"uri":"my%20head.bin"},)"
+                                R"({"byteLength":4,"uri":"data:application/octet-stream;base64,AAAAAA=="},)"
+                                R"({"byteLength":8,"uri":"second.bin"}]})");
+  const std::string json = R"({"asset":{"version":"2.0"},"buffers":[{"byteLength":4},{"byteLength":8,"uri":"second.bin"}]})";
+  std::string glb = "glTF";
+  const auto u32 = [&](std::uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
+  u32(2);
+  u32(static_cast<std::uint32_t>(20 + json.size() + 12));
+  u32(static_cast<std::uint32_t>(json.size()));
+  glb += "JSON" + json;
+  u32(4);
+  glb += "BIN" + std::string(1, '\0') + std::string(4, '\3');
+  write_text(dir / "head.glb", glb);
+
+  EXPECT_EQ(anim::gltf_external_buffers(dir / "head.gltf"),
+            (std::vector<fs::path>{dir / "my head.bin", dir / "second.bin"}));
+  EXPECT_EQ(anim::gltf_external_buffers(dir / "head.glb"), (std::vector<fs::path>{dir / "second.bin"}));
+  EXPECT_TRUE(anim::gltf_external_buffers(dir / "second.bin").empty()) << "not glTF: nothing to add";
+
+  SceneSpec scene;
+  scene.face.source = "gltf";
+  scene.face.mesh_path = dir / "head.gltf";
+  const auto hashes = input_file_hashes(scene);
+  ASSERT_EQ(hashes.size(), 2u);
+  EXPECT_EQ(hashes.at("face.mesh.buffers[0]"), hash_file(dir / "my head.bin"));
+  EXPECT_EQ(hashes.at("face.mesh.buffers[1]"), hash_file(dir / "second.bin"));
+  const std::string before = hashes.at("face.mesh.buffers[0]");
+  write_text(dir / "my head.bin", std::string(12, '\4'));
+  EXPECT_NE(input_file_hashes(scene).at("face.mesh.buffers[0]"), before) << "an edited buffer must change its hash";
+  scene.face.source = "obj";  // an OBJ head has no buffers
+  EXPECT_TRUE(input_file_hashes(scene).empty());
+  fs::remove_all(dir);
 }
 
 }  // namespace
