@@ -5,6 +5,7 @@
 
 #include "anim/model/bones.h"
 #include "anim/rig/face_model.h"
+#include "anim/head/hair_groom.h"
 #include "anim/head/head_builder.h"
 #include "anim/import/mesh_io.h"
 #include "anim/rig/rig.h"
@@ -40,6 +41,7 @@ struct FacePipeline::Impl {
   std::vector<Subdivider> subdividers;   // one per cage
   std::vector<FrameMesh> rigid_meshes;   // evaluated once; empty FrameMesh for moving cages
   std::vector<float> debug_colours;      // per output vertex of the skin, when debugging weights
+  std::unique_ptr<HairGroom> groom;       // brows and lashes ([hair]); null when off
   SkinningOptions skinning;
   std::vector<Vec3> scratch;
 
@@ -94,6 +96,11 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
       I.debug_colours.insert(I.debug_colours.end(), c.begin(), c.end());
     }
   }
+  // Hair roots are placed on the neutral pose's skin, so every frame grows the same strands.
+  if (face.hair.enabled) {
+    const FrameGeometry rest = geometry_for_pose(BonePose{});
+    I.groom = std::make_unique<HairGroom>(I.model, rest.meshes[0], face.position, face.hair);
+  }
 }
 
 FacePipeline::~FacePipeline() = default;
@@ -126,6 +133,7 @@ FrameGeometry FacePipeline::geometry_for_pose(const BonePose& pose) {
     I.place(g.meshes[m]);
   }
   if (!I.debug_colours.empty()) g.meshes[0].vertex_colours = I.debug_colours;
+  if (I.groom) g.curves = I.groom->strands(g.meshes[0]);
   return g;
 }
 

@@ -8,6 +8,7 @@
 
 #include "anim/core/input_error.h"
 #include "anim/core/vec3.h"
+#include "anim/head/hair_groom.h"
 
 namespace facefarm::anim {
 
@@ -52,6 +53,7 @@ struct FaceSpec {
   std::string debug_weights_bone;   // non-empty: colour skin by this bone's weight
   Vec3 position{0, 0, 0};           // metres: where the head's origin sits in the world
   bool cache = true;                // keep rig weights and subdivision tables on disk (rig_cache)
+  GroomSpec hair;                   // the scene's [hair] section: brows and lashes
   SourceLocation where;
 };
 

@@ -6,7 +6,7 @@ namespace facefarm::anim {
 
 namespace {
 constexpr std::array<std::string_view, static_cast<int>(SurfacePart::Count)> kPartNames = {
-    "skin", "lips", "sclera", "iris", "pupil", "cornea", "mouth", "teeth", "other"};
+    "skin", "lips", "sclera", "iris", "pupil", "cornea", "mouth", "teeth", "other", "eyebrow", "eyelash"};
 }
 
 std::string_view surface_part_name(SurfacePart part) {

@@ -20,6 +20,8 @@ enum class SurfacePart : std::uint8_t {
   MouthInterior,
   Teeth,
   Other,
+  Eyebrow,   // hair strands (CurveSet), not triangles
+  Eyelash,
   Count
 };
 
@@ -45,8 +47,20 @@ struct FrameMesh {
   std::size_t triangle_count() const { return triangles.size() / 3; }
 };
 
+// Hair strands of one frame: cubic Bézier curves, one segment of 4 control points per
+// strand (root first, on the skin), each point x y z (metres, world) and radius (metres).
+struct CurveSet {
+  std::string name;                 // "eyebrows", "eyelashes"
+  SurfacePart part = SurfacePart::Eyebrow;
+  std::vector<float> points;        // 16 floats per strand
+  bool deforming = true;
+
+  std::size_t strand_count() const { return points.size() / 16; }
+};
+
 struct FrameGeometry {
   std::vector<FrameMesh> meshes;
+  std::vector<CurveSet> curves;     // empty unless the scene grows hair ([hair])
 };
 
 }  // namespace facefarm::anim

@@ -98,6 +98,8 @@ struct Ray {
   Vec3f dir;  // unit length
   float tmax = INFINITY;
   float time = 0;  // within the shutter, [0, 1]: 0 = open (motion blur), else unused
+  // A primitive the ray ignores (the hair strand it leaves; Embree ids), else none.
+  unsigned skip_geometry = 0xffffffffu, skip_primitive = 0xffffffffu;
 };
 
 // Ray origin pushed off a surface along the geometric normal, on the side `dir` leaves

@@ -71,7 +71,7 @@ void parse_environment_section(TomlReader& r, EnvironmentSpec& e) {
 
 // [materials.NAME]
 void parse_material(TomlReader& r, MaterialSpec& m) {
-  m.type = r.choice("type", m.type, {"diffuse", "conductor", "dielectric", "skin"});
+  m.type = r.choice("type", m.type, {"diffuse", "conductor", "dielectric", "skin", "hair"});
   m.albedo = r.colour("albedo", m.albedo);
   if (m.albedo[0] > 1 || m.albedo[1] > 1 || m.albedo[2] > 1)
     r.fail("albedo", "expected reflectances in [0, 1]");
@@ -84,6 +84,12 @@ void parse_material(TomlReader& r, MaterialSpec& m) {
       m.mean_free_path_mm[0] > 100 || m.mean_free_path_mm[1] > 100 || m.mean_free_path_mm[2] > 100)
     r.fail("mean_free_path", "expected mean free paths in (0, 100] mm per channel");
   m.emission = r.colour("emission", m.emission);
+  // Hair fibres (type = "hair"): melanin concentrations and the azimuthal roughness and
+  // scale tilt of Chiang et al. (`roughness` is the longitudinal one).
+  m.eumelanin = r.number("eumelanin", m.eumelanin, 0, 50);
+  m.pheomelanin = r.number("pheomelanin", m.pheomelanin, 0, 50);
+  m.azimuthal_roughness = r.number("azimuthal_roughness", m.azimuthal_roughness, 0, 1);
+  m.tilt_deg = r.number("tilt", m.tilt_deg, -10, 10, "degrees");
   r.finish();
 }
 
@@ -224,6 +230,14 @@ std::map<std::string, MaterialSpec> default_materials() {
   add("mouth", "diffuse", {0.25, 0.06, 0.06}, 0.5);
   add("teeth", "diffuse", {0.85, 0.82, 0.72}, 0.3);
   add("other", "diffuse", {0.5, 0.5, 0.5}, 0.5);
+  // Dark brown brows, near-black lashes (eumelanin per fibre radius, Chiang et al.).
+  add("eyebrow", "hair", {0.5, 0.5, 0.5}, 0.3);
+  m["eyebrow"].eumelanin = 2.5;
+  m["eyebrow"].pheomelanin = 0.4;
+  m["eyebrow"].ior = 1.55;
+  add("eyelash", "hair", {0.5, 0.5, 0.5}, 0.25);
+  m["eyelash"].eumelanin = 6.0;
+  m["eyelash"].ior = 1.55;
   return m;
 }
 
@@ -365,6 +379,7 @@ SceneSpec build_scene(const toml::table& doc, const std::string& name,
     r->finish();
   }
   if (auto r = top.table("face")) parse_face_section(*r, s.face);
+  if (auto r = top.table("hair")) parse_hair_section(*r, s.face.hair);
   if (auto r = top.table("animation")) parse_animation_section(*r, s.animation);
   else parse_animation_section(*std::make_unique<TomlReader>(toml::table{}, "animation", name, base_dir), s.animation);
   if (auto r = top.table("render")) parse_render_section(*r, s.render);

@@ -61,6 +61,8 @@ struct MaterialSpec {
   Rgb mean_free_path_mm{1.2, 0.5, 0.25};  // skin: per channel
   Rgb emission{0, 0, 0};           // emitted radiance, W·sr⁻¹·m⁻² (both sides; found by
                                    // BSDF sampling only, meant for test scenes)
+  // hair: melanin concentrations (per fibre radius), azimuthal roughness, scale tilt
+  double eumelanin = 1.3, pheomelanin = 0.0, azimuthal_roughness = 0.3, tilt_deg = 2.0;
 };
 
 struct RenderSpec {

@@ -15,5 +15,6 @@ void parse_output_section(TomlReader& r, OutputSpec& out);
 void parse_sweep_section(TomlReader& r, SweepSpec& out);
 void parse_face_section(TomlReader& r, anim::FaceSpec& out);            // face_section.cpp
 void parse_animation_section(TomlReader& r, anim::AnimationSpec& out);  // animation_section.cpp
+void parse_hair_section(TomlReader& r, anim::GroomSpec& out);            // hair_section.cpp
 
 }  // namespace facefarm

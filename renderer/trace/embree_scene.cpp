@@ -28,7 +28,22 @@ struct TieContext {
   float t;
   unsigned geometry, primitive;
   float u, v;
+  unsigned skip_geometry = RTC_INVALID_GEOMETRY_ID, skip_primitive = RTC_INVALID_GEOMETRY_ID;
 };
+
+// A ray leaving a hair strand ignores that strand (a fibre is a far-field scatterer: its
+// exit rays start on its own tube).
+struct SkipContext {
+  RTCIntersectContext context;  // first member
+  unsigned skip_geometry, skip_primitive;
+};
+void skip_one_primitive(const RTCFilterFunctionNArguments* args) {
+  const auto* skip = reinterpret_cast<const SkipContext*>(args->context);
+  for (unsigned i = 0; i < args->N; ++i)
+    if (RTCHitN_geomID(args->hit, args->N, i) == skip->skip_geometry &&
+        RTCHitN_primID(args->hit, args->N, i) == skip->skip_primitive)
+      args->valid[i] = 0;
+}
 
 void collect_exact_ties(const RTCFilterFunctionNArguments* args) {
   auto* tie = reinterpret_cast<TieContext*>(args->context);
@@ -37,6 +52,7 @@ void collect_exact_ties(const RTCFilterFunctionNArguments* args) {
     args->valid[i] = 0;
     if (RTCRayN_tfar(args->ray, args->N, i) != tie->t) continue;
     const unsigned g = RTCHitN_geomID(args->hit, args->N, i), p = RTCHitN_primID(args->hit, args->N, i);
+    if (g == tie->skip_geometry && p == tie->skip_primitive) continue;
     if (g < tie->geometry || (g == tie->geometry && p < tie->primitive)) {
       tie->geometry = g;
       tie->primitive = p;
@@ -93,7 +109,18 @@ void EmbreeScene::release_meshes() {
     rtcReleaseGeometry(m.geometry);
   }
   meshes_.clear();
+  for (auto& c : curves_) {
+    rtcDetachGeometry(scene_, c.id);
+    rtcReleaseGeometry(c.geometry);
+  }
+  curves_.clear();
   mesh_of_geometry_.clear();
+}
+
+std::size_t EmbreeScene::strand_count() const {
+  std::size_t n = 0;
+  for (const auto& c : curves_) n += c.point_count / 4;
+  return n;
 }
 
 std::size_t EmbreeScene::triangle_count() const {
@@ -135,6 +162,12 @@ bool EmbreeScene::update(const anim::FrameGeometry& geometry, const anim::FrameG
                     (in.vertex_colours.empty() || in.vertex_colours.size() == in.positions.size()) &&
                     (meshes_[i].vertices_close != nullptr) == (close != nullptr && in.deforming);
   }
+  same_topology = same_topology && geometry.curves.size() == curves_.size() &&
+                  (!close || close->curves.size() == geometry.curves.size());
+  for (std::size_t i = 0; same_topology && i < curves_.size(); ++i)
+    same_topology = geometry.curves[i].points.size() == 4 * curves_[i].point_count &&
+                    (curves_[i].points_close != nullptr) == (close != nullptr && geometry.curves[i].deforming) &&
+                    (!close || close->curves[i].points.size() == geometry.curves[i].points.size());
   if (!same_topology) {
     rebuild(geometry, close, material_of);
     return false;
@@ -156,6 +189,17 @@ bool EmbreeScene::update(const anim::FrameGeometry& geometry, const anim::FrameG
       rtcUpdateGeometryBuffer(m.geometry, RTC_BUFFER_TYPE_VERTEX, 1);
     }
     rtcCommitGeometry(m.geometry);
+  }
+  for (std::size_t i = 0; i < curves_.size(); ++i) {
+    Curves& c = curves_[i];
+    if (!c.deforming) continue;
+    std::memcpy(c.points, geometry.curves[i].points.data(), 4 * c.point_count * sizeof(float));
+    rtcUpdateGeometryBuffer(c.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
+    if (c.points_close) {
+      std::memcpy(c.points_close, close->curves[i].points.data(), 4 * c.point_count * sizeof(float));
+      rtcUpdateGeometryBuffer(c.geometry, RTC_BUFFER_TYPE_VERTEX, 1);
+    }
+    rtcCommitGeometry(c.geometry);
   }
   rtcCommitScene(scene_);
   check_errors("refitting the scene");
@@ -228,9 +272,64 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     mesh_of_geometry_[m.id] = static_cast<int>(meshes_.size());
     meshes_.push_back(std::move(m));
   }
+  build_curves(geometry, close, material_of);
   rtcCommitScene(scene_);
   check_errors("building the scene");
   update_bounds();
+}
+
+void EmbreeScene::build_curves(const anim::FrameGeometry& geometry, const anim::FrameGeometry* close,
+                               const MaterialLookup& material_of) {
+  for (std::size_t i = 0; i < geometry.curves.size(); ++i) {
+    const anim::CurveSet& in = geometry.curves[i];
+    if (in.points.empty() || in.points.size() % 16)
+      throw std::runtime_error(fmt::format("curves \"{}\": {} floats, expected 16 per strand", in.name, in.points.size()));
+    const anim::CurveSet* moved = close && in.deforming ? &close->curves.at(i) : nullptr;
+    Curves c;
+    c.deforming = in.deforming;
+    c.point_count = in.points.size() / 4;
+    anim::FrameMesh named;
+    named.name = in.name;
+    c.material = material_of(named, in.part);
+    c.geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_ROUND_BEZIER_CURVE);
+    c.points = static_cast<float*>(rtcSetNewGeometryBuffer(c.geometry, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT4,
+                                                           4 * sizeof(float), c.point_count));
+    if (moved) {
+      rtcSetGeometryTimeStepCount(c.geometry, 2);
+      c.points_close = static_cast<float*>(rtcSetNewGeometryBuffer(c.geometry, RTC_BUFFER_TYPE_VERTEX, 1,
+                                                                   RTC_FORMAT_FLOAT4, 4 * sizeof(float), c.point_count));
+    }
+    auto* index = static_cast<std::uint32_t*>(rtcSetNewGeometryBuffer(
+        c.geometry, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT, sizeof(std::uint32_t), c.point_count / 4));
+    check_errors("allocating curve buffers");
+    std::memcpy(c.points, in.points.data(), in.points.size() * sizeof(float));
+    if (moved) std::memcpy(c.points_close, moved->points.data(), in.points.size() * sizeof(float));
+    for (std::size_t s = 0; s < c.point_count / 4; ++s) index[s] = static_cast<std::uint32_t>(4 * s);
+    rtcSetGeometryBuildQuality(c.geometry, c.deforming ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
+    rtcCommitGeometry(c.geometry);
+    c.id = rtcAttachGeometry(scene_, c.geometry);
+    if (mesh_of_geometry_.size() <= c.id) mesh_of_geometry_.resize(c.id + 1, -1);
+    mesh_of_geometry_[c.id] = -2 - static_cast<int>(curves_.size());
+    curves_.push_back(c);
+  }
+}
+
+Vec3f EmbreeScene::curve_tangent(const Curves& c, unsigned primitive, float u, float time) const {
+  // Derivative of the cubic Bézier: 3[(1-u)²(P1-P0) + 2u(1-u)(P2-P1) + u²(P3-P2)].
+  auto point = [&](int k) {
+    const float* a = c.points + 4 * (4 * static_cast<std::size_t>(primitive) + k);
+    Vec3f p{a[0], a[1], a[2]};
+    if (c.points_close && time != 0.0f) {
+      const float* b = c.points_close + 4 * (4 * static_cast<std::size_t>(primitive) + k);
+      p = p * (1.0f - time) + Vec3f{b[0], b[1], b[2]} * time;
+    }
+    return p;
+  };
+  const Vec3f p0 = point(0), p1 = point(1), p2 = point(2), p3 = point(3);
+  const float w = 1.0f - u;
+  Vec3f d = (p1 - p0) * (w * w) + (p2 - p1) * (2 * u * w) + (p3 - p2) * (u * u);
+  if (length_squared(d) == 0) d = p3 - p0;
+  return normalize(d);
 }
 
 void EmbreeScene::update_bounds() {
@@ -238,7 +337,7 @@ void EmbreeScene::update_bounds() {
   rtcGetSceneBounds(scene_, &b);
   bounds_min_ = {b.lower_x, b.lower_y, b.lower_z};
   bounds_max_ = {b.upper_x, b.upper_y, b.upper_z};
-  if (meshes_.empty()) bounds_min_ = bounds_max_ = Vec3f(0.0f);
+  if (meshes_.empty() && curves_.empty()) bounds_min_ = bounds_max_ = Vec3f(0.0f);
 }
 
 bool EmbreeScene::intersect(const Ray& ray, SurfaceHit* hit) const {
@@ -250,9 +349,13 @@ bool EmbreeScene::intersect_geometry(const Ray& ray, unsigned geometry, SurfaceH
 }
 
 bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, SurfaceHit* hit) const {
-  if (meshes_.empty()) return false;
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
+  if (meshes_.empty() && curves_.empty()) return false;
+  SkipContext skip;
+  rtcInitIntersectContext(&skip.context);
+  skip.skip_geometry = ray.skip_geometry;
+  skip.skip_primitive = ray.skip_primitive;
+  if (ray.skip_geometry != RTC_INVALID_GEOMETRY_ID) skip.context.filter = &skip_one_primitive;
+  RTCIntersectContext& context = skip.context;
   RTCRayHit rh;
   // Hits on other geometries restart the query just past them (few: eyes, teeth).
   for (int pass = 0;; ++pass) {
@@ -285,6 +388,8 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
   tie.primitive = rh.hit.primID;
   tie.u = rh.hit.u;
   tie.v = rh.hit.v;
+  tie.skip_geometry = ray.skip_geometry;
+  tie.skip_primitive = ray.skip_primitive;
   RTCRayHit probe = rh;
   probe.ray.tnear = std::nextafter(tie.t, 0.0f);
   probe.ray.tfar = std::nextafter(tie.t, INFINITY);
@@ -301,6 +406,23 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
   rh.hit.u = tie.u;
   rh.hit.v = tie.v;
 
+  if (mesh_of_geometry_[rh.hit.geomID] <= -2) {
+    // A hair strand: the tube's normal from Embree, the tangent from the curve.
+    const Curves& c = curves_[static_cast<std::size_t>(-2 - mesh_of_geometry_[rh.hit.geomID])];
+    hit->t = rh.ray.tfar;
+    hit->p = ray.origin + ray.dir * rh.ray.tfar;
+    hit->tangent = curve_tangent(c, rh.hit.primID, rh.hit.u, c.points_close ? ray.time : 0.0f);
+    Vec3f n = Vec3f{rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+    n = length_squared(n) > 0 ? normalize(n) : -ray.dir;
+    hit->ng = hit->ns = n;
+    hit->material = c.material;
+    hit->has_vertex_colour = false;
+    hit->geometry = rh.hit.geomID;
+    hit->primitive = rh.hit.primID;
+    hit->hair = true;
+    return true;
+  }
+  hit->hair = false;
   const Mesh& m = meshes_[mesh_of_geometry_[rh.hit.geomID]];
   const std::uint32_t prim = rh.hit.primID;
   const std::uint32_t i0 = m.triangles[3 * prim], i1 = m.triangles[3 * prim + 1], i2 = m.triangles[3 * prim + 2];
@@ -338,10 +460,15 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
   return true;
 }
 
-bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time) const {
-  if (meshes_.empty()) return false;
-  RTCIntersectContext context;
-  rtcInitIntersectContext(&context);
+bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time, unsigned skip_geometry,
+                           unsigned skip_primitive) const {
+  if (meshes_.empty() && curves_.empty()) return false;
+  SkipContext skip;
+  rtcInitIntersectContext(&skip.context);
+  skip.skip_geometry = skip_geometry;
+  skip.skip_primitive = skip_primitive;
+  if (skip_geometry != RTC_INVALID_GEOMETRY_ID) skip.context.filter = &skip_one_primitive;
+  RTCIntersectContext& context = skip.context;
   RTCRay r;
   r.org_x = origin.x; r.org_y = origin.y; r.org_z = origin.z;
   r.dir_x = dir.x; r.dir_y = dir.y; r.dir_z = dir.z;

@@ -26,6 +26,10 @@ struct SurfaceHit {
   bool has_vertex_colour = false;
   Rgbf vertex_colour;   // interpolated FrameMesh::vertex_colours
   unsigned geometry = 0, primitive = 0;
+  // A hair strand (round Bézier curve): ng = ns = the tube's surface normal at the hit,
+  // tangent = unit direction along the strand (root to tip).
+  bool hair = false;
+  Vec3f tangent;
 };
 
 class EmbreeScene {
@@ -53,13 +57,15 @@ class EmbreeScene {
   // Closest hit on Embree geometry `geometry` only (the others are passed through);
   // the subsurface walk's boundary; hits before tnear are skipped. Thread-safe.
   bool intersect_geometry(const Ray& ray, unsigned geometry, SurfaceHit* hit, float tnear = 0) const;
-  // Any hit in (0, tmax); thread-safe.
-  bool occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time = 0) const;
+  // Any hit in (0, tmax), ignoring primitive (skip_geometry, skip_primitive); thread-safe.
+  bool occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time = 0,
+                unsigned skip_geometry = 0xffffffffu, unsigned skip_primitive = 0xffffffffu) const;
 
   Vec3f bounds_min() const { return bounds_min_; }
   Vec3f bounds_max() const { return bounds_max_; }
   bool empty() const { return meshes_.empty(); }
   std::size_t triangle_count() const;
+  std::size_t strand_count() const;
   RTCScene handle() const { return scene_; }
   // Centre of the triangles of a part over all meshes (e.g. the pupils, for autofocus);
   // false if no triangle has that part.
@@ -79,10 +85,24 @@ class EmbreeScene {
     std::size_t vertex_count = 0;
     std::vector<anim::SurfacePart> parts;
   };
+  // Hair strands: one round cubic Bézier geometry per CurveSet (x y z r per point).
+  struct Curves {
+    RTCGeometry geometry = nullptr;
+    unsigned id = 0;
+    int material = 0;
+    bool deforming = true;
+    std::size_t point_count = 0;
+    float* points = nullptr;        // Embree-owned, time step 0
+    float* points_close = nullptr;  // time step 1 when moving
+  };
+  // Where strand `primitive` of `c` runs at `time` and the hit's curve parameter u.
+  Vec3f curve_tangent(const Curves& c, unsigned primitive, float u, float time) const;
   bool update(const anim::FrameGeometry& geometry, const anim::FrameGeometry* close,
               const MaterialLookup& material_of);
   void rebuild(const anim::FrameGeometry& geometry, const anim::FrameGeometry* close,
                const MaterialLookup& material_of);
+  void build_curves(const anim::FrameGeometry& geometry, const anim::FrameGeometry* close,
+                    const MaterialLookup& material_of);
   void release_meshes();
   void check_errors(const char* what);
   void update_bounds();
@@ -92,7 +112,8 @@ class EmbreeScene {
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
   std::vector<Mesh> meshes_;
-  std::vector<int> mesh_of_geometry_;  // Embree geometry id -> index in meshes_
+  std::vector<Curves> curves_;
+  std::vector<int> mesh_of_geometry_;  // Embree geometry id -> index in meshes_, or -2 - curve index
   Vec3f bounds_min_, bounds_max_;
   mutable std::mutex error_mutex_;
   std::string pending_error_;

@@ -50,6 +50,15 @@ Material make_material(const MaterialSpec& spec) {
   } else {
     b.type = BsdfType::Diffuse;
   }
+  if (spec.type == "hair") {
+    // Strands get the fibre BSDF whatever `bsdf` says; a triangle with this material
+    // (a part mapped to it by mistake) renders diffuse.
+    m.hair.sigma_a = melanin_absorption(static_cast<float>(spec.eumelanin), static_cast<float>(spec.pheomelanin));
+    m.hair.beta_m = std::max(0.02f, static_cast<float>(spec.roughness));
+    m.hair.beta_n = std::max(0.02f, static_cast<float>(spec.azimuthal_roughness));
+    m.hair.alpha = static_cast<float>(spec.tilt_deg * kPi / 180.0);
+    m.hair.eta = static_cast<float>(spec.ior);
+  }
   return m;
 }
 

@@ -74,6 +74,9 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
 
   for (int depth = 0;;) {
     Bsdf bsdf;
+    HairBsdf hair_bsdf;
+    Frame hair_local;
+    bool hair = false;  // a hair strand: the fibre BSDF in its own frame, no hemispheres
     Vec3f ng, ns, wo_world;
     const Material* material = nullptr;
     bool subsurface = false;  // a skin vertex: specular layer here, the walk below
@@ -138,19 +141,25 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
       wo_world = -ray.dir;
       ng = hit.ng;
       ns = hit.ns;
+      if (hit.hair) {
+        hair = true;
+        float h;
+        hair_local = hair_frame(hit.tangent, hit.ns, wo_world, &h);
+        hair_bsdf = HairBsdf(material->hair, h);
+      }
       // Skin seen from outside scatters below its surface; seen from inside (an open
       // mesh, through a hole) it is a plain diffuse surface of its base colour.
       if (bsdf.type == BsdfType::SkinSpecular) {
         subsurface = material->subsurface && dot(wo_world, ng) > 0;
         if (!subsurface) bsdf.type = BsdfType::Diffuse;
       }
-      if (bsdf.type != BsdfType::Dielectric && dot(wo_world, ng) < 0) {
+      if (!hair && bsdf.type != BsdfType::Dielectric && dot(wo_world, ng) < 0) {
         ng = -ng;
         ns = -ns;
       }
       if (primary && depth == 0) {
         primary->surface = true;
-        primary->albedo = bsdf.albedo_estimate();
+        primary->albedo = hair ? hair_bsdf.albedo_estimate() : bsdf.albedo_estimate();
         primary->normal = hit.ns;
         primary->position = hit.p;
         primary->distance = hit.t;
@@ -163,7 +172,7 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
     if (vertex > settings_.max_depth) break;
     const int dimension = kCameraDimensions + depth * dimensions_per_depth_;
     sampler.set_dimension(walk_exit ? dimension + dimensions_per_vertex_ : dimension);
-    const Frame frame(ns);
+    const Frame frame = hair ? hair_local : Frame(ns);
     const Vec3f wo = frame.to_local(wo_world);
     const float wo_ng = dot(wo_world, ng);
     // Probability that the path continues by sampling `bsdf` (at a skin vertex the
@@ -188,17 +197,23 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
       }
       if (!ok || pdf <= 0 || is_black(li_radiance)) return;
       const Vec3f wi_local = frame.to_local(wi);
-      // Shading and geometric normals must agree on reflection vs transmission.
+      // Shading and geometric normals must agree on reflection vs transmission (a fibre
+      // scatters to every direction: no hemispheres there).
       const bool shading_reflect = wi_local.z * wo.z > 0;
       const bool geometric_reflect = dot(wi, ng) * wo_ng > 0;
-      const Rgbf f = shading_reflect == geometric_reflect ? bsdf.eval(wo, wi_local) : Rgbf{};
+      const Rgbf f = hair ? hair_bsdf.eval(wo, wi_local)
+                          : shading_reflect == geometric_reflect ? bsdf.eval(wo, wi_local) : Rgbf{};
       if (is_black(f)) return;
-      const Vec3f origin = offset_ray_origin(hit.p, ng, wi);
+      // A shadow ray from a strand starts on it and ignores it.
+      const Vec3f origin = hair ? hit.p : offset_ray_origin(hit.p, ng, wi);
       const float tmax = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : INFINITY;
       ++*rays;
-      if (scene_.occluded(origin, wi, tmax, ray.time) || other_light_blocks(li, origin, wi, tmax)) return;
+      if (scene_.occluded(origin, wi, tmax, ray.time, hair ? hit.geometry : 0xffffffffu, hit.primitive) ||
+          other_light_blocks(li, origin, wi, tmax))
+        return;
       const float p_light = p_choice * pdf;
-      const float w = settings_.mis ? power_heuristic(p_light, p_bsdf * bsdf.pdf(wo, wi_local)) : 1.0f;
+      const float pdf_bsdf = hair ? hair_bsdf.pdf(wo, wi_local) : bsdf.pdf(wo, wi_local);
+      const float w = settings_.mis ? power_heuristic(p_light, p_bsdf * pdf_bsdf) : 1.0f;
       radiance += beta * f * li_radiance * (w / p_light);
     };
     if (sample_all_lights_) {
@@ -243,14 +258,21 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
 
     // Continue the path by sampling the BSDF.
     BsdfSample bs;
-    if (!bsdf.sample(wo, u_lobe, u_dir, &bs)) break;
+    if (hair) {
+      if (!hair_bsdf.sample(wo, u_lobe, u_dir, &bs.wi, &bs.pdf, &bs.weight)) break;
+    } else if (!bsdf.sample(wo, u_lobe, u_dir, &bs)) {
+      break;
+    }
     const Vec3f wi = frame.to_world(bs.wi);
-    if ((bs.wi.z * wo.z > 0) != (dot(wi, ng) * wo_ng > 0)) break;
+    if (!hair && (bs.wi.z * wo.z > 0) != (dot(wi, ng) * wo_ng > 0)) break;
     beta *= bs.weight / p_bsdf;
     if (bs.transmission) eta_scale *= sqr(bs.eta);
     prev_pdf = bs.pdf * p_bsdf;
     prev_point = hit.p;
-    ray = Ray{offset_ray_origin(hit.p, ng, wi), wi, INFINITY, ray.time};
+    if (hair)
+      ray = Ray{hit.p, wi, INFINITY, ray.time, hit.geometry, hit.primitive};
+    else
+      ray = Ray{offset_ray_origin(hit.p, ng, wi), wi, INFINITY, ray.time};
     walk_exit = false;
     if (is_black(beta)) break;
 

@@ -11,6 +11,7 @@
 #include "renderer/trace/bsdfs.h"
 #include "renderer/trace/embree_scene.h"
 #include "renderer/trace/environment.h"
+#include "renderer/trace/hair_bsdf.h"
 #include "renderer/trace/lights.h"
 #include "renderer/trace/sampler.h"
 
@@ -24,6 +25,8 @@ struct Material {
   // hit mesh (skin.h) with these mean free paths (metres, per channel).
   bool subsurface = false;
   Rgbf mean_free_path_m{1.2e-3f, 0.5e-3f, 0.25e-3f};
+  // Hair (hits on strands): the fibre BSDF's parameters; `bsdf` is unused there.
+  HairParameters hair;
 };
 
 struct PathSettings {

@@ -1,0 +1,270 @@
+#include "anim/head/hair_groom.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "anim/core/geometry.h"
+#include "anim/model/bones.h"
+#include "anim/rig/face_model.h"
+
+namespace facefarm::anim {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+const Vec3 kUp{0, 0, 1}, kForward{0, -1, 0};  // face frame: +Z up, -Y out of the face
+
+// Placement jitter: splitmix64, so the groom is the same on every platform.
+struct Jitter {
+  std::uint64_t state;
+  double next() {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1p-53;
+  }
+  double in(double lo, double hi) { return lo + (hi - lo) * next(); }
+};
+
+double smoothstep(double a, double b, double x) {
+  const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
+  return t * t * (3 - 2 * t);
+}
+
+Vec3 vertex(const FrameMesh& m, std::uint32_t i) {
+  return {m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]};
+}
+Vec3 vertex_normal(const FrameMesh& m, std::uint32_t i) {
+  return {m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]};
+}
+
+// A point on one triangle of a mesh and the local frame there: normal (interpolated
+// vertex normals) and the tangent the triangle's edges carry.
+struct SurfaceFrame {
+  Vec3 p, t, b, n;
+};
+SurfaceFrame frame_at(const FrameMesh& m, std::uint32_t tri, double w1, double w2, double ea, double eb) {
+  const std::uint32_t i0 = m.triangles[3 * tri], i1 = m.triangles[3 * tri + 1], i2 = m.triangles[3 * tri + 2];
+  const Vec3 p0 = vertex(m, i0), p1 = vertex(m, i1), p2 = vertex(m, i2);
+  const double w0 = 1 - w1 - w2;
+  SurfaceFrame f;
+  f.p = p0 * w0 + p1 * w1 + p2 * w2;
+  f.n = normalize(vertex_normal(m, i0) * w0 + vertex_normal(m, i1) * w1 + vertex_normal(m, i2) * w2);
+  const Vec3 along = (p1 - p0) * ea + (p2 - p0) * eb;
+  f.t = normalize(along - f.n * dot(along, f.n));
+  f.b = cross(f.n, f.t);
+  return f;
+}
+
+// Nearest-point queries on the skin triangles near a region (centre, radius).
+class SkinLocator {
+ public:
+  SkinLocator(const FrameMesh& skin, const Vec3& centre, double radius) : skin_(skin) {
+    for (std::uint32_t t = 0; t < skin.triangle_count(); ++t) {
+      if (skin.parts[t] != SurfacePart::Skin) continue;
+      const Vec3 c = (vertex(skin, skin.triangles[3 * t]) + vertex(skin, skin.triangles[3 * t + 1]) +
+                      vertex(skin, skin.triangles[3 * t + 2])) / 3.0;
+      if (length(c - centre) < radius) candidates_.push_back(t);
+    }
+  }
+  bool empty() const { return candidates_.empty(); }
+  // The closest skin point to `target`: triangle and barycentric weights of vertices 1, 2.
+  void nearest(const Vec3& target, std::uint32_t* tri, double* w1, double* w2) const {
+    double best = std::numeric_limits<double>::infinity();
+    for (std::uint32_t t : candidates_) {
+      const Vec3 a = vertex(skin_, skin_.triangles[3 * t]), b = vertex(skin_, skin_.triangles[3 * t + 1]),
+                 c = vertex(skin_, skin_.triangles[3 * t + 2]);
+      const Vec3 w = closest_point_barycentric(target, a, b, c);
+      const double d = length(a * w.x + b * w.y + c * w.z - target);
+      if (d < best) {
+        best = d;
+        *tri = t;
+        *w1 = w.y;
+        *w2 = w.z;
+      }
+    }
+  }
+
+ private:
+  const FrameMesh& skin_;
+  std::vector<std::uint32_t> candidates_;
+};
+
+// A strand from its rest control points (world): root on the skin at `target`'s nearest
+// point, the other three stored in the root's local frame. `direction` (world, along the
+// skin) fixes the tangent the edges carry.
+HairGroom::Strand make_strand(const FrameMesh& skin, const SkinLocator& locator, const Vec3& target,
+                              const Vec3& direction, const Vec3 offsets[3], double root_radius, double tip_scale,
+                              SurfacePart part) {
+  HairGroom::Strand s;
+  s.part = part;
+  locator.nearest(target, &s.triangle, &s.w1, &s.w2);
+  const std::uint32_t i0 = skin.triangles[3 * s.triangle], i1 = skin.triangles[3 * s.triangle + 1],
+                      i2 = skin.triangles[3 * s.triangle + 2];
+  const Vec3 e1 = vertex(skin, i1) - vertex(skin, i0), e2 = vertex(skin, i2) - vertex(skin, i0);
+  // The tangent in the edge basis: least squares of a·e1 + b·e2 = direction.
+  const double g11 = dot(e1, e1), g12 = dot(e1, e2), g22 = dot(e2, e2);
+  const double r1 = dot(direction, e1), r2 = dot(direction, e2);
+  const double det = g11 * g22 - g12 * g12;
+  s.edge_a = det != 0 ? (r1 * g22 - r2 * g12) / det : 1;
+  s.edge_b = det != 0 ? (r2 * g11 - r1 * g12) / det : 0;
+  const SurfaceFrame f = frame_at(skin, s.triangle, s.w1, s.w2, s.edge_a, s.edge_b);
+  for (int k = 0; k < 3; ++k) s.local[k] = {dot(offsets[k], f.t), dot(offsets[k], f.b), dot(offsets[k], f.n)};
+  for (int k = 0; k < 4; ++k) s.radius[k] = static_cast<float>(root_radius * (1 - (1 - tip_scale) * k / 3.0));
+  return s;
+}
+
+// A hair leaving the skin at elevation `lift` (radians) along `along` (in the tangent
+// plane of `normal`), bending toward the skin by `bend` over its length.
+void arc_offsets(const Vec3& along, const Vec3& normal, double length_m, double lift, double bend, Vec3 out[3]) {
+  Vec3 p;
+  for (int k = 0; k < 3; ++k) {
+    const double a = lift - bend * (k + 0.5) / 3.0;
+    p += (along * std::cos(a) + normal * std::sin(a)) * (length_m / 3.0);
+    out[k] = p;
+  }
+}
+
+void grow_brow(const FrameMesh& skin, const Vec3& inner, const Vec3& outer, const GroomSpec& spec, Jitter& jitter,
+               std::vector<HairGroom::Strand>* out) {
+  // The brow band: from the head (medial, wide, hairs upright) along an arch peaking at
+  // two thirds to the tail (lateral, narrow, hairs lying outward).
+  const Vec3 span = outer - inner;
+  const double len = length(span);
+  if (!(len > 1e-3)) return;
+  const Vec3 lateral = normalize(span - kUp * dot(span, kUp));
+  const SkinLocator locator(skin, (inner + outer) * 0.5, 0.75 * len + 0.02);
+  if (locator.empty()) return;
+  auto centre = [&](double s) { return inner + span * s + kUp * (0.0028 * std::sin(kPi * std::clamp(s, 0.0, 1.0) * 0.85) + 0.0008); };
+  auto width = [&](double s) { return 0.0105 - 0.0065 * smoothstep(0.0, 1.05, s); };
+  const double s0 = -0.06, s1 = 1.04;
+  // Band area (m²) → root count at the requested density.
+  double area = 0;
+  for (int i = 0; i < 64; ++i) area += width(s0 + (s1 - s0) * (i + 0.5) / 64) * len * (s1 - s0) / 64;
+  const int count = static_cast<int>(std::lround(area * 1e4 * spec.brow_density_per_cm2));
+  const double w_max = width(s0);
+  for (int n = 0; n < count;) {
+    const double s = jitter.in(s0, s1), v = jitter.next();
+    if (jitter.next() * w_max > width(s)) continue;  // density uniform over the band
+    ++n;
+    const Vec3 target = centre(s) + kUp * ((v - 0.5) * width(s));
+    // Direction in the face plane: upright at the head, outward along the body, the
+    // upper rows pointing down and the lower rows up so they meet along the middle.
+    const double head = 1 - smoothstep(0.0, 0.3, s);
+    const double angle = head * 1.25 + (1 - head) * (0.18 - 0.5 * (v - 0.5) - 0.25 * smoothstep(0.7, 1.0, s)) +
+                         jitter.in(-0.12, 0.12);
+    const Vec3 dir_face = lateral * std::cos(angle) + kUp * std::sin(angle);
+    std::uint32_t tri = 0;
+    double w1 = 0, w2 = 0;
+    locator.nearest(target, &tri, &w1, &w2);
+    const SurfaceFrame f = frame_at(skin, tri, w1, w2, 1, 0);
+    const Vec3 along = normalize(dir_face - f.n * dot(dir_face, f.n));
+    const double taper = 0.75 + 0.35 * std::sin(kPi * std::clamp(s, 0.0, 1.0));
+    const double length_m = spec.brow_length_mm * 1e-3 * taper * jitter.in(0.8, 1.2);
+    Vec3 offsets[3];
+    arc_offsets(along, f.n, length_m, jitter.in(0.22, 0.38), jitter.in(0.25, 0.45), offsets);
+    out->push_back(make_strand(skin, locator, target, along, offsets, 0.5e-3 * spec.brow_thickness_mm *
+                               jitter.in(0.85, 1.15), 0.3, SurfacePart::Eyebrow));
+  }
+}
+
+// The lid margin canthus to canthus (world): the built-in head's named cage rows.
+std::vector<Vec3> margin_polyline(const FaceModel& model, const std::string& set, const Vec3& origin) {
+  std::vector<Vec3> line;
+  const CageMesh& cage = model.meshes[0];
+  auto it = cage.vertex_sets.find(set);
+  if (it == cage.vertex_sets.end()) return line;
+  for (int v : it->second) line.push_back(cage.positions[static_cast<std::size_t>(v)] + origin);
+  return line;
+}
+
+Vec3 along_polyline(const std::vector<Vec3>& line, double u) {
+  std::vector<double> acc{0};
+  for (std::size_t i = 1; i < line.size(); ++i) acc.push_back(acc.back() + length(line[i] - line[i - 1]));
+  const double target = std::clamp(u, 0.0, 1.0) * acc.back();
+  for (std::size_t i = 1; i < line.size(); ++i)
+    if (acc[i] >= target) {
+      const double f = acc[i] > acc[i - 1] ? (target - acc[i - 1]) / (acc[i] - acc[i - 1]) : 0;
+      return line[i - 1] + (line[i] - line[i - 1]) * f;
+    }
+  return line.back();
+}
+
+void grow_lashes(const FrameMesh& skin, const std::vector<Vec3>& margin, const Vec3& eye, bool upper,
+                 const GroomSpec& spec, Jitter& jitter, std::vector<HairGroom::Strand>* out) {
+  if (margin.size() < 2) return;
+  const SkinLocator locator(skin, eye, 0.03);
+  if (locator.empty()) return;
+  const Vec3 lateral = normalize(Vec3{margin.back().x - margin.front().x, 0, 0});
+  const int count = upper ? spec.lash_count : static_cast<int>(std::lround(0.4 * spec.lash_count));
+  const double max_len = spec.lash_length_mm * 1e-3 * (upper ? 1.0 : 0.55);
+  for (int i = 0; i < count; ++i) {
+    // Lashes start a little lateral of the inner canthus and thin out toward the ends.
+    const double u = 0.1 + 0.86 * (i + jitter.in(0.1, 0.9)) / count;
+    const Vec3 m = along_polyline(margin, u);
+    const Vec3 radial = normalize(m - eye);
+    // Roots on the anterior lid edge, in two to three irregular rows.
+    const Vec3 target = m + radial * jitter.in(0.0006, 0.0012) + kUp * (upper ? 0.0003 : -0.0003);
+    const double peak = std::sin(kPi * std::clamp((u - 0.05) / 0.95, 0.0, 1.0));
+    const double length_m = max_len * (0.5 + 0.5 * std::pow(peak, 0.7)) * jitter.in(0.85, 1.1);
+    // Out of the lid forward, then curling up (upper) or down (lower), fanning out.
+    const Vec3 splay = lateral * ((u - 0.45) * 0.7 + jitter.in(-0.08, 0.08));
+    const Vec3 d0 = normalize(radial * 0.7 + kForward * 0.8 + kUp * (upper ? 0.15 : -0.25) + splay * 0.5);
+    const Vec3 d1 = normalize(kForward * (upper ? 0.35 : 0.6) + kUp * (upper ? 1.0 : -0.55) + splay);
+    Vec3 offsets[3];
+    const double l3 = length_m / 3;
+    offsets[0] = d0 * l3;
+    offsets[1] = offsets[0] + normalize(d0 + d1) * l3;
+    offsets[2] = offsets[1] + d1 * l3;
+    out->push_back(make_strand(skin, locator, target, d0, offsets, 0.5e-3 * spec.lash_thickness_mm *
+                               jitter.in(0.85, 1.15), 0.15, SurfacePart::Eyelash));
+  }
+}
+
+}  // namespace
+
+HairGroom::HairGroom(const FaceModel& model, const FrameMesh& rest_skin, const Vec3& origin, const GroomSpec& spec) {
+  Jitter jitter{spec.seed * 0x2545f4914f6cdd1dull + 7};
+  auto landmark = [&](const char* name) { return model.landmarks[static_cast<std::size_t>(*bone_index(name))] + origin; };
+  if (spec.brows) {
+    grow_brow(rest_skin, landmark("brow.inner.l"), landmark("brow.outer.l"), spec, jitter, &strands_);
+    grow_brow(rest_skin, landmark("brow.inner.r"), landmark("brow.outer.r"), spec, jitter, &strands_);
+  }
+  brow_count_ = strands_.size();
+  if (spec.lashes) {
+    for (const char* side : {"l", "r"}) {
+      const Vec3 eye = (std::string(side) == "l" ? model.eye_centre_l : model.eye_centre_r) + origin;
+      for (bool upper : {true, false}) {
+        const std::string set = std::string("eye.") + side + ".margin." + (upper ? "upper" : "lower");
+        grow_lashes(rest_skin, margin_polyline(model, set, origin), eye, upper, spec, jitter, &strands_);
+      }
+    }
+  }
+}
+
+Vec3 HairGroom::root(const FrameMesh& skin, std::size_t i) const {
+  const Strand& s = strands_[i];
+  return frame_at(skin, s.triangle, s.w1, s.w2, s.edge_a, s.edge_b).p;
+}
+
+std::vector<CurveSet> HairGroom::strands(const FrameMesh& skin) const {
+  std::vector<CurveSet> sets(2);
+  sets[0].name = "eyebrows";
+  sets[0].part = SurfacePart::Eyebrow;
+  sets[1].name = "eyelashes";
+  sets[1].part = SurfacePart::Eyelash;
+  for (const Strand& s : strands_) {
+    CurveSet& set = sets[s.part == SurfacePart::Eyebrow ? 0 : 1];
+    const SurfaceFrame f = frame_at(skin, s.triangle, s.w1, s.w2, s.edge_a, s.edge_b);
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 p = k == 0 ? f.p : f.p + f.t * s.local[k - 1].x + f.b * s.local[k - 1].y + f.n * s.local[k - 1].z;
+      set.points.insert(set.points.end(), {static_cast<float>(p.x), static_cast<float>(p.y),
+                                           static_cast<float>(p.z), s.radius[k]});
+    }
+  }
+  std::erase_if(sets, [](const CurveSet& c) { return c.points.empty(); });
+  return sets;
+}
+
+}  // namespace facefarm::anim

@@ -1,0 +1,62 @@
+#pragma once
+// Eyebrows and eyelashes grown on the skin. Roots are placed once per shot on the
+// neutral pose's subdivided skin (a triangle and barycentric weights), from the face's
+// landmarks (brows: brow.inner → brow.outer) and lid margins (the built-in head's
+// eye.*.margin.* vertex sets; imported heads: the skin ring nearest the eyeball in front
+// of it). Each strand is a cubic Bézier stored in its root's local frame (normal, and a
+// tangent carried by the root triangle's edges), so every frame rebuilds it on the
+// deformed skin: the root stays on the surface and the strand turns with it (brows
+// follow AU1/2/4, lashes the lids). Units: metres, world space (the face frame placed at
+// FaceSpec::position). No renderer code here: the output is CurveSets.
+#include <cstdint>
+#include <vector>
+
+#include "anim/core/vec3.h"
+#include "anim/rig/frame_mesh.h"
+
+namespace facefarm::anim {
+
+struct FaceModel;
+
+// The scene's [hair] section.
+struct GroomSpec {
+  bool enabled = false;
+  bool brows = true, lashes = true;
+  double brow_density_per_cm2 = 70;    // roots per cm² of the brow band
+  double brow_length_mm = 8.0;          // mean strand length
+  double brow_thickness_mm = 0.07;      // root diameter (tips taper to 30 %)
+  int lash_count = 90;                  // upper lid, per eye (the lower lid gets 40 %)
+  double lash_length_mm = 9.0;          // longest upper lash (lower: 55 %)
+  double lash_thickness_mm = 0.09;      // root diameter (tips taper to 15 %)
+  std::uint64_t seed = 1;               // placement jitter
+};
+
+class HairGroom {
+ public:
+  // rest_skin: the skin mesh (FrameGeometry::meshes[0]) of the neutral pose, world
+  // space; every later skin passed to strands() must have its topology. `origin` is
+  // FaceSpec::position (the model's face frame → world).
+  HairGroom(const FaceModel& model, const FrameMesh& rest_skin, const Vec3& origin, const GroomSpec& spec);
+
+  // The strands on a deformed skin of the rest skin's topology: one CurveSet per kind.
+  std::vector<CurveSet> strands(const FrameMesh& skin) const;
+  // Root of strand i (in strands()' order, brows then lashes) on `skin`, world metres.
+  Vec3 root(const FrameMesh& skin, std::size_t i) const;
+  std::size_t strand_count() const { return strands_.size(); }
+  std::size_t brow_count() const { return brow_count_; }
+
+  struct Strand {
+    std::uint32_t triangle = 0;
+    double w1 = 0, w2 = 0;        // barycentric weights of the triangle's 2nd and 3rd vertex
+    double edge_a = 0, edge_b = 0;  // rest tangent = a·(p1 − p0) + b·(p2 − p0), in the plane
+    Vec3 local[3];                // control points 1..3 − root in (tangent, bitangent, normal)
+    float radius[4] = {};
+    SurfacePart part = SurfacePart::Eyebrow;
+  };
+
+ private:
+  std::vector<Strand> strands_;
+  std::size_t brow_count_ = 0;
+};
+
+}  // namespace facefarm::anim

@@ -1,0 +1,21 @@
+#include "renderer/scene/sections.h"
+
+namespace facefarm {
+
+// [hair]: eyebrows and eyelashes grown on the skin (anim/head/hair_groom.h). Their
+// materials are [materials.eyebrow] and [materials.eyelash] (type = "hair").
+void parse_hair_section(TomlReader& r, anim::GroomSpec& h) {
+  h.enabled = r.boolean("enabled", h.enabled);
+  h.brows = r.boolean("brows", h.brows);
+  h.lashes = r.boolean("lashes", h.lashes);
+  h.brow_density_per_cm2 = r.number("brow_density", h.brow_density_per_cm2, 0, 400, "hairs per cm²");
+  h.brow_length_mm = r.number("brow_length", h.brow_length_mm, 1, 30, "mm");
+  h.brow_thickness_mm = r.number("brow_thickness", h.brow_thickness_mm, 0.01, 0.3, "mm");
+  h.lash_count = static_cast<int>(r.integer("lash_count", h.lash_count, 0, 400));
+  h.lash_length_mm = r.number("lash_length", h.lash_length_mm, 1, 30, "mm");
+  h.lash_thickness_mm = r.number("lash_thickness", h.lash_thickness_mm, 0.01, 0.3, "mm");
+  h.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<std::int64_t>(h.seed), 0, 1ll << 52));
+  r.finish();
+}
+
+}  // namespace facefarm
