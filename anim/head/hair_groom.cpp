@@ -152,7 +152,7 @@ void grow_brow(const FrameMesh& skin, const Vec3& inner, const Vec3& outer, cons
     // Direction in the face plane: upright at the head, outward along the body, the
     // upper rows pointing down and the lower rows up so they meet along the middle.
     const double head = 1 - smoothstep(0.0, 0.3, s);
-    const double angle = head * 1.25 + (1 - head) * (0.18 - 0.5 * (v - 0.5) - 0.25 * smoothstep(0.7, 1.0, s)) +
+    const double angle = head * 1.05 + (1 - head) * (0.18 - 0.5 * (v - 0.5) - 0.25 * smoothstep(0.7, 1.0, s)) +
                          jitter.in(-0.12, 0.12);
     const Vec3 dir_face = lateral * std::cos(angle) + kUp * std::sin(angle);
     std::uint32_t tri = 0;
@@ -160,7 +160,8 @@ void grow_brow(const FrameMesh& skin, const Vec3& inner, const Vec3& outer, cons
     locator.nearest(target, &tri, &w1, &w2);
     const SurfaceFrame f = frame_at(skin, tri, w1, w2, 1, 0);
     const Vec3 along = normalize(dir_face - f.n * dot(dir_face, f.n));
-    const double taper = 0.75 + 0.35 * std::sin(kPi * std::clamp(s, 0.0, 1.0));
+    // Short hairs at the head and the tail, the longest along the body.
+    const double taper = 0.6 + 0.5 * std::sin(kPi * std::clamp(s, 0.0, 1.0));
     const double length_m = spec.brow_length_mm * 1e-3 * taper * jitter.in(0.8, 1.2);
     Vec3 offsets[3];
     arc_offsets(along, f.n, length_m, jitter.in(0.22, 0.38), jitter.in(0.25, 0.45), offsets);
@@ -210,8 +211,9 @@ void grow_lashes(const FrameMesh& skin, const std::vector<Vec3>& margin, const V
     const double length_m = max_len * (0.5 + 0.5 * std::pow(peak, 0.7)) * jitter.in(0.85, 1.1);
     // Out of the lid forward, then curling up (upper) or down (lower), fanning out.
     const Vec3 splay = lateral * ((u - 0.45) * 0.7 + jitter.in(-0.08, 0.08));
-    const Vec3 d0 = normalize(radial * 0.7 + kForward * 0.8 + kUp * (upper ? 0.15 : -0.25) + splay * 0.5);
-    const Vec3 d1 = normalize(kForward * (upper ? 0.35 : 0.6) + kUp * (upper ? 1.0 : -0.55) + splay);
+    // Upper lashes leave the margin forward and a little down, over the eye, then curl up.
+    const Vec3 d0 = normalize(radial * 0.25 + kForward * 1.0 + kUp * (upper ? -0.35 : -0.35) + splay * 0.5);
+    const Vec3 d1 = normalize(kForward * (upper ? 0.45 : 0.6) + kUp * (upper ? 1.0 : -0.55) + splay);
     Vec3 offsets[3];
     const double l3 = length_m / 3;
     offsets[0] = d0 * l3;

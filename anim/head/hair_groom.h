@@ -22,12 +22,12 @@ struct FaceModel;
 struct GroomSpec {
   bool enabled = false;
   bool brows = true, lashes = true;
-  double brow_density_per_cm2 = 70;    // roots per cm² of the brow band
+  double brow_density_per_cm2 = 120;    // roots per cm² of the brow band
   double brow_length_mm = 8.0;          // mean strand length
-  double brow_thickness_mm = 0.07;      // root diameter (tips taper to 30 %)
-  int lash_count = 90;                  // upper lid, per eye (the lower lid gets 40 %)
+  double brow_thickness_mm = 0.08;      // root diameter (tips taper to 30 %)
+  int lash_count = 120;                 // upper lid, per eye (the lower lid gets 40 %)
   double lash_length_mm = 9.0;          // longest upper lash (lower: 55 %)
-  double lash_thickness_mm = 0.09;      // root diameter (tips taper to 15 %)
+  double lash_thickness_mm = 0.10;      // root diameter (tips taper to 15 %)
   std::uint64_t seed = 1;               // placement jitter
 };
 

@@ -232,11 +232,11 @@ std::map<std::string, MaterialSpec> default_materials() {
   add("other", "diffuse", {0.5, 0.5, 0.5}, 0.5);
   // Dark brown brows, near-black lashes (eumelanin per fibre radius, Chiang et al.).
   add("eyebrow", "hair", {0.5, 0.5, 0.5}, 0.3);
-  m["eyebrow"].eumelanin = 2.5;
+  m["eyebrow"].eumelanin = 3.5;
   m["eyebrow"].pheomelanin = 0.4;
   m["eyebrow"].ior = 1.55;
   add("eyelash", "hair", {0.5, 0.5, 0.5}, 0.25);
-  m["eyelash"].eumelanin = 6.0;
+  m["eyelash"].eumelanin = 8.0;
   m["eyelash"].ior = 1.55;
   return m;
 }
