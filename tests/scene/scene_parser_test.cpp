@@ -241,3 +241,29 @@ TEST(SceneParser, SetErrorsNameTheOverride) {
 
 }  // namespace
 }  // namespace facefarm
+
+namespace facefarm {
+namespace {
+
+// [hair] and the hair material keys: parsed with units, bad values are located errors.
+TEST(SceneParser, HairKeysParseAndBadValuesAreLocated) {
+  const facefarm::SceneSpec s = facefarm::parse_scene("[hair]\nenabled = true\nbrow_density = 90\nlash_length = 11\n"
+                                  "[materials.eyelash]\neumelanin = 5.0\n",
+                                  "h.toml", ".");
+  EXPECT_TRUE(s.face.hair.enabled);
+  EXPECT_DOUBLE_EQ(s.face.hair.brow_density_per_cm2, 90);
+  EXPECT_DOUBLE_EQ(s.face.hair.lash_length_mm, 11);
+  EXPECT_EQ(s.materials.at("eyelash").type, "hair");
+  EXPECT_DOUBLE_EQ(s.materials.at("eyelash").eumelanin, 5.0);
+  EXPECT_FALSE(facefarm::parse_scene("", "e.toml", ".").face.hair.enabled);
+  const std::string density = error_of("[hair]\nbrow_density = -3\n");
+  EXPECT_NE(density.find("s.toml:2:"), std::string::npos) << density;
+  EXPECT_NE(density.find("hair.brow_density"), std::string::npos) << density;
+  const std::string unknown = error_of("[hair]\nbrow_colour = 1\n");
+  EXPECT_NE(unknown.find("hair.brow_colour"), std::string::npos) << unknown;
+  const std::string melanin = error_of("[materials.eyebrow]\neumelanin = 99\n");
+  EXPECT_NE(melanin.find("materials.eyebrow.eumelanin"), std::string::npos) << melanin;
+}
+
+}  // namespace
+}  // namespace facefarm
