@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <fstream>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
+#include <toml++/toml.h>
 
 #include "anim/core/hash.h"
 #include "anim/core/input_error.h"
@@ -60,6 +62,15 @@ class JsonFields {
   std::string file_, prefix_;
 };
 
+// nlohmann's parse_error text, "[json.exception.parse_error.101] parse error at line L,
+// column C: what", as a location and the part after it.
+std::pair<SourceLocation, std::string> located_parse_error(const std::string& file, const std::string& message) {
+  static const std::regex at(R"(line (\d+), column (\d+): (.*))");
+  std::smatch m;
+  if (!std::regex_search(message, m, at)) return {{file, 0, 0}, message};
+  return {{file, std::stoi(m[1]), std::stoi(m[2])}, m[3]};
+}
+
 }  // namespace
 
 std::string manifest_to_json(const Manifest& m) {
@@ -77,6 +88,8 @@ std::string manifest_to_json(const Manifest& m) {
   j["resolution"] = {m.width, m.height};
   j["host"] = m.host;
   j["head_file_hash"] = m.head_file_hash;
+  j["scene_dir"] = m.scene_dir;
+  j["input_hashes"] = m.input_hashes;
   j["shot_frames"] = m.shot_frames;
   j["resolved_scene"] = m.resolved_scene;
   j["frames"] = ordered_frames;
@@ -92,7 +105,8 @@ Manifest read_manifest(const std::filesystem::path& file) {
   try {
     j = json::parse(text.str());
   } catch (const json::parse_error& e) {
-    throw InputError({file.string(), 0, 0}, "manifest", std::string("expected JSON: ") + e.what());
+    const auto [where, what] = located_parse_error(file.string(), e.what());
+    throw InputError(where, "manifest", "expected JSON: " + what);
   }
   if (!j.is_object()) throw InputError({file.string(), 0, 0}, "manifest", "expected a JSON object");
   const JsonFields top(j, file.string(), "");
@@ -111,6 +125,8 @@ Manifest read_manifest(const std::filesystem::path& file) {
   m.host = top.get<std::string>("host", "a string");
   m.resolved_scene = top.get<std::string>("resolved_scene", "TOML text");
   m.head_file_hash = top.get<std::string>("head_file_hash", "a hash or \"builtin\"");
+  m.scene_dir = top.get<std::string>("scene_dir", "a folder", false);
+  m.input_hashes = top.get<std::map<std::string, std::string>>("input_hashes", "an object of scene key -> hash", false);
   m.shot_frames = top.get<std::vector<int>>("shot_frames", "a list of frame numbers", false);
   const auto frames = j.find("frames");
   if (frames == j.end() || !frames->is_object()) top.fail("frames", "expected an object of frame number -> record");
@@ -168,6 +184,22 @@ void update_manifest(const std::filesystem::path& shot_dir, const Manifest& head
                      const std::map<int, ManifestFrame>& frames) {
   const ShotLock lock(shot_dir);
   update_manifest_locked(shot_dir, header, frames);
+}
+
+ManifestOutput manifest_output(const Manifest& manifest) {
+  ManifestOutput out;
+  if (manifest.resolved_scene.empty()) return out;
+  try {
+    const toml::table doc = toml::parse(manifest.resolved_scene);
+    const auto o = doc["output"];
+    if (auto v = o["name"].value<std::string>()) out.name = *v;
+    if (auto v = o["tone_map"].value<std::string>()) out.tone_map = *v;
+    if (auto v = o["preview_exposure"].value<double>()) out.preview_exposure = *v;
+    if (auto v = o["claim_timeout"].value<double>()) out.claim_timeout_s = *v;
+  } catch (const toml::parse_error&) {
+    // A resolved scene this cannot parse says nothing; the callers keep their defaults.
+  }
+  return out;
 }
 
 std::string hash_file(const std::filesystem::path& file) {

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,12 @@ struct Manifest {
   std::string host;            // of the last writer
   std::string resolved_scene;  // TOML text
   std::string head_file_hash;  // FNV-1a 64 of the imported head file, or "builtin"
+  // The absolute folder the resolved scene's relative paths are read from (the scene
+  // file's folder); "" in manifests written before it was recorded.
+  std::string scene_dir;
+  // The other files the frames depend on, by scene key ("environment.map",
+  // "face.landmarks_file") -> FNV-1a 64 of their bytes; only those the scene uses.
+  std::map<std::string, std::string> input_hashes;
   // Every frame the shot is meant to have (before --chunk), merged over all writers,
   // so `facefarm status` knows what is missing even for chunks that never started.
   std::vector<int> shot_frames;
@@ -63,6 +70,15 @@ void update_manifest(const std::filesystem::path& shot_dir, const Manifest& head
 // The same for a caller that already holds the shot lock.
 void update_manifest_locked(const std::filesystem::path& shot_dir, const Manifest& header,
                             const std::map<int, ManifestFrame>& frames);
+
+// The resolved scene's [output] keys read back by `status` and `encode`: the frames'
+// file name, the preview exposure [stops], the tone curve ("filmic" | "srgb") and the
+// claim timeout [s]; each unset when the resolved scene does not say or does not parse.
+struct ManifestOutput {
+  std::optional<std::string> name, tone_map;
+  std::optional<double> preview_exposure, claim_timeout_s;
+};
+ManifestOutput manifest_output(const Manifest& manifest);
 
 // FNV-1a 64 of a file's bytes as 16 hex digits; throws std::runtime_error if unreadable.
 std::string hash_file(const std::filesystem::path& file);

@@ -61,6 +61,33 @@ void collect_exact_ties(const RTCFilterFunctionNArguments* args) {
     }
   }
 }
+
+// Shadow rays: hits on shadow-transparent triangles are rejected (traversal goes on) and
+// remembered, so next-event estimation can tell the segment crossed one; a shadow ray
+// leaving a hair strand also ignores that strand (see SkipContext).
+struct ShadowContext {
+  RTCIntersectContext context;  // first member: Embree passes its address back
+  const std::vector<std::vector<char>>* transparent = nullptr;  // [geometry][primitive]; null = none
+  unsigned skip_geometry = RTC_INVALID_GEOMETRY_ID, skip_primitive = RTC_INVALID_GEOMETRY_ID;
+  bool crossed = false;
+};
+
+void filter_shadow_hits(const RTCFilterFunctionNArguments* args) {
+  auto* shadow = reinterpret_cast<ShadowContext*>(args->context);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] == 0) continue;
+    const unsigned g = RTCHitN_geomID(args->hit, args->N, i), p = RTCHitN_primID(args->hit, args->N, i);
+    if (g == shadow->skip_geometry && p == shadow->skip_primitive) {
+      args->valid[i] = 0;
+      continue;
+    }
+    const auto* table = shadow->transparent;
+    if (table && g < table->size() && p < (*table)[g].size() && (*table)[g][p]) {
+      args->valid[i] = 0;
+      shadow->crossed = true;
+    }
+  }
+}
 }  // namespace
 
 void EmbreeScene::error_callback(void* user, RTCError code, const char* message) {
@@ -115,6 +142,8 @@ void EmbreeScene::release_meshes() {
   }
   curves_.clear();
   mesh_of_geometry_.clear();
+  transparent_geometry_.clear();
+  has_transparent_ = false;
 }
 
 std::size_t EmbreeScene::strand_count() const {
@@ -158,6 +187,8 @@ bool EmbreeScene::update(const anim::FrameGeometry& geometry, const anim::FrameG
     const auto& in = *inputs[i];
     same_topology = in.vertex_count() == meshes_[i].vertex_count && in.triangles == meshes_[i].triangles &&
                     in.parts == meshes_[i].parts && in.vertex_colours.empty() == meshes_[i].colours.empty() &&
+                    in.albedo_scale.empty() == meshes_[i].albedo_scale.empty() &&
+                    (in.albedo_scale.empty() || in.albedo_scale.size() == in.positions.size()) &&
                     in.normals.size() == in.positions.size() &&
                     (in.vertex_colours.empty() || in.vertex_colours.size() == in.positions.size()) &&
                     (meshes_[i].vertices_close != nullptr) == (close != nullptr && in.deforming);
@@ -168,6 +199,7 @@ bool EmbreeScene::update(const anim::FrameGeometry& geometry, const anim::FrameG
     same_topology = geometry.curves[i].points.size() == 4 * curves_[i].point_count &&
                     (curves_[i].points_close != nullptr) == (close != nullptr && geometry.curves[i].deforming) &&
                     (!close || close->curves[i].points.size() == geometry.curves[i].points.size());
+  eyes_ = find_eye_frames(geometry);
   if (!same_topology) {
     rebuild(geometry, close, material_of);
     return false;
@@ -181,6 +213,7 @@ bool EmbreeScene::update(const anim::FrameGeometry& geometry, const anim::FrameG
       std::memcpy(m.vertices + 4 * v, in.positions.data() + 3 * v, 3 * sizeof(float));
     m.normals = in.normals;
     m.colours = in.vertex_colours;
+    m.albedo_scale = in.albedo_scale;
     rtcUpdateGeometryBuffer(m.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
     if (m.vertices_close) {
       for (std::size_t v = 0; v < m.vertex_count; ++v)
@@ -214,7 +247,8 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     if (in.triangle_count() == 0) continue;
     if (in.positions.size() % 3 || in.normals.size() != in.positions.size() ||
         in.parts.size() != in.triangle_count() ||
-        (!in.vertex_colours.empty() && in.vertex_colours.size() != in.positions.size()))
+        (!in.vertex_colours.empty() && in.vertex_colours.size() != in.positions.size()) ||
+        (!in.albedo_scale.empty() && in.albedo_scale.size() != in.positions.size()))
       throw std::runtime_error(fmt::format("mesh \"{}\": inconsistent buffers ({} positions, {} normals, "
                                            "{} colours, {} parts for {} triangles)", in.name, in.positions.size(),
                                            in.normals.size(), in.vertex_colours.size(), in.parts.size(),
@@ -239,6 +273,7 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     m.triangles = in.triangles;
     m.normals = in.normals;
     m.colours = in.vertex_colours;
+    m.albedo_scale = in.albedo_scale;
     m.parts = in.parts;
     m.geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Padded to 16 bytes per vertex: Embree reads vertices with 16-byte loads.
@@ -263,13 +298,25 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     }
     std::memcpy(index, in.triangles.data(), in.triangles.size() * sizeof(std::uint32_t));
     m.materials.resize(in.triangle_count());
-    for (std::size_t t = 0; t < in.triangle_count(); ++t) m.materials[t] = material_of(in, in.parts[t]);
+    // Shadow-transparent triangles, by primitive (a mesh may mix them with opaque ones:
+    // the ICT head's eyes hold the corneal shell and the iris in one mesh).
+    std::vector<char> transparent_prims(in.triangle_count(), 0);
+    bool any_transparent = false;
+    for (std::size_t t = 0; t < in.triangle_count(); ++t) {
+      m.materials[t] = material_of(in, in.parts[t]);
+      const auto mi = static_cast<std::size_t>(m.materials[t]);
+      transparent_prims[t] = mi < shadow_transparent_materials_.size() && shadow_transparent_materials_[mi];
+      any_transparent = any_transparent || transparent_prims[t];
+    }
     // Deforming meshes refit their BVH on later updates instead of rebuilding it.
     rtcSetGeometryBuildQuality(m.geometry, m.deforming ? RTC_BUILD_QUALITY_REFIT : RTC_BUILD_QUALITY_HIGH);
     rtcCommitGeometry(m.geometry);
     m.id = rtcAttachGeometry(scene_, m.geometry);
     if (mesh_of_geometry_.size() <= m.id) mesh_of_geometry_.resize(m.id + 1, -1);
     mesh_of_geometry_[m.id] = static_cast<int>(meshes_.size());
+    if (transparent_geometry_.size() <= m.id) transparent_geometry_.resize(m.id + 1);
+    if (any_transparent) transparent_geometry_[m.id] = std::move(transparent_prims);
+    has_transparent_ = has_transparent_ || any_transparent;
     meshes_.push_back(std::move(m));
   }
   build_curves(geometry, close, material_of);
@@ -417,6 +464,7 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
     hit->ng = hit->ns = n;
     hit->material = c.material;
     hit->has_vertex_colour = false;
+    hit->albedo_scale = Rgbf(1.0f);
     hit->geometry = rh.hit.geomID;
     hit->primitive = rh.hit.primID;
     hit->hair = true;
@@ -455,20 +503,30 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
     auto colour = [&](std::uint32_t i) { return Vec3f{m.colours[3 * i], m.colours[3 * i + 1], m.colours[3 * i + 2]}; };
     hit->vertex_colour = colour(i0) * w + colour(i1) * u + colour(i2) * v;
   }
+  hit->albedo_scale = Rgbf(1.0f);
+  if (!m.albedo_scale.empty()) {
+    auto scale = [&](std::uint32_t i) { return Vec3f{m.albedo_scale[3 * i], m.albedo_scale[3 * i + 1], m.albedo_scale[3 * i + 2]}; };
+    hit->albedo_scale = scale(i0) * w + scale(i1) * u + scale(i2) * v;
+  }
   hit->geometry = rh.hit.geomID;
   hit->primitive = prim;
   return true;
 }
 
-bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time, unsigned skip_geometry,
-                           unsigned skip_primitive) const {
+void EmbreeScene::set_shadow_transparent_materials(std::vector<bool> by_material) {
+  shadow_transparent_materials_ = std::move(by_material);
+}
+
+bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time,
+                           bool* crossed_transparent, unsigned skip_geometry, unsigned skip_primitive) const {
   if (meshes_.empty() && curves_.empty()) return false;
-  SkipContext skip;
-  rtcInitIntersectContext(&skip.context);
-  skip.skip_geometry = skip_geometry;
-  skip.skip_primitive = skip_primitive;
-  if (skip_geometry != RTC_INVALID_GEOMETRY_ID) skip.context.filter = &skip_one_primitive;
-  RTCIntersectContext& context = skip.context;
+  ShadowContext shadow;
+  rtcInitIntersectContext(&shadow.context);
+  shadow.skip_geometry = skip_geometry;
+  shadow.skip_primitive = skip_primitive;
+  if (has_transparent_) shadow.transparent = &transparent_geometry_;
+  if (has_transparent_ || skip_geometry != RTC_INVALID_GEOMETRY_ID) shadow.context.filter = &filter_shadow_hits;
+  RTCIntersectContext& context = shadow.context;
   RTCRay r;
   r.org_x = origin.x; r.org_y = origin.y; r.org_z = origin.z;
   r.dir_x = dir.x; r.dir_y = dir.y; r.dir_z = dir.z;
@@ -479,6 +537,7 @@ bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, fl
   r.id = 0;
   r.flags = 0;
   rtcOccluded1(scene_, &context, &r);
+  if (crossed_transparent) *crossed_transparent = shadow.crossed;
   return r.tfar < 0.0f;  // Embree sets tfar = -inf on a hit
 }
 

@@ -21,9 +21,11 @@
 #include "anim/model/bones.h"
 #include "anim/model/emotions.h"
 #include "anim/model/facs.h"
+#include "anim/rig/face_pipeline.h"
 #include "anim/rig/rig.h"
 #include "anim/rig/skinning.h"
 #include "tests/rig/rig_test_util.h"
+#include "tests/support/scratch_dir.h"
 
 namespace {
 
@@ -81,10 +83,7 @@ Vec3 face_units(const Vec3& file_cm) { return Vec3{file_cm.x, -file_cm.z, file_c
 class Calibrate : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("facefarm_calibrate_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) +
-            "_" + std::to_string(::getpid()));
-    fs::remove_all(dir_);
+    dir_ = facefarm::test::fresh_scratch_dir("calibrate");
     fs::create_directories(dir_ / "shapes");
     write("head.obj", obj_text(grid_positions()));
     std::string scene = "[face]\nsource = \"obj\"\nmesh = \"head.obj\"\nunits_to_metres = 0.01\nup_axis = \"y\"\n"
@@ -351,16 +350,20 @@ TEST(CalibrateIct, EveryEmotionApexMovesItsKeyBonesInTheScansDirections) {
       {"surprise", "jaw", 2, -1},          {"fear", "brow.inner.l", 2, +1},    {"fear", "upperlid.l", 2, +1},
       {"fear", "lip.corner.l", 0, +1},     {"fear", "jaw", 2, -1},             {"anger", "brow.inner.l", 2, -1},
       {"anger", "brow.inner.l", 0, -1},    {"anger", "lip.upper", 2, -1},      {"disgust", "lip.upper", 2, +1},
-      {"disgust", "cheek2.l", 2, +1},      {"disgust", "brow.inner.l", 2, -1}, {"disgust", "lip.bottom", 2, -1}};
+      {"disgust", "cheek2.l", 2, +1},      {"disgust", "brow.inner.l", 2, -1}};
+  // (disgust no longer has AU16: its lower lip parts by the FACS-derived AU25B only.)
   for (const auto& e : facs) {
     const fa::Emotion* em = emotions.find(e.emotion);
     ASSERT_TRUE(em) << e.emotion;
     const int b = bone(e.bone);
     Vec3 apex, scan;
     for (int k = 0; k < 3; ++k) apex[k] = em->coord[b][k].u;
+    // The scans' displacement; AUs without a scan (AU23, AU25) count with the FACS-derived
+    // values calibrate copies from the base table, which the apex uses too (anger's 23E
+    // pushes the upper lip forward).
     for (const auto& r : em->action_units)
       for (const auto& u : raw.units)
-        if (u.number == r.number && u.measured) scan += u.displacement[b] * r.fraction();
+        if (u.number == r.number) scan += u.displacement[b] * r.fraction();  // unmeasured: copied from the base
     EXPECT_GT(e.sign * apex[e.coordinate], 0.004) << e.emotion << " " << e.bone << " coordinate " << e.coordinate
                                                   << " (0.25 mm in the FACS direction)";
     EXPECT_GT(facefarm::dot(apex, scan) / (facefarm::length(apex) * facefarm::length(scan)), 0.9)
@@ -403,7 +406,11 @@ TEST(CalibrateIct, SkinnedActionUnitsAgainstTheScans) {
   const fa::ShapeMapping& mapping = fa::ict_shape_mapping();
   std::string table = "AU   skinning   sites cos  sites ratio  face rel. RMS\n";
   std::vector<Vec3> out;
-  for (bool follow : {false, true})
+  // Modes: plain linear skinning; landmark-following; the whole per-frame pipeline
+  // (landmark-following + lids on the globe + AU-driven folds), what a render uses.
+  fa::FacePipeline pipeline(spec, {});
+  const char* mode_name[3] = {"plain", "follow", "pipeline"};
+  for (int mode : {0, 1, 2})
   for (const auto& e : mapping.entries) {
     if (e.from_base) continue;
     // The scanned displacement of every face vertex, metres, face frame.
@@ -415,8 +422,9 @@ TEST(CalibrateIct, SkinnedActionUnitsAgainstTheScans) {
     fa::BonePose pose;
     pose.offset = fa::ActionUnitTable::builtin().find(e.number)->displacement;
     fa::SkinningOptions opt;
-    opt.landmarks_follow_bones = follow;
-    fa::skin_mesh(head, rig, 0, pose, opt, out);
+    opt.landmarks_follow_bones = mode == 1;
+    if (mode < 2) fa::skin_mesh(head, rig, 0, pose, opt, out);
+    else out = pipeline.cage_for_pose(pose)[0].positions;
     double err2 = 0, ref2 = 0, dot_sites = 0, skinned2 = 0, scanned2 = 0;
     for (int v = 0; v < kFace; ++v) {
       if (cage[v] < 0) continue;
@@ -431,7 +439,7 @@ TEST(CalibrateIct, SkinnedActionUnitsAgainstTheScans) {
       dot_sites += dot(d, scan[v]), skinned2 += dot(d, d), scanned2 += dot(scan[v], scan[v]);
     }
     const double rel = std::sqrt(err2 / ref2);
-    table += fmt::format("AU{:<3} {:>9} {:9.3f} {:12.2f} {:14.2f}\n", e.number, follow ? "follow" : "plain", dot_sites / std::sqrt(skinned2 * scanned2),
+    table += fmt::format("AU{:<3} {:>9} {:9.3f} {:12.2f} {:14.2f}\n", e.number, mode_name[mode], dot_sites / std::sqrt(skinned2 * scanned2),
                          std::sqrt(skinned2 / scanned2), rel);
     EXPECT_LT(rel, 1.0) << "AU" << e.number;
   }

@@ -14,6 +14,7 @@
 
 #include "renderer/farm/claims.h"
 #include "renderer/farm/worker_identity.h"
+#include "tests/support/scratch_dir.h"
 
 namespace {
 
@@ -23,11 +24,7 @@ using namespace facefarm;
 class Claims : public ::testing::Test {
  protected:
   void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("facefarm_claims_" + std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" +
-            std::to_string(::getpid()));
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
+    dir_ = facefarm::test::fresh_scratch_dir("claims");
     frame_ = dir_ / "frame.0003.exr";
   }
   void TearDown() override { fs::remove_all(dir_); }
@@ -122,6 +119,26 @@ TEST_F(Claims, RemoteClaimIsTakenOverOnlyAfterTheTimeout) {
   write_claim("some-other-node", 1, now - 1000);
   ::utimensat(AT_FDCWD, claim_path(frame_).c_str(), nullptr, 0);
   EXPECT_EQ(claim_frame(frame_, 600, std::nullopt).outcome, ClaimOutcome::held);
+}
+
+// A worker killed after writing its frame but before removing the claim leaves a claim
+// beside a finished frame, which no later worker looks at (finished frames are never
+// claimed): the start of the next job removes it; a live or remote claim stays.
+TEST_F(Claims, DeadClaimOfAFinishedFrameIsRemoved) {
+  std::ofstream(frame_) << "exr";
+  write_claim(this_host(), dead_pid(), std::time(nullptr));
+  EXPECT_EQ(remove_dead_claims_of_finished_frames(dir_), 1);
+  EXPECT_FALSE(fs::exists(claim_path(frame_)));
+  write_claim(this_host(), ::getppid(), std::time(nullptr), process_start_ticks(::getppid()));
+  EXPECT_EQ(remove_dead_claims_of_finished_frames(dir_), 0);
+  EXPECT_TRUE(fs::exists(claim_path(frame_))) << "the claimer lives";
+  write_claim("some-other-node", 1, std::time(nullptr) - 100000);
+  EXPECT_EQ(remove_dead_claims_of_finished_frames(dir_), 0);
+  EXPECT_TRUE(fs::exists(claim_path(frame_))) << "another host's claim is judged by its timeout when claimed";
+  fs::remove(frame_);
+  write_claim(this_host(), dead_pid(), std::time(nullptr));
+  EXPECT_EQ(remove_dead_claims_of_finished_frames(dir_), 0);
+  EXPECT_TRUE(fs::exists(claim_path(frame_))) << "an unfinished frame's stale claim is taken over by claim_frame";
 }
 
 TEST_F(Claims, UnreadableClaimIsStale) {

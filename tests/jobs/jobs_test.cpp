@@ -4,10 +4,7 @@
 // ffmpeg, bad input, and the report opened in headless Chromium.
 #include <gtest/gtest.h>
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <OpenImageIO/imageio.h>
@@ -20,9 +17,9 @@
 #include <sstream>
 #include <thread>
 
+#include "renderer/farm/manifest.h"
 #include "renderer/farm/subprocess.h"
-
-extern char** environ;
+#include "tests/support/facefarm_process.h"
 
 namespace {
 
@@ -30,12 +27,7 @@ namespace fs = std::filesystem;
 
 const std::vector<std::string> kSix = {"joy", "sadness", "surprise", "fear", "anger", "disgust"};
 
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
+using facefarm::test::slurp;
 
 fs::path scratch(const std::string& name) {
   return fs::temp_directory_path() / ("facefarm_jobs_" + name + "_" + std::to_string(::getpid()));
@@ -58,24 +50,11 @@ struct Result {
 };
 
 pid_t spawn_facefarm(std::vector<std::string> args, const fs::path& dir) {
-  args.insert(args.begin(), FACEFARM_BINARY);
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t fa;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawn_file_actions_addopen(&fa, 1, (dir / "stdout").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&fa, 2, (dir / "stderr").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = -1;
-  EXPECT_EQ(posix_spawn(&pid, FACEFARM_BINARY, &fa, nullptr, argv.data(), environ), 0);
-  posix_spawn_file_actions_destroy(&fa);
-  return pid;
+  return facefarm::test::spawn_facefarm(std::move(args), dir / "stdout", dir / "stderr");
 }
 
 Result wait_facefarm(pid_t pid, const fs::path& dir) {
-  int status = 0;
-  waitpid(pid, &status, 0);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status), slurp(dir / "stdout"), slurp(dir / "stderr")};
+  return {facefarm::test::wait_exit(pid), slurp(dir / "stdout"), slurp(dir / "stderr")};
 }
 
 Result facefarm(std::vector<std::string> args, const fs::path& dir) { return wait_facefarm(spawn_facefarm(args, dir), dir); }
@@ -116,6 +95,40 @@ std::pair<int, int> image_size(const fs::path& file) {
   return {in->spec().width, in->spec().height};
 }
 
+// Rows and columns of image cells in a contact sheet: pixels other than the sheet's grey
+// background (38) that lie in a vertical run of at least `min_run` of them (rendered
+// cells; label text is far shorter), grouped into contiguous x and y bands.
+std::pair<int, int> sheet_cell_grid(const fs::path& file, int min_run) {
+  auto in = OIIO::ImageInput::open(file.string());
+  if (!in) return {0, 0};
+  const int w = in->spec().width, h = in->spec().height, nc = in->spec().nchannels;
+  std::vector<std::uint8_t> px(static_cast<std::size_t>(w) * h * nc);
+  in->read_image(0, 0, 0, nc, OIIO::TypeDesc::UINT8, px.data());
+  auto ink = [&](int x, int y) {
+    for (int c = 0; c < 3; ++c)
+      if (px[(static_cast<std::size_t>(y) * w + x) * nc + c] != 38) return true;
+    return false;
+  };
+  std::vector<char> col_used(w, 0), row_used(h, 0);
+  for (int x = 0; x < w; ++x) {
+    for (int y = 0; y < h;) {
+      int end = y;
+      while (end < h && ink(x, end)) ++end;
+      if (end - y >= min_run) {
+        col_used[x] = 1;
+        for (int k = y; k < end; ++k) row_used[k] = 1;
+      }
+      y = end + 1;
+    }
+  }
+  auto bands = [](const std::vector<char>& used) {
+    int n = 0;
+    for (std::size_t i = 0; i < used.size(); ++i) n += used[i] && (i == 0 || !used[i - 1]);
+    return n;
+  };
+  return {bands(col_used), bands(row_used)};
+}
+
 std::string exr_attribute(const fs::path& exr, const std::string& key) {
   auto in = OIIO::ImageInput::open(exr.string());
   return in ? in->spec().get_string_attribute(key) : "";
@@ -144,6 +157,15 @@ void check_SixShotFoldersWithFramesOfTheirEmotion() {
     EXPECT_EQ(exr_attribute(shot / "frame.0004.exr", "facefarm:to_state"), e);
     EXPECT_TRUE(fs::exists(shot / "trajectory.png")) << shot;
     EXPECT_TRUE(fs::exists(shot / "trajectory.csv")) << shot;
+    // Its manifest: every frame done, and the resolved scene is this emotion's.
+    const facefarm::Manifest m = facefarm::read_manifest(facefarm::manifest_path(shot));
+    EXPECT_EQ(m.frames.size(), 5u) << shot;
+    for (const auto& [f, record] : m.frames) EXPECT_EQ(record.status, "done") << shot << " frame " << f;
+    EXPECT_EQ(m.shot_frames, (std::vector<int>{0, 1, 2, 3, 4})) << shot;
+    EXPECT_EQ(m.spp, 2);
+    EXPECT_EQ(m.width, 32);
+    EXPECT_EQ(m.height, 40);
+    EXPECT_NE(m.resolved_scene.find("to = '" + e + "'"), std::string::npos) << m.resolved_scene;
   }
   EXPECT_EQ(exr_count(job()), 0) << "no frames outside the shot folders";
 }
@@ -377,6 +399,8 @@ TEST(Jobs, TwoByTwoSweep) {
   const auto [w, h] = image_size(job / "contact_sheet.png");
   EXPECT_GT(w, 2 * 32);
   EXPECT_GT(h, 2 * 40);
+  // Exactly two columns and two rows of 32x40 cells (alpha by emotion).
+  EXPECT_EQ(sheet_cell_grid(job / "contact_sheet.png", 30), std::make_pair(2, 2));
   EXPECT_EQ(probe(job / "grid.mp4").frames, 2);
   EXPECT_GT(image_size(job / "trajectories_overlay.png").first, 0);
   const std::string html = slurp(job / "index.html");
@@ -419,6 +443,41 @@ TEST(Jobs, KilledBatchResumesWithTheMissingFramesOnly) {
   EXPECT_EQ(exr_count(job / "joy"), 5);
   EXPECT_EQ(exr_count(job / "fear"), 5);
   for (const auto& [file, time] : before) EXPECT_EQ(fs::last_write_time(file), time) << file;
+  fs::remove_all(dir);
+}
+
+// One rendered shot finished on its own (what the Slurm finishing job of `submit render`
+// runs): its MP4 and its index.html beside the frames, the report linking the video and
+// counting the frames; without frames it renders nothing (the report says 0 / 5).
+TEST(Jobs, RenderFinishOnlyWritesTheShotsVideoAndReport) {
+  const fs::path dir = scratch("render_finish");
+  fs::remove_all(dir);
+  const fs::path scene = write_tiny_scene(dir);
+  const std::vector<std::string> render = {"render", scene.string(), "--out", (dir / "out").string(), "--threads", "2"};
+  std::vector<std::string> finish = render;
+  finish.push_back("--finish-only");
+  const fs::path shot = dir / "out" / "job";
+
+  Result r = facefarm(finish, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(exr_count(shot), 0) << "--finish-only renders nothing";
+  EXPECT_NE(slurp(shot / "index.html").find(">0 / 5</td>"), std::string::npos);
+
+  ASSERT_EQ(facefarm(render, dir).code, 0);
+  r = facefarm(finish, dir);
+  ASSERT_EQ(r.code, 0) << r.err;
+  const Probe p = probe(shot / "job.mp4");
+  EXPECT_EQ(p.codec, "h264");
+  EXPECT_EQ(p.frames, 5);
+  EXPECT_EQ(p.width, 32);
+  EXPECT_EQ(p.height, 40);
+  const std::string html = slurp(shot / "index.html");
+  EXPECT_NE(html.find("<video class=\"\" src=\"job.mp4\""), std::string::npos) << html;
+  EXPECT_NE(html.find("<img class=\"\" src=\"trajectory.png\""), std::string::npos) << html;
+  EXPECT_NE(html.find("<td class=\"ok\">5 / 5</td>"), std::string::npos) << html;
+  EXPECT_NE(html.find("<td>manifest.json</td>"), std::string::npos) << html;
+  EXPECT_FALSE(fs::exists(shot / "contact_sheet.png")) << "one shot: no contact sheet";
+  EXPECT_FALSE(fs::exists(shot / "grid.mp4")) << "one shot: no grid video";
   fs::remove_all(dir);
 }
 
