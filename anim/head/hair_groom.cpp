@@ -211,16 +211,18 @@ void grow_lashes(const FrameMesh& skin, const std::vector<Vec3>& margin, const V
     const double length_m = max_len * (0.5 + 0.5 * std::pow(peak, 0.7)) * jitter.in(0.85, 1.1);
     // Out of the lid forward, then curling up (upper) or down (lower), fanning out.
     const Vec3 splay = lateral * ((u - 0.45) * 0.7 + jitter.in(-0.08, 0.08));
-    // Upper lashes leave the margin forward and a little down, over the eye, then curl up.
-    const Vec3 d0 = normalize(radial * 0.25 + kForward * 1.0 + kUp * (upper ? -0.35 : -0.35) + splay * 0.5);
-    const Vec3 d1 = normalize(kForward * (upper ? 0.45 : 0.6) + kUp * (upper ? 1.0 : -0.55) + splay);
+    // Upper lashes leave the margin forward, level, then curl up until their tips point
+    // nearly straight up (seen from the front they rise ~half their length over the
+    // lid); lower lashes leave forward-down and droop.
+    const Vec3 d0 = normalize(radial * 0.2 + kForward * 1.0 + kUp * (upper ? -0.05 : -0.35) + splay * 0.5);
+    const Vec3 d1 = normalize(kForward * (upper ? 0.2 : 0.6) + kUp * (upper ? 1.0 : -0.55) + splay);
     Vec3 offsets[3];
     const double l3 = length_m / 3;
     offsets[0] = d0 * l3;
     offsets[1] = offsets[0] + normalize(d0 + d1) * l3;
     offsets[2] = offsets[1] + d1 * l3;
     out->push_back(make_strand(skin, locator, target, d0, offsets, 0.5e-3 * spec.lash_thickness_mm *
-                               jitter.in(0.85, 1.15), 0.15, SurfacePart::Eyelash));
+                               jitter.in(0.85, 1.15), 0.3, SurfacePart::Eyelash));
   }
 }
 

@@ -3,6 +3,7 @@
 // the geometry with its curves removed gives the very same pixels as hair off).
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <cstring>
 
 #include "anim/rig/face_pipeline.h"
@@ -49,6 +50,47 @@ TEST(HairRender, BitIdenticalForOneAndTwoThreadsAndStrandsShow) {
   FrameRenderer r_off(off);
   r_off.set_geometry(g_off);
   EXPECT_TRUE(same(without, r_off.render(0)));
+}
+
+// A frontal close-up of the left eye, brows off: lashes on or off. 0.6 mm per pixel
+// at the lid; row 18 is at the camera's height, z = 6 mm, just above the upper margin.
+Image eye_closeup(bool lashes) {
+  const SceneSpec s = parse_scene("", "lashes.toml", ".",
+                                  {"render.resolution=[48,36]", "render.spp=8", "face.subdivision_level=1",
+                                   "camera.position=[0.032,-0.16,0.006]", "camera.look_at=[0.032,0,0.006]",
+                                   "camera.focal_length=200", "hair.enabled=true", "hair.brows=false",
+                                   std::string("hair.lashes=") + (lashes ? "true" : "false")});
+  anim::FacePipeline face(s.face, s.animation);
+  FrameRenderer r(s);
+  r.set_geometry(face.geometry_at(0));
+  return r.render(0);
+}
+
+// Mean luminance of rows [y0, y1) of the beauty channels.
+double band_luminance(const Image& im, int y0, int y1) {
+  const std::size_t nc = im.channel_count();
+  double sum = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      const float* p = &im.data[(static_cast<std::size_t>(y) * im.width + x) * nc];
+      sum += 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+    }
+  return sum / ((y1 - y0) * im.width);
+}
+
+// Black upper lashes over the lid read as a dark fringe from the front: the band from
+// the margin up to 4 mm above it loses at least 15 % of its light, and the lashes reach
+// well above the margin (the band 2-4 mm above it loses at least 10 %, not only the
+// roots). Before the lashes curled up and tapered less: 9.7 % and 6.5 %.
+TEST(HairRender, UpperLashesDarkenTheLidSeenFromTheFront) {
+  const Image with = eye_closeup(true), without = eye_closeup(false);
+  // Row 18 − k is 0.6·k mm above z = 6 mm: rows 11..17 = margin..+4 mm, 11..14 = +2..+4 mm.
+  const double near_on = band_luminance(with, 11, 18), near_off = band_luminance(without, 11, 18);
+  const double far_on = band_luminance(with, 11, 15), far_off = band_luminance(without, 11, 15);
+  std::printf("margin..+4 mm: %.4f -> %.4f (%.1f %%); +2..+4 mm: %.4f -> %.4f (%.1f %%)\n", near_off, near_on,
+              100 * (1 - near_on / near_off), far_off, far_on, 100 * (1 - far_on / far_off));
+  EXPECT_LT(near_on, 0.85 * near_off);
+  EXPECT_LT(far_on, 0.9 * far_off);
 }
 
 }  // namespace
