@@ -8,6 +8,7 @@
 
 #include "anim/rig/face_pipeline.h"
 #include "renderer/scene/scene_parser.h"
+#include "renderer/trace/embree_scene.h"
 #include "renderer/trace/frame_renderer.h"
 
 namespace facefarm {
@@ -91,6 +92,52 @@ TEST(HairRender, UpperLashesDarkenTheLidSeenFromTheFront) {
               100 * (1 - near_on / near_off), far_off, far_on, 100 * (1 - far_on / far_off));
   EXPECT_LT(near_on, 0.85 * near_off);
   EXPECT_LT(far_on, 0.9 * far_off);
+}
+
+// Motion blur with hair: shutter 0 ignores the close geometry (strands and skin) bit for
+// bit, even when the brows move between open and close.
+TEST(HairRender, ShutterZeroWithHairIsBitIdenticalToNoBlur) {
+  const SceneSpec s = parse_scene("", "hair.toml", ".",
+                                  {"render.resolution=[36,24]", "render.spp=4", "face.subdivision_level=1",
+                                   "camera.position=[0.036,-0.17,0.018]", "camera.look_at=[0.033,0,0.018]",
+                                   "hair.enabled=true", "animation.timeline=[{to = \"surprise\", duration = 1.0}]"});
+  ASSERT_EQ(s.render.shutter, 0.0);
+  anim::FacePipeline face(s.face, s.animation);
+  const anim::FrameGeometry open = face.geometry_at(0.5), close = face.geometry_at(0.9);
+  ASSERT_EQ(open.curves.size(), 2u);
+  ASSERT_NE(open.curves[0].points, close.curves[0].points);  // the brows do move
+  FrameRenderer still(s), blurred(s);
+  still.set_geometry(open);
+  blurred.set_motion_geometry(open, close);
+  EXPECT_TRUE(same(still.render(0), blurred.render(0)));
+}
+
+// With a shutter the strands are two Embree time steps: a ray finds a moving strand
+// where it is at the ray's time (linear between open and close), and not where it was.
+TEST(HairRender, MovingStrandIsHitWhereItIsAtTheRayTime) {
+  auto strand_at = [](float x) {
+    anim::FrameGeometry g;
+    anim::CurveSet c;
+    c.name = "eyelashes";
+    c.part = anim::SurfacePart::Eyelash;
+    for (int k = 0; k < 4; ++k) c.points.insert(c.points.end(), {x, 0.0f, -0.01f + 0.02f * k / 3.0f, 0.5e-3f});
+    g.curves.push_back(c);
+    return g;
+  };
+  EmbreeScene scene;
+  const auto material = [](const anim::FrameMesh&, anim::SurfacePart) { return 0; };
+  scene.set_motion_geometry(strand_at(-0.01f), strand_at(0.01f), material);
+  SurfaceHit hit;
+  for (float time : {0.0f, 0.25f, 0.5f, 1.0f}) {
+    const float x = -0.01f + 0.02f * time;
+    EXPECT_TRUE(scene.intersect(Ray{{x, -1, 0}, {0, 1, 0}, INFINITY, time}, &hit)) << time;
+    EXPECT_TRUE(hit.hair);
+    EXPECT_NEAR(hit.t, 1.0f - 0.5e-3f, 2e-5f) << time;
+    EXPECT_NEAR(hit.tangent.z, 1.0f, 1e-4f);
+    // 2 mm beside it (four radii) there is nothing at that time.
+    EXPECT_FALSE(scene.intersect(Ray{{x + 0.002f, -1, 0}, {0, 1, 0}, INFINITY, time}, &hit)) << time;
+    EXPECT_EQ(scene.occluded({x, -1, 0}, {0, 1, 0}, 2.0f, time), true) << time;
+  }
 }
 
 }  // namespace
