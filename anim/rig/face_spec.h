@@ -8,6 +8,7 @@
 
 #include "anim/core/input_error.h"
 #include "anim/core/vec3.h"
+#include "anim/head/hair_groom.h"
 
 namespace facefarm::anim {
 
@@ -57,6 +58,7 @@ struct FaceSpec {
   bool cache = true;                // keep rig weights and subdivision tables on disk (rig_cache)
   double skin_variation = 1.0;      // regional skin colour variation (skin_colour.h), [0, 2]
   double beard_shadow = 0.0;        // beard shadow darkness, [0, 1]
+  GroomSpec hair;                   // the scene's [hair] section: brows and lashes
   SourceLocation where;
 };
 

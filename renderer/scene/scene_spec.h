@@ -65,6 +65,8 @@ struct MaterialSpec {
   bool shadow_transparent = false; // shadow rays pass through (the cornea)
   double bump = 0.0;               // pore relief: normal slope amplitude, 0 = off, [0, 2]
   double bump_scale_mm = 0.35;     // pore feature size, mm, (0, 10]
+  // hair: melanin concentrations (per fibre radius), azimuthal roughness, scale tilt
+  double eumelanin = 1.3, pheomelanin = 0.0, azimuthal_roughness = 0.3, tilt_deg = 2.0;
 };
 
 struct RenderSpec {

@@ -28,6 +28,10 @@ struct SurfaceHit {
   Rgbf vertex_colour;   // interpolated FrameMesh::vertex_colours
   Rgbf albedo_scale{1.0f};  // interpolated FrameMesh::albedo_scale (1 without one)
   unsigned geometry = 0, primitive = 0;
+  // A hair strand (round Bézier curve): ng = ns = the tube's surface normal at the hit,
+  // tangent = unit direction along the strand (root to tip).
+  bool hair = false;
+  Vec3f tangent;
 };
 
 class EmbreeScene {
@@ -55,10 +59,12 @@ class EmbreeScene {
   // Closest hit on Embree geometry `geometry` only (the others are passed through);
   // the subsurface walk's boundary; hits before tnear are skipped. Thread-safe.
   bool intersect_geometry(const Ray& ray, unsigned geometry, SurfaceHit* hit, float tnear = 0) const;
-  // Any hit in (0, tmax) on a geometry that is not shadow-transparent; thread-safe.
+  // Any hit in (0, tmax) that is not on a shadow-transparent triangle nor on primitive
+  // (skip_geometry, skip_primitive) (the strand a ray leaves from); thread-safe.
   // *crossed_transparent (if given) tells whether the segment passed through one.
   bool occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time = 0,
-                bool* crossed_transparent = nullptr) const;
+                bool* crossed_transparent = nullptr, unsigned skip_geometry = 0xffffffffu,
+                unsigned skip_primitive = 0xffffffffu) const;
   // Materials (by index) that shadow rays pass through (the cornea: a deliberate rule so
   // that irises are lit by next-event estimation instead of by caustic paths). Applies
   // from the next geometry rebuild; per triangle (by its material).
@@ -70,6 +76,7 @@ class EmbreeScene {
   Vec3f bounds_max() const { return bounds_max_; }
   bool empty() const { return meshes_.empty(); }
   std::size_t triangle_count() const;
+  std::size_t strand_count() const;
   RTCScene handle() const { return scene_; }
   // Centre of the triangles of a part over all meshes (e.g. the pupils, for autofocus);
   // false if no triangle has that part.
@@ -89,10 +96,24 @@ class EmbreeScene {
     std::size_t vertex_count = 0;
     std::vector<anim::SurfacePart> parts;
   };
+  // Hair strands: one round cubic Bézier geometry per CurveSet (x y z r per point).
+  struct Curves {
+    RTCGeometry geometry = nullptr;
+    unsigned id = 0;
+    int material = 0;
+    bool deforming = true;
+    std::size_t point_count = 0;
+    float* points = nullptr;        // Embree-owned, time step 0
+    float* points_close = nullptr;  // time step 1 when moving
+  };
+  // Where strand `primitive` of `c` runs at `time` and the hit's curve parameter u.
+  Vec3f curve_tangent(const Curves& c, unsigned primitive, float u, float time) const;
   bool update(const anim::FrameGeometry& geometry, const anim::FrameGeometry* close,
               const MaterialLookup& material_of);
   void rebuild(const anim::FrameGeometry& geometry, const anim::FrameGeometry* close,
                const MaterialLookup& material_of);
+  void build_curves(const anim::FrameGeometry& geometry, const anim::FrameGeometry* close,
+                    const MaterialLookup& material_of);
   void release_meshes();
   void check_errors(const char* what);
   void update_bounds();
@@ -102,7 +123,8 @@ class EmbreeScene {
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;
   std::vector<Mesh> meshes_;
-  std::vector<int> mesh_of_geometry_;  // Embree geometry id -> index in meshes_
+  std::vector<Curves> curves_;
+  std::vector<int> mesh_of_geometry_;  // Embree geometry id -> index in meshes_, or -2 - curve index
   std::vector<bool> shadow_transparent_materials_;
   std::vector<std::vector<char>> transparent_geometry_;  // [geometry id][primitive]: 1 = shadow-transparent
   bool has_transparent_ = false;

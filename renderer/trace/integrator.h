@@ -12,6 +12,7 @@
 #include "renderer/trace/embree_scene.h"
 #include "renderer/trace/environment.h"
 #include "renderer/trace/eye_pattern.h"
+#include "renderer/trace/hair_bsdf.h"
 #include "renderer/trace/lights.h"
 #include "renderer/trace/sampler.h"
 
@@ -25,6 +26,8 @@ struct Material {
   // hit mesh (skin.h) with these mean free paths (metres, per channel).
   bool subsurface = false;
   Rgbf mean_free_path_m{1.2e-3f, 0.5e-3f, 0.25e-3f};
+  // Hair (hits on strands): the fibre BSDF's parameters; `bsdf` is unused there.
+  HairParameters hair;
   // Procedural detail made by code (eye_pattern.h): the albedo times an iris or sclera
   // pattern in the nearest eye's frame.
   EyePattern pattern = EyePattern::None;

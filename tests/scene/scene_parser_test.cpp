@@ -185,7 +185,7 @@ INSTANTIATE_TEST_SUITE_P(
         Malformed{"part_unknown_material", "[parts]\nskin = \"velvet\"\n",
                   "s.toml:2:8: parts.skin: no material named \"velvet\" in [materials]"},
         Malformed{"unknown_part", "[parts]\nhair = \"skin\"\n",
-                  "s.toml:2:8: parts.hair: unknown surface part; expected skin, lips, sclera, iris, pupil, cornea, mouth, teeth, other or garment"},
+                  "s.toml:2:8: parts.hair: unknown surface part; expected skin, lips, sclera, iris, pupil, cornea, mouth, teeth, other, garment, eyebrow or eyelash"},
         Malformed{"face_mesh_missing", "[face]\nsource = \"obj\"\nmesh = \"nope.obj\"\n",
                   "s.toml:3:8: face.mesh: expected an existing file, \"" FACEFARM_TEST_DATA "/nope.obj\" not found"},
         Malformed{"face_mesh_required", "[face]\nsource = \"obj\"\n",
@@ -237,6 +237,32 @@ TEST(SceneParser, SetErrorsNameTheOverride) {
   EXPECT_EQ(error_of("", {"animation.timeline[3].alpha=1"}),
             "--set: animation.timeline[3].alpha: no such array element (indices start at 0 and must exist in the scene)");
   EXPECT_EQ(error_of("[render]\nspp = 4\n", {"render.spp.x=1"}), "--set: render.spp.x: \"spp\" is not a table");
+}
+
+}  // namespace
+}  // namespace facefarm
+
+namespace facefarm {
+namespace {
+
+// [hair] and the hair material keys: parsed with units, bad values are located errors.
+TEST(SceneParser, HairKeysParseAndBadValuesAreLocated) {
+  const facefarm::SceneSpec s = facefarm::parse_scene("[hair]\nenabled = true\nbrow_density = 90\nlash_length = 11\n"
+                                  "[materials.eyelash]\neumelanin = 5.0\n",
+                                  "h.toml", ".");
+  EXPECT_TRUE(s.face.hair.enabled);
+  EXPECT_DOUBLE_EQ(s.face.hair.brow_density_per_cm2, 90);
+  EXPECT_DOUBLE_EQ(s.face.hair.lash_length_mm, 11);
+  EXPECT_EQ(s.materials.at("eyelash").type, "hair");
+  EXPECT_DOUBLE_EQ(s.materials.at("eyelash").eumelanin, 5.0);
+  EXPECT_FALSE(facefarm::parse_scene("", "e.toml", ".").face.hair.enabled);
+  const std::string density = error_of("[hair]\nbrow_density = -3\n");
+  EXPECT_NE(density.find("s.toml:2:"), std::string::npos) << density;
+  EXPECT_NE(density.find("hair.brow_density"), std::string::npos) << density;
+  const std::string unknown = error_of("[hair]\nbrow_colour = 1\n");
+  EXPECT_NE(unknown.find("hair.brow_colour"), std::string::npos) << unknown;
+  const std::string melanin = error_of("[materials.eyebrow]\neumelanin = 99\n");
+  EXPECT_NE(melanin.find("materials.eyebrow.eumelanin"), std::string::npos) << melanin;
 }
 
 }  // namespace
