@@ -23,7 +23,11 @@ option(FACEFARM_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang; im
 # find_library / pkg-config for those two.
 find_package(PkgConfig REQUIRED)
 find_package(embree 3 REQUIRED)
+# OpenImageIO only in the tests (reading what facefarm writes): linked into the render
+# process it loads ~250 shared libraries at start, ~0.5 s CPU per farm task.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+find_package(PNG REQUIRED)
+find_package(Freetype REQUIRED)
 find_package(OpenEXR REQUIRED)
 find_package(TBB REQUIRED)
 find_package(tomlplusplus REQUIRED)

@@ -6,7 +6,7 @@ file(GLOB_RECURSE FACEFARM_RENDER_SOURCES CONFIGURE_DEPENDS
   ${CMAKE_CURRENT_SOURCE_DIR}/farm/*.cpp)
 add_library(facefarm_render STATIC ${FACEFARM_RENDER_SOURCES})
 target_include_directories(facefarm_render PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(facefarm_render PUBLIC facefarm_anim embree PkgConfig::OIIO
+target_link_libraries(facefarm_render PUBLIC facefarm_anim embree PNG::PNG Freetype::Freetype
   OpenEXR::OpenEXR TBB::tbb tomlplusplus::tomlplusplus fmt::fmt nlohmann_json::nlohmann_json)
 target_compile_definitions(facefarm_render PUBLIC FACEFARM_VERSION="${PROJECT_VERSION}"
   FACEFARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -12,7 +12,7 @@ foreach(dir ${area_dirs})
     continue()
   endif()
   add_executable(test_${area} ${sources})
-  target_link_libraries(test_${area} PRIVATE facefarm_render GTest::gtest GTest::gtest_main)
+  target_link_libraries(test_${area} PRIVATE facefarm_render PkgConfig::OIIO GTest::gtest GTest::gtest_main)
   target_compile_definitions(test_${area} PRIVATE
     FACEFARM_BINARY="$<TARGET_FILE:facefarm>"
     FACEFARM_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}/data"

@@ -5,11 +5,13 @@
 #include <sstream>
 #include <stdexcept>
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
-#include <OpenImageIO/imageio.h>
+#include <ft2build.h>
+#include FT_FREETYPE_H
 
-#include "renderer/io/exr_writer.h"
+#include <cmath>
+#include <memory>
+
+#include "renderer/io/png_writer.h"
 
 namespace facefarm {
 
@@ -33,11 +35,83 @@ std::vector<std::string> lines_of(const std::string& text) {
   return lines;
 }
 
+// UTF-8 to code points (a malformed byte stands for itself).
+std::vector<char32_t> code_points(const std::string& s) {
+  std::vector<char32_t> out;
+  for (std::size_t i = 0; i < s.size();) {
+    const unsigned char c = static_cast<unsigned char>(s[i]);
+    const int n = c < 0x80 ? 0 : (c >> 5) == 6 ? 1 : (c >> 4) == 14 ? 2 : (c >> 3) == 30 ? 3 : -1;
+    if (n < 0 || i + n >= s.size() + (n == 0)) {
+      out.push_back(c);
+      ++i;
+      continue;
+    }
+    char32_t cp = n == 0 ? c : c & (0x3f >> n);
+    bool ok = true;
+    for (int k = 1; k <= n; ++k) {
+      const unsigned char d = static_cast<unsigned char>(s[i + k]);
+      ok = ok && (d >> 6) == 2;
+      cp = (cp << 6) | (d & 0x3f);
+    }
+    out.push_back(ok ? cp : c);
+    i += ok ? n + 1 : 1;
+  }
+  return out;
+}
+
+// Labels set with FreeType at a pixel size: glyphs rendered anti-aliased (8-bit
+// coverage), laid out by their advances on a common baseline.
+class LabelFont {
+ public:
+  LabelFont(const std::string& font, int px) {
+    if (FT_Init_FreeType(&library_)) throw std::runtime_error("FreeType cannot start");
+    if (FT_New_Face(library_, font.c_str(), 0, &face_) || FT_Set_Pixel_Sizes(face_, 0, static_cast<FT_UInt>(px))) {
+      FT_Done_FreeType(library_);
+      throw std::runtime_error("cannot load the label font " + font);
+    }
+  }
+  ~LabelFont() {
+    FT_Done_Face(face_);
+    FT_Done_FreeType(library_);
+  }
+  LabelFont(const LabelFont&) = delete;
+  LabelFont& operator=(const LabelFont&) = delete;
+
+  // Calls glyph(pen x, slot) for each rendered glyph of `text`, pen starting at 0.
+  template <class F>
+  void layout(const std::string& text, F&& glyph) {
+    int pen = 0;
+    for (char32_t cp : code_points(text)) {
+      if (FT_Load_Char(face_, cp, FT_LOAD_RENDER)) continue;
+      glyph(pen, face_->glyph);
+      pen += static_cast<int>(face_->glyph->advance.x >> 6);
+    }
+  }
+  // Horizontal extent [begin, end) of the inked pixels relative to the pen origin.
+  std::pair<int, int> extent(const std::string& text) {
+    int lo = 0, hi = 0;
+    bool any = false;
+    layout(text, [&](int pen, FT_GlyphSlot g) {
+      if (g->bitmap.width == 0) return;
+      const int a = pen + g->bitmap_left, b = a + static_cast<int>(g->bitmap.width);
+      lo = any ? std::min(lo, a) : a;
+      hi = any ? std::max(hi, b) : b;
+      any = true;
+    });
+    return {lo, hi};
+  }
+
+ private:
+  FT_Library library_ = nullptr;
+  FT_Face face_ = nullptr;
+};
+
 int text_width(const std::string& text, int font_px, const std::string& font) {
+  LabelFont f(font, font_px);
   int w = 0;
   for (const auto& line : lines_of(text)) {
-    const OIIO::ROI r = OIIO::ImageBufAlgo::text_size(line, font_px, font);
-    if (r.defined()) w = std::max(w, r.width());
+    const auto [lo, hi] = f.extent(line);
+    w = std::max(w, hi - lo);
   }
   return w;
 }
@@ -96,18 +170,36 @@ DisplayFrame compose_sheet(const std::vector<SheetCell>& cells, const SheetLayou
                     &out.rgb[(static_cast<std::size_t>(y0 + y) * width + x0) * 3]);
     }
   }
-  // Text on the same pixels, through an ImageBuf that wraps them.
-  OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-  OIIO::ImageBuf buf(spec, out.rgb.data());
+  // Text over the same pixels: colour blended by the glyph's coverage.
+  LabelFont label_font(font, g.font_px);
   const float white[3] = {1, 1, 1}, grey[3] = {0.75f, 0.75f, 0.75f};
-  auto text = [&](int x, int y, const std::string& s, const float* colour, OIIO::ImageBufAlgo::TextAlignX ax) {
+  enum class AX { Left, Center };
+  auto text = [&](int x, int y, const std::string& s, const float* colour, AX ax) {
     if (s.empty()) return;
-    // Baseline alignment one font size below y: labels line up whatever their letters.
-    if (!OIIO::ImageBufAlgo::render_text(buf, x, y + g.font_px, s, g.font_px, font, {colour, 3}, ax,
-                                         OIIO::ImageBufAlgo::TextAlignY::Baseline))
-      throw std::runtime_error("cannot render label text with " + font + ": " + buf.geterror());
+    // Baseline one font size below y: labels line up whatever their letters.
+    const int baseline = y + g.font_px;
+    if (ax == AX::Center) {
+      const auto [lo, hi] = label_font.extent(s);
+      x -= lo + (hi - lo) / 2;
+    }
+    label_font.layout(s, [&](int pen, FT_GlyphSlot glyph) {
+      const FT_Bitmap& bm = glyph->bitmap;
+      const int gx = x + pen + glyph->bitmap_left, gy = baseline - glyph->bitmap_top;
+      for (int r = 0; r < static_cast<int>(bm.rows); ++r) {
+        const int py = gy + r;
+        if (py < 0 || py >= height) continue;
+        for (int c = 0; c < static_cast<int>(bm.width); ++c) {
+          const int px = gx + c;
+          if (px < 0 || px >= width) continue;
+          const float a = bm.buffer[r * bm.pitch + c] / 255.0f;
+          if (a <= 0) continue;
+          std::uint8_t* dst = &out.rgb[(static_cast<std::size_t>(py) * width + px) * 3];
+          for (int k = 0; k < 3; ++k)
+            dst[k] = static_cast<std::uint8_t>(std::lround(std::clamp(dst[k] / 255.0f * (1 - a) + colour[k] * a, 0.0f, 1.0f) * 255.0f));
+        }
+      }
+    });
   };
-  using AX = OIIO::ImageBufAlgo::TextAlignX;
   text(width / 2, pad / 2, layout.title, white, AX::Center);
   for (int c = 0; c < layout.cols && c < static_cast<int>(layout.col_headers.size()); ++c)
     text(row_header_w + pad + c * cell_total_w + g.cell_w / 2, title_h + pad / 2, layout.col_headers[c], grey, AX::Center);
@@ -128,16 +220,7 @@ DisplayFrame compose_sheet(const std::vector<SheetCell>& cells, const SheetLayou
 }
 
 void write_display_png(const fs::path& path, const DisplayFrame& image) {
-  const fs::path tmp = temporary_path_for(path);
-  auto out = OIIO::ImageOutput::create("png");
-  OIIO::ImageSpec spec(image.width, image.height, 3, OIIO::TypeDesc::UINT8);
-  if (!out || !out->open(tmp.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, image.rgb.data()) ||
-      !out->close()) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw std::runtime_error("cannot write " + path.string() + ": " + (out ? out->geterror() : OIIO::geterror()));
-  }
-  fs::rename(tmp, path);
+  write_png_rgb8_atomic(path, image.width, image.height, image.rgb.data());
 }
 
 }  // namespace facefarm

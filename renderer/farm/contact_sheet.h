@@ -1,6 +1,6 @@
 #pragma once
 // Labelled grids of frames: the contact sheet of a batch or sweep (PNG) and each frame
-// of its grid video. Text is set with OpenImageIO's FreeType text rendering in DejaVu
+// of its grid video. Text is set with FreeType in DejaVu
 // Sans (Debian's fonts-dejavu-core), never with hand-drawn glyphs.
 #include <filesystem>
 #include <string>

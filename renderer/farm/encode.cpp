@@ -8,13 +8,13 @@
 #include <regex>
 #include <stdexcept>
 
-#include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
 #include "anim/core/input_error.h"
 #include "renderer/farm/interrupt.h"
 #include "renderer/farm/manifest.h"
 #include "renderer/farm/subprocess.h"
+#include "renderer/io/exr_reader.h"
 #include "renderer/io/exr_writer.h"
 #include "renderer/io/preview.h"
 
@@ -24,42 +24,20 @@ namespace fs = std::filesystem;
 
 DisplayFrame display_frame(const Image& linear, const ToneMapping& tone) {
   const Image display = tone_map_to_display(linear, tone);
-  DisplayFrame f{display.width, display.height, {}};
-  f.rgb.resize(static_cast<std::size_t>(f.width) * f.height * 3);
-  for (int y = 0; y < f.height; ++y)
-    for (int x = 0; x < f.width; ++x)
-      for (int c = 0; c < 3; ++c)
-        f.rgb[(static_cast<std::size_t>(y) * f.width + x) * 3 + c] =
-            static_cast<std::uint8_t>(std::lround(std::clamp(display.at(x, y, c), 0.0f, 1.0f) * 255.0f));
-  return f;
+  return DisplayFrame{display.width, display.height, to_rgb8(display)};
 }
 
 Image read_exr(const fs::path& exr, double* fps) {
-  auto in = OIIO::ImageInput::open(exr.string());
-  if (!in) throw std::runtime_error("cannot read " + exr.string() + ": " + OIIO::geterror());
-  const OIIO::ImageSpec& spec = in->spec();
-  std::vector<float> all(static_cast<std::size_t>(spec.width) * spec.height * spec.nchannels);
-  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, all.data()))
-    throw std::runtime_error("cannot read " + exr.string() + ": " + in->geterror());
-  std::vector<int> src;
-  std::vector<std::string> names;
-  for (const char* want : {"R", "G", "B", "A"}) {
-    for (int c = 0; c < spec.nchannels; ++c)
-      if (spec.channelnames[c] == want) {
-        src.push_back(c);
-        names.push_back(want);
-      }
-  }
-  if (names.size() < 3) throw std::runtime_error(exr.string() + " has no R, G, B channels");
-  Image img(spec.width, spec.height, names);
-  for (std::size_t p = 0; p < static_cast<std::size_t>(spec.width) * spec.height; ++p)
-    for (std::size_t c = 0; c < src.size(); ++c) img.data[p * src.size() + c] = all[p * spec.nchannels + src[c]];
+  ExrContents contents = read_exr_file(exr, {"R", "G", "B", "A"});
+  if (contents.image.channel_count() < 3 || contents.image.channel("R") != 0 || contents.image.channel("G") != 1 ||
+      contents.image.channel("B") != 2)
+    throw std::runtime_error(exr.string() + " has no R, G, B channels");
   if (fps) {
     *fps = 0;
-    const std::string v = spec.get_string_attribute("facefarm:fps");
+    const std::string v = contents.string_attribute("facefarm:fps");
     if (!v.empty()) *fps = std::atof(v.c_str());
   }
-  return img;
+  return std::move(contents.image);
 }
 
 DisplayFrame read_display_frame(const fs::path& exr, const ToneMapping& tone) {

@@ -6,12 +6,12 @@
 #include <set>
 #include <sstream>
 
-#include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
 #include "renderer/farm/encode.h"
 #include "renderer/farm/status.h"
 #include "renderer/farm/shot_job.h"
+#include "renderer/io/exr_reader.h"
 #include "renderer/io/exr_writer.h"
 
 namespace facefarm {
@@ -49,8 +49,7 @@ std::string href(const fs::path& relative) {
 }
 
 double exr_render_seconds(const fs::path& exr) {
-  auto in = OIIO::ImageInput::open(exr.string());
-  return in ? std::atof(in->spec().get_string_attribute("facefarm:render_seconds").c_str()) : 0.0;
+  return std::atof(read_exr_string_attribute(exr, "facefarm:render_seconds").c_str());
 }
 
 // A shot's frame counts against the frames the job asks for, as `facefarm status` sees

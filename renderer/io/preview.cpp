@@ -1,9 +1,7 @@
 #include "renderer/io/preview.h"
 
-#include "renderer/io/exr_writer.h"
+#include "renderer/io/png_writer.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -73,20 +71,25 @@ Image tone_map_to_display(const Image& image, const ToneMapping& tm) {
   return out;
 }
 
+std::vector<std::uint8_t> to_rgb8(const Image& display) {
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(display.width) * display.height * 3);
+  for (int y = 0; y < display.height; ++y)
+    for (int x = 0; x < display.width; ++x)
+      for (int c = 0; c < 3; ++c)
+        rgb[(static_cast<std::size_t>(y) * display.width + x) * 3 + c] =
+            static_cast<std::uint8_t>(std::lround(std::clamp(display.at(x, y, c), 0.0f, 1.0f) * 255.0f));
+  return rgb;
+}
+
 void write_png_preview(const std::filesystem::path& path, const Image& linear, const ToneMapping& tm) {
   const Image display = tone_map_to_display(linear, tm);
-  auto out = OIIO::ImageOutput::create("png");
   // Opaque RGB: the background is the rendered environment, as a viewer expects.
-  OIIO::ImageSpec spec(display.width, display.height, 3, OIIO::TypeDesc::UINT8);
-  const OIIO::stride_t pixel_stride = 4 * sizeof(float);
-  // Encoded in memory and written by the checked atomic path (as the EXR frames).
-  std::vector<unsigned char> bytes;
-  OIIO::Filesystem::IOVecOutput memory(bytes);
-  if (!out || !out->set_ioproxy(&memory) || !out->open(path.string(), spec) ||
-      !out->write_image(OIIO::TypeDesc::FLOAT, display.data.data(), pixel_stride) || !out->close())
-    throw std::runtime_error("cannot write preview " + path.string() + ": " +
-                             (out ? out->geterror() : OIIO::geterror()));
-  write_bytes_atomically(path, bytes.data(), bytes.size());
+  const std::vector<std::uint8_t> rgb = to_rgb8(display);
+  try {
+    write_png_rgb8_atomic(path, display.width, display.height, rgb.data());
+  } catch (const std::exception& e) {
+    throw std::runtime_error("cannot write preview " + path.string() + ": " + e.what());
+  }
 }
 
 }  // namespace facefarm

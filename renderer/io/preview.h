@@ -2,7 +2,9 @@
 // 8-bit sRGB previews of linear renders: for looking at frames, contact sheets, videos
 // and README figures. The EXR stays the master (scene-linear); previews are
 // display-referred: exposure, then a tone curve, then the sRGB transfer function.
+#include <cstdint>
 #include <filesystem>
+#include <vector>
 #include <string_view>
 
 #include "renderer/core/image.h"
@@ -37,6 +39,9 @@ float linear_to_srgb(float linear);
 
 // RGB (and A if present) of `image`, tone-mapped to 8-bit sRGB.
 Image tone_map_to_display(const Image& image, const ToneMapping& tm);
+
+// A display image's R, G, B (0..1) as 8-bit RGB, rounded to nearest.
+std::vector<std::uint8_t> to_rgb8(const Image& display);
 
 // Writes an 8-bit sRGB PNG atomically (temporary + rename). Throws std::runtime_error.
 void write_png_preview(const std::filesystem::path& path, const Image& linear, const ToneMapping& tm);

@@ -1,6 +1,10 @@
 #include "renderer/trace/environment.h"
 
-#include <OpenImageIO/imageio.h>
+#include <fstream>
+#include <stdexcept>
+
+#include "renderer/io/exr_reader.h"
+#include "renderer/io/hdr_reader.h"
 
 #include "anim/core/input_error.h"
 
@@ -17,19 +21,27 @@ Environment::Environment(const EnvironmentSpec& spec) {
     mean_luminance_ = luminance(constant_);
     return;
   }
-  // Lat-long map.
-  auto in = OIIO::ImageInput::open(spec.map_path.string());
-  if (!in)
+  // Lat-long map: .hdr (Radiance RGBE) by its signature, anything else as OpenEXR.
+  Image map;
+  try {
+    std::ifstream probe(spec.map_path, std::ios::binary);
+    char magic[2] = {};
+    probe.read(magic, 2);
+    if (!probe) throw std::runtime_error("cannot read " + spec.map_path.string());
+    map = magic[0] == '#' && magic[1] == '?' ? read_hdr_file(spec.map_path)
+                                             : read_exr_file(spec.map_path, {"R", "G", "B"}).image;
+    if (map.channel_count() == 0) map = read_exr_file(spec.map_path, {"Y"}).image;
+  } catch (const std::exception& e) {
     throw InputError({spec.map_path.string(), 0, 0}, "environment.map",
-                     "a readable lat-long .exr or .hdr image (" + OIIO::geterror() + ")");
-  const OIIO::ImageSpec& is = in->spec();
-  width_ = is.width;
-  height_ = is.height;
-  const int nch = is.nchannels;
-  std::vector<float> pixels(static_cast<std::size_t>(width_) * height_ * nch);
-  if (width_ < 2 || height_ < 1 || !in->read_image(0, 0, 0, nch, OIIO::TypeDesc::FLOAT, pixels.data()))
+                     std::string("a readable lat-long .exr or .hdr image (") + e.what() + ")");
+  }
+  width_ = map.width;
+  height_ = map.height;
+  const int nch = static_cast<int>(map.channel_count());
+  if (width_ < 2 || height_ < 1 || nch == 0)
     throw InputError({spec.map_path.string(), 0, 0}, "environment.map",
-                     "a readable lat-long .exr or .hdr image (" + in->geterror() + ")");
+                     "a readable lat-long .exr or .hdr image (R, G, B or Y channels, at least 2×1 texels)");
+  const std::vector<float>& pixels = map.data;
   texels_.resize(static_cast<std::size_t>(width_) * height_);
   for (int y = 0; y < height_; ++y)
     for (int x = 0; x < width_; ++x) {
