@@ -20,6 +20,7 @@
 
 #include "renderer/farm/fit_command.h"
 #include "renderer/farm/landmark_finder.h"
+#include "renderer/farm/malloc_tuning.h"
 #include "renderer/farm/interrupt.h"
 #include "renderer/farm/batch.h"
 #include "renderer/farm/encode.h"
@@ -103,6 +104,7 @@ std::string quoted_command_line(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  facefarm::reexec_with_malloc_tuning(argv);
   Options o;
   CLI::App app{"facefarm: figure-quality videos of facial emotions, path-traced (see README)"};
   app.set_version_flag("--version", std::string("facefarm ") + FACEFARM_VERSION);

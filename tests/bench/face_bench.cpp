@@ -2,7 +2,7 @@
 // normals) at level 2, for the built-in head and the ICT-FaceKit head (skipped when
 // ../shared/assets is absent). The pipeline is built once outside the timed loop, as
 // in a render; each iteration produces one frame's FrameGeometry.
-#include <benchmark/benchmark.h>
+#include "tests/bench/tuned_benchmark_main.h"
 
 #include <filesystem>
 #include <fstream>
@@ -66,4 +66,4 @@ void BM_IctHeadFrameLevel2(benchmark::State& state) {
 
 BENCHMARK(BM_BuiltinHeadFrameLevel2)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IctHeadFrameLevel2)->Unit(benchmark::kMillisecond);
-BENCHMARK_MAIN();
+FACEFARM_TUNED_BENCHMARK_MAIN()

@@ -118,7 +118,7 @@ if want(2):
             walls.append(j["setup"][0]), cpus.append(j["setup"][1])
         return st.median(walls), st.median(cpus), j
     load_w, load_c, _, _ = median_runs([FF, "--version"])
-    figs, met = [], True
+    figs, met = [f"`facefarm --version` {load_w:.2f} s wall, {load_c:.2f} s CPU (dynamic loading)"], True
     for name, scene, target in [("built-in", DEFAULT, 0.5), ("ICT", ICT, 1.0)]:
         if name == "ICT" and not have_ict:
             figs.append("ICT: asset absent")
@@ -128,13 +128,18 @@ if want(2):
         warm_dir = os.path.join(scratch, "cache-" + name)
         subprocess.run([os.path.join(TESTS, "setup_bench"), scene], capture_output=True, env=dict(ENV, FACEFARM_CACHE=warm_dir), check=True)
         warm_w, warm_c, j = setup(scene, warm_dir)
-        total = warm_w + load_w
-        met = met and total < target
-        figs.append(f"{name}: {total:.2f} s wall (process load {load_w:.2f} + setup {warm_w:.2f}; CPU {warm_c + load_c:.2f} s); "
-                    f"without the cache {cold_w + load_w:.2f} s (BVH {j['renderer_bvh'][0]:.2f} s)")
+        # The whole process of a 64-sample frame: setup, 8×8 pixels × 1 spp, the EXR written.
+        tiny_w, tiny_c, _, _ = median_runs([FF, "render", scene, "--frames", "24", "--res", "8x8", "--spp", "1",
+                                            "--out", os.path.join(scratch, "tiny"), "--overwrite", "--no-trajectories",
+                                            "--set", "output.preview=false"], env=dict(ENV, FACEFARM_CACHE=warm_dir))
+        met = met and tiny_w < target
+        phases = ", ".join(f"{k} {j[k][1]:.2f}" for k in ["pipeline", "first_geometry", "renderer_bvh"])
+        figs.append(f"{name}: whole process of an 8×8 1-spp frame {tiny_w:.2f} s wall, {tiny_c:.2f} s CPU; "
+                    f"in-process setup {warm_w:.2f} s wall / {warm_c:.2f} s CPU ({phases} CPU s); "
+                    f"without the rig cache {cold_w:.2f} s wall")
     row(2, "process setup before the first sample (libraries, scene, head, rig weights, subdivision tables, BVH), rig cache warm",
-        "; ".join(figs), "< 0.5 s built-in, < 1 s ICT", met,
-        "tests/bench/setup_bench (phases) + `facefarm --version` (dynamic loading); cold = FACEFARM_CACHE=off")
+        "; ".join(figs), "< 0.5 s built-in, < 1 s ICT (wall)", met,
+        "`facefarm render --res 8x8 --spp 1` whole process (median) + tests/bench/setup_bench (phases) + `facefarm --version`; cold = FACEFARM_CACHE=off")
 
 # 3 and 4. Ray throughput vs pure Embree; thread scaling.
 if want(3) or want(4):
@@ -170,30 +175,48 @@ if want(5):
     row(5, "peak memory (max RSS of the process)", "; ".join(figs), "≤ 1.5 GiB", met, "/usr/bin/time %M of `facefarm render`")
 
 # 7. Batch throughput and cost per pixel-sample.
+def manifest_render_seconds(outdir):
+    """Sum of the frames' render() seconds (FrameRenderer only) in the shot manifests."""
+    total = 0.0
+    for root, _, files in os.walk(outdir):
+        if "manifest.json" in files:
+            for f in json.load(open(os.path.join(root, "manifest.json")))["frames"].values():
+                total += f.get("render_seconds", 0.0)
+    return total
+
+
 if want(7):
-    emotions = ["joy", "sadness", "surprise", "fear", "anger", "disgust"]
-    frames = "0-1" if quick else "0-3"
-    nframes = 2 if quick else 4
+    # The demo batch (scripts/demo: 224×280, 16 spp, 12 fps, all frames); --quick: the
+    # first 4 frames of each emotion.
+    batch_out = os.path.join(scratch, "batch")
+    args = [FF, "batch", DEFAULT, "--res", "224x280", "--spp", "16", "--set", "animation.fps=12",
+            "--out", batch_out, "--overwrite", "--no-finish"] + (["--frames", "0-3"] if quick else [])
     t0 = time.monotonic()
-    cpu = 0
-    for e in emotions:
-        w, c, _, _ = render(os.path.join(SRC, "scenes", "emotions", e + ".toml"), frames, ["--res", "240x240"])
-        cpu += c
-    wall = time.monotonic() - t0
-    # The emotion scenes are 480x480, 32 spp: the batch ran at 1/4 of the pixels.
-    fph = 3600 * 6 * nframes / (wall * 4)
+    p = subprocess.run(args, capture_output=True, text=True, env=ENV)
+    bwall = time.monotonic() - t0
+    if p.returncode != 0:
+        raise RuntimeError("facefarm batch failed: " + p.stderr[-2000:])
+    nframes = sum(1 for _, _, fs in os.walk(batch_out) for f in fs if f.endswith(".exr") and not f.startswith("."))
+    fph = 3600 * nframes / bwall
+    brender = manifest_render_seconds(batch_out)
+    # Cost per pixel-sample: the render phase (FrameRenderer::render, from the manifests)
+    # and the whole process, over frame count and resolution.
     cps = []
-    for res, fr in [("60x60", "24"), ("120x120", "24"), ("120x120", "20-27")]:
-        w, c, _, o = render(os.path.join(SRC, "scenes", "emotions", "joy.toml"), fr, ["--res", res])
+    for res, fr, n in [("60x60", "24", 1), ("120x120", "24", 1), ("120x120", "20-27", 8), ("240x240", "24", 1)]:
+        out = os.path.join(scratch, "cps-" + res + "-" + str(n))
+        w, c, _, o = run([FF, "render", DEFAULT, "--frames", fr, "--res", res, "--spp", "32", "--out", out,
+                          "--overwrite", "--no-trajectories", "--set", "output.preview=false"])
         wpx, hpx = map(int, res.split("x"))
-        n = 1 if "-" not in fr else 8
-        cps.append((res, n, 1e9 * render_seconds(o) / (wpx * hpx * 32 * n)))
+        ps = wpx * hpx * 32 * n
+        cps.append((res, n, 1e9 * manifest_render_seconds(out) / ps, 1e9 * w / ps))
     flat = max(x[2] for x in cps) / min(x[2] for x in cps)
-    row(7, "whole-batch throughput of the six emotion scenes (480×480, 32 spp), and render ns per pixel-sample",
-        f"{fph:.0f} frames/h (estimated from 6×{nframes} frames at 240×240 × 4); ns/pixel-sample: "
-        + ", ".join(f"{r} {n} frame(s) {v:.0f}" for r, n, v in cps) + f" (max/min {flat:.2f})",
-        "flat cost per pixel-sample (max/min ≤ 1.15)", flat <= 1.15,
-        "`facefarm render` of scenes/emotions/*.toml, one process per scene (`facefarm batch` is not on main yet)")
+    row(7, "whole-batch throughput of the six-emotion demo batch (scripts/demo: 224×280, 16 spp, 12 fps), and ns per pixel-sample (default scene, 32 spp)",
+        f"{fph:.0f} frames/h ({nframes} frames in {bwall:.0f} s wall, of which render {brender:.0f} s{'; first 4 frames of each emotion' if quick else ''}); "
+        "ns/pixel-sample render phase (whole process): "
+        + ", ".join(f"{r} {n} frame(s) {v:.0f} ({wv:.0f})" for r, n, v, wv in cps)
+        + f"; render-phase max/min {flat:.2f}",
+        "flat cost per pixel-sample (render phase max/min ≤ 1.15)", flat <= 1.15,
+        "`facefarm batch scenes/default.toml --no-finish` (wall); `facefarm render` at 4 sizes, render seconds from the manifests")
 
 # 6. Blender 3.4 Cycles side by side.
 if want(6):

@@ -17,6 +17,7 @@
 #include "anim/rig/face_pipeline.h"
 #include "anim/rig/rig.h"
 #include "anim/rig/subdivision.h"
+#include "renderer/farm/malloc_tuning.h"
 #include "renderer/scene/scene_parser.h"
 #include "renderer/trace/frame_renderer.h"
 
@@ -44,6 +45,7 @@ struct PhaseClock {
 }  // namespace
 
 int main(int argc, char** argv) {
+  facefarm::reexec_with_malloc_tuning(argv);  // as the facefarm executable does
   namespace fa = facefarm::anim;
   if (argc < 2) {
     std::fprintf(stderr, "usage: setup_bench SCENE.toml [--set key=value]...\n");

@@ -3,7 +3,7 @@
 // Embree (bare rtcIntersect1 closest-hit queries, one ray at a time as the tracer does,
 // no shading, no shadow-ray shortcut). Counters: rays/s.
 // Run: build/tests/trace_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
-#include <benchmark/benchmark.h>
+#include "tests/bench/tuned_benchmark_main.h"
 
 #include <atomic>
 
@@ -254,4 +254,4 @@ BENCHMARK(BM_ParallelControl)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Us
 }  // namespace
 }  // namespace facefarm
 
-BENCHMARK_MAIN();
+FACEFARM_TUNED_BENCHMARK_MAIN()
