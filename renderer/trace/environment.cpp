@@ -27,13 +27,17 @@ Environment::Environment(const EnvironmentSpec& spec) {
     std::ifstream probe(spec.map_path, std::ios::binary);
     char magic[2] = {};
     probe.read(magic, 2);
-    if (!probe) throw std::runtime_error("cannot read " + spec.map_path.string());
+    if (!probe) throw std::runtime_error("empty or unreadable file");
     map = magic[0] == '#' && magic[1] == '?' ? read_hdr_file(spec.map_path)
                                              : read_exr_file(spec.map_path, {"R", "G", "B"}).image;
     if (map.channel_count() == 0) map = read_exr_file(spec.map_path, {"Y"}).image;
   } catch (const std::exception& e) {
+    // The line names the file already: keep the readers' reason only.
+    std::string why = e.what();
+    for (const std::string& prefix : {"cannot read " + spec.map_path.string() + ": ", spec.map_path.string() + ": "})
+      if (why.rfind(prefix, 0) == 0) why.erase(0, prefix.size());
     throw InputError({spec.map_path.string(), 0, 0}, "environment.map",
-                     std::string("a readable lat-long .exr or .hdr image (") + e.what() + ")");
+                     "a readable lat-long .exr or .hdr image (" + why + ")");
   }
   width_ = map.width;
   height_ = map.height;

@@ -167,14 +167,15 @@ const std::vector<BadInput>& catalogue() {
        kRender, "{dir}/l.toml:1:11: landmarks: Error while parsing table header: expected ']', saw '\\n'"},
       // Environment maps: zero-sized, corrupt.
       {"env_zero_size", {{"s.toml", "[environment]\ntype = \"map\"\nmap = \"e.exr\"\n"}, {"e.exr", ""}}, kRender,
-       "{dir}/e.exr: environment.map: a readable lat-long .exr or .hdr image (\"{dir}/e.exr\" is not an OpenEXR file)"},
+       "{dir}/e.exr: environment.map: a readable lat-long .exr or .hdr image (empty or unreadable file)"},
       {"env_corrupt_exr", {{"s.toml", "[environment]\ntype = \"map\"\nmap = \"e.exr\"\n"}, {"e.exr", "v/1\x01\x02\0\0garbage"s}},
        kRender,
-       "{dir}/e.exr: environment.map: a readable lat-long .exr or .hdr image (OpenEXR exception: Cannot read image "
+       "{dir}/e.exr: environment.map: a readable lat-long .exr or .hdr image (Cannot read image "
        "file \"{dir}/e.exr\". The file format version number's flag field contains unrecognized flags.)"},
       {"env_truncated_hdr",
        {{"s.toml", "[environment]\ntype = \"map\"\nmap = \"e.hdr\"\n"}, {"e.hdr", "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 4 +X"}},
-       kRender, "{dir}/e.hdr: environment.map: a readable lat-long .exr or .hdr image (missing image size specifier)"},
+       kRender, "{dir}/e.hdr: environment.map: a readable lat-long .exr or .hdr image (expected a \"-Y <height> +X <width>\" "
+       "size line, got \"-Y 4 +X\")"},
       // Frame ranges and chunks.
       {"frames_empty", {{"s.toml", ""}}, render_with({"--frames", ""}),
        "--frames: expected a frame range, got an empty string (see facefarm --help)"},
