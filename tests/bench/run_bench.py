@@ -76,9 +76,43 @@ ICT = os.path.join(SRC, "scenes", "ict.toml")
 have_ict = os.path.exists(os.path.join(SRC, "..", "shared", "assets", "ict-facekit", "generic_neutral_mesh.obj"))
 
 
+def write_table():
+    """Writes out_md with the rows measured so far (merged with the file's other rows)."""
+    load_after = os.getloadavg()
+    cpu_model = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.machine())
+    machine = f"{platform.node()}, {os.cpu_count()} cores, {cpu_model}"
+
+    # Merge with the rows already in the file (a --rows run updates only those).
+    old = {}
+    if os.path.exists(out_md):
+        for line in open(out_md):
+            m = re.match(r"\| (\d) \| (.*) \|$", line.rstrip("\n"))
+            if m:
+                old[int(m.group(1))] = line.rstrip("\n")
+    lines = ["# facefarm benchmarks", "",
+             "Written by `scripts/bench` (tests/bench/run_bench.py); rerun it to reproduce. Each row: the figure, the",
+             "target of issue 13, whether it is met, what measured it, and when, with the 1-minute load average at the",
+             "time (the machine has 2 cores shared with other work: a load well above 2 means the wall-clock figures",
+             "are pessimistic and the thread scaling is limited by the machine, not the code).", "",
+             f"Machine: {machine}. " + ("Quick mode (fewer repetitions)." if quick else "Medians of 5 runs."), "",
+             "| # | what | figure | target | met | measured by | when (load) |", "|---|---|---|---|---|---|---|"]
+    for n in range(1, 8):
+        if n in rows:
+            r = rows[n]
+            met = {True: "yes", False: "**no**", None: "—"}[r["met"]]
+            lines.append(f"| {n} | {r['what']} | {r['figure']} | {r['target']} | {met} | {r['how']} | {r['when']} ({r['load']}) |")
+        elif n in old:
+            lines.append(old[n])
+        else:
+            lines.append(f"| {n} | not measured yet | | | | | |")
+    open(out_md, "w").write("\n".join(lines) + "\n")
+    return lines
+
+
 def row(n, what, figure, target, met, how):
     rows[n] = dict(what=what, figure=figure, target=target, met=met, how=how,
                    when=datetime.datetime.utcnow().strftime("%Y-%m-%d %H:%M UTC"), load="%.1f" % os.getloadavg()[0])
+    write_table()  # each row as soon as it is measured: a later failure keeps it
 
 
 def want(n):
@@ -238,33 +272,6 @@ if want(6):
                 j["figure"], "≥ 2× faster at equal noise (render and whole process); skin SSS vs random walk ≥ 2×",
                 j["met"], "tests/bench/blender_compare.py (writes and runs the Blender script); skin SSS: the skin material is not on main")
 
-load_after = os.getloadavg()
-cpu_model = next((l.split(":", 1)[1].strip() for l in open("/proc/cpuinfo") if l.startswith("model name")), platform.machine())
-machine = f"{platform.node()}, {os.cpu_count()} cores, {cpu_model}"
-
-# Merge with the rows already in the file (a --rows run updates only those).
-old = {}
-if os.path.exists(out_md):
-    for line in open(out_md):
-        m = re.match(r"\| (\d) \| (.*) \|$", line.rstrip("\n"))
-        if m:
-            old[int(m.group(1))] = line.rstrip("\n")
-lines = ["# facefarm benchmarks", "",
-         "Written by `scripts/bench` (tests/bench/run_bench.py); rerun it to reproduce. Each row: the figure, the",
-         "target of issue 13, whether it is met, what measured it, and when, with the 1-minute load average at the",
-         "time (the machine has 2 cores shared with other work: a load well above 2 means the wall-clock figures",
-         "are pessimistic and the thread scaling is limited by the machine, not the code).", "",
-         f"Machine: {machine}. " + ("Quick mode (fewer repetitions)." if quick else "Medians of 5 runs."), "",
-         "| # | what | figure | target | met | measured by | when (load) |", "|---|---|---|---|---|---|---|"]
-for n in range(1, 8):
-    if n in rows:
-        r = rows[n]
-        met = {True: "yes", False: "**no**", None: "—"}[r["met"]]
-        lines.append(f"| {n} | {r['what']} | {r['figure']} | {r['target']} | {met} | {r['how']} | {r['when']} ({r['load']}) |")
-    elif n in old:
-        lines.append(old[n])
-    else:
-        lines.append(f"| {n} | not measured yet | | | | | |")
-open(out_md, "w").write("\n".join(lines) + "\n")
+lines = write_table()
 shutil.rmtree(scratch, ignore_errors=True)
 print("\n".join(lines))
