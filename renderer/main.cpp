@@ -11,8 +11,10 @@
 #include "anim/core/input_error.h"
 #include "renderer/farm/command_line.h"
 #include "renderer/farm/interrupt.h"
+#include "renderer/farm/malloc_tuning.h"
 
 int main(int argc, char** argv) {
+  facefarm::reexec_with_malloc_tuning(argv);
   facefarm::Options o;
   CLI::App app{"facefarm: figure-quality videos of facial emotions, path-traced (see README)"};
   app.set_version_flag("--version", std::string("facefarm ") + FACEFARM_VERSION);
