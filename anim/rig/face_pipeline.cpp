@@ -45,6 +45,7 @@ struct FacePipeline::Impl {
   std::vector<FrameMesh> rigid_meshes;   // evaluated once; empty FrameMesh for moving cages
   std::vector<float> debug_colours;      // per output vertex of the skin, when debugging weights
   std::vector<float> skin_albedo_scale;  // per output vertex of the skin: painted brows, lid margins
+  std::vector<float> skin_reference;     // per output vertex of the skin: rest-pose position (pores stick)
   SkinningOptions skinning;
   FoldSet folds;                         // AU-driven folds of the skin cage (empty: none)
   LidSlide lid_slide;                    // lids kept on the globe (issue 8, defect 3)
@@ -95,6 +96,8 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
     FrameMesh rest = I.subdividers[0].topology();
     I.subdividers[0].evaluate(I.model.meshes[0].positions, rest);
     I.globe_clearance = globe_clearance_candidates(I.lid_slide, rest.positions);
+    I.place(rest);
+    I.skin_reference = std::move(rest.positions);
   }
   // AU-driven folds, painted on the rest skin, scaled by face.folds.
   if (face.folds > 0 && I.model.meshes[0].motion == CageMesh::Motion::Skinned) {
@@ -174,6 +177,7 @@ FrameGeometry FacePipeline::geometry_for_pose(const BonePose& pose) {
   }
   if (!I.debug_colours.empty()) g.meshes[0].vertex_colours = I.debug_colours;
   g.meshes[0].albedo_scale = I.skin_albedo_scale;
+  g.meshes[0].reference_positions = I.skin_reference;
   return g;
 }
 

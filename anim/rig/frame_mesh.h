@@ -43,6 +43,10 @@ struct FrameMesh {
   // Optional linear-RGB multiplier per vertex of the material's albedo (painted brows and
   // lid margins of the skin; see anim/rig/skin_tint.h). Empty = 1.
   std::vector<float> albedo_scale;
+  // Optional xyz per vertex, metres: where the vertex sits on the rest-pose surface (face
+  // frame). Procedural surface detail (pores) is evaluated there, so it moves with the
+  // skin instead of sliding over it. Empty = the positions themselves.
+  std::vector<float> reference_positions;
   bool deforming = true;            // false: positions are the same in every frame
 
   std::size_t vertex_count() const { return positions.size() / 3; }

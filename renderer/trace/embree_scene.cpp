@@ -155,6 +155,8 @@ bool EmbreeScene::update(const anim::FrameGeometry& geometry, const anim::FrameG
                     in.parts == meshes_[i].parts && in.vertex_colours.empty() == meshes_[i].colours.empty() &&
                     in.albedo_scale.empty() == meshes_[i].albedo_scale.empty() &&
                     (in.albedo_scale.empty() || in.albedo_scale.size() == in.positions.size()) &&
+                    in.reference_positions.empty() == meshes_[i].reference.empty() &&
+                    (in.reference_positions.empty() || in.reference_positions.size() == in.positions.size()) &&
                     in.normals.size() == in.positions.size() &&
                     (in.vertex_colours.empty() || in.vertex_colours.size() == in.positions.size()) &&
                     (meshes_[i].vertices_close != nullptr) == (close != nullptr && in.deforming);
@@ -174,6 +176,7 @@ bool EmbreeScene::update(const anim::FrameGeometry& geometry, const anim::FrameG
     m.normals = in.normals;
     m.colours = in.vertex_colours;
     m.albedo_scale = in.albedo_scale;
+    m.reference = in.reference_positions;
     rtcUpdateGeometryBuffer(m.geometry, RTC_BUFFER_TYPE_VERTEX, 0);
     if (m.vertices_close) {
       for (std::size_t v = 0; v < m.vertex_count; ++v)
@@ -197,7 +200,8 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     if (in.positions.size() % 3 || in.normals.size() != in.positions.size() ||
         in.parts.size() != in.triangle_count() ||
         (!in.vertex_colours.empty() && in.vertex_colours.size() != in.positions.size()) ||
-        (!in.albedo_scale.empty() && in.albedo_scale.size() != in.positions.size()))
+        (!in.albedo_scale.empty() && in.albedo_scale.size() != in.positions.size()) ||
+        (!in.reference_positions.empty() && in.reference_positions.size() != in.positions.size()))
       throw std::runtime_error(fmt::format("mesh \"{}\": inconsistent buffers ({} positions, {} normals, "
                                            "{} colours, {} parts for {} triangles)", in.name, in.positions.size(),
                                            in.normals.size(), in.vertex_colours.size(), in.parts.size(),
@@ -223,6 +227,7 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     m.normals = in.normals;
     m.colours = in.vertex_colours;
     m.albedo_scale = in.albedo_scale;
+    m.reference = in.reference_positions;
     m.parts = in.parts;
     m.geometry = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
     // Padded to 16 bytes per vertex: Embree reads vertices with 16-byte loads.
@@ -377,6 +382,11 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
   if (!m.albedo_scale.empty()) {
     auto scale = [&](std::uint32_t i) { return Vec3f{m.albedo_scale[3 * i], m.albedo_scale[3 * i + 1], m.albedo_scale[3 * i + 2]}; };
     hit->albedo_scale = scale(i0) * w + scale(i1) * u + scale(i2) * v;
+  }
+  hit->p_reference = hit->p;
+  if (!m.reference.empty()) {
+    auto ref = [&](std::uint32_t i) { return Vec3f{m.reference[3 * i], m.reference[3 * i + 1], m.reference[3 * i + 2]}; };
+    hit->p_reference = ref(i0) * w + ref(i1) * u + ref(i2) * v;
   }
   hit->geometry = rh.hit.geomID;
   hit->primitive = prim;

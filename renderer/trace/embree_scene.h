@@ -27,6 +27,7 @@ struct SurfaceHit {
   bool has_vertex_colour = false;
   Rgbf vertex_colour;   // interpolated FrameMesh::vertex_colours
   Rgbf albedo_scale{1.0f};  // interpolated FrameMesh::albedo_scale (1 without one)
+  Vec3f p_reference;        // interpolated FrameMesh::reference_positions (= p without them), metres
   unsigned geometry = 0, primitive = 0;
 };
 
@@ -81,7 +82,7 @@ class EmbreeScene {
     unsigned id = 0;
     bool deforming = true;
     std::vector<std::uint32_t> triangles;
-    std::vector<float> normals, colours, albedo_scale;
+    std::vector<float> normals, colours, albedo_scale, reference;
     std::vector<int> materials;  // per triangle
     float* vertices = nullptr;   // Embree-owned vertex buffer, xyz + pad per vertex
     float* vertices_close = nullptr;  // time step 1 (shutter close) when moving, else null

@@ -154,7 +154,7 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
       ng = hit.ng;
       ns = hit.ns;
       if (material->bump != 0.0f) {
-        ns = perturb_normal(ns, hit.p, material->bump, material->bump_scale_m);
+        ns = perturb_normal(ns, hit.p_reference, material->bump, material->bump_scale_m);
         // Keep the shading normal on the geometric side (grazing views).
         if (dot(ns, ng) * dot(hit.ns, ng) <= 0.0f) ns = hit.ns;
       }
