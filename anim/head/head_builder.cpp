@@ -565,6 +565,7 @@ FaceModel build_default_head(const IdentitySpec& identity) {
   model.meshes.push_back(std::move(skin));
   add_eyes_and_teeth(s, &model);
   add_garment(s, &model);
+  add_ears(s, &model);
   // 9. Landmarks: limit positions of chosen skin vertices.
   const auto limit = cage_limit_positions(model.meshes[0]);
   auto grid_limit = [&](int i, int j) { return limit[remap[g.vertex(i, j)]]; };

@@ -1,5 +1,5 @@
 // The analytic skin field of the built-in head: a smooth union of ellipsoids, capsules
-// and cones for the skull, face, nose, lips, chin, jaw, ears and neck, carved at the
+// and cones for the skull, face, nose, lips, chin, jaw and neck, carved at the
 // orbits. Only the subject's left half is modelled; x is mirrored, so the head is
 // exactly symmetric.
 #include <algorithm>
@@ -59,13 +59,6 @@ double smin(double a, double b, double k) {
   return std::min(a, b) - h * h * k * 0.25;
 }
 double smax(double a, double b, double k) { return -smin(-a, -b, k); }
-
-// Rotation about X by `angle` (radians) around centre c: used to tilt the ear.
-Vec3 rotate_x(const Vec3& p, const Vec3& c, double angle) {
-  const Vec3 q = p - c;
-  const double cs = std::cos(angle), sn = std::sin(angle);
-  return c + Vec3{q.x, cs * q.y - sn * q.z, sn * q.y + cs * q.z};
-}
 
 }  // namespace
 
@@ -203,33 +196,8 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
                                     {s.mouth_half_width * 0.82, 0.0050 * lf, 0.0058 * lf});
   d = smin(d, std::min(upper, lower), 0.007);
 
-  // Ears: an auricle plate standing off the head, a helix rim round its top and back,
-  // a hollow concha and a lobule; tilted back and flared.
-  const Vec3 ear_c{s.head_half_width - 0.003, 0.083, -0.012};
-  Vec3 pe = rotate_x(p, ear_c, -0.26);
-  {
-    // Flare: rotate about the vertical through the ear's front edge.
-    const Vec3 hinge = ear_c + Vec3{0, -0.012, 0};
-    const Vec3 q = pe - hinge;
-    const double a = -0.38, cs = std::cos(a), sn = std::sin(a);
-    pe = hinge + Vec3{cs * q.x - sn * q.y, sn * q.x + cs * q.y, q.z};
-  }
-  const Vec3 e = pe - ear_c;
-  double ear = sd_ellipsoid(pe, ear_c, {0.0055, 0.0165, 0.029});
-  {
-    // Helix: an elliptical ring in the ear plane, on the outer side, open at the front.
-    const double ry = 0.0142, rz = 0.0265;
-    const double qy = e.y / ry, qz = e.z / rz;
-    const double rho = (std::sqrt(qy * qy + qz * qz) - 1.0) * std::min(ry, rz) * 1.3;
-    double helix = std::sqrt(rho * rho + (e.x - 0.0035) * (e.x - 0.0035)) - 0.0032;
-    helix = std::max(helix, -(e.y + 0.2 * e.z + 0.004));  // only behind the tragus line
-    ear = smin(ear, helix, 0.003);
-  }
-  const double lobule = sd_ellipsoid(pe, ear_c + Vec3{0.002, 0.001, -0.023}, {0.0055, 0.0085, 0.0085});
-  ear = smin(ear, lobule, 0.004);
-  const double concha = sd_ellipsoid(pe, ear_c + Vec3{0.0085, -0.002, -0.005}, {0.0055, 0.0078, 0.0105});
-  ear = smax(ear, -concha, 0.0025);
-  d = smin(d, ear, 0.005);
+  // The ears are separate thin meshes (head_parts.cpp, add_ears): a field can only make
+  // a plate glued to the head, too thick to show the auricle's translucency.
 
   // The neck stub ends in a flat cut.
   d = smax(d, -(p.z + 0.190), 0.004);

@@ -4,6 +4,9 @@
 // chi-square of the two-lobe specular layer.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <cstdio>
+
 #include "chi2_util.h"
 #include "renderer/trace/bsdfs.h"
 #include "renderer/trace/embree_scene.h"
@@ -45,22 +48,29 @@ struct WalkStats {
   float max_weight = 0;
 };
 
-// n walks entering at the origin of the top face (z = 0, normal +Z).
-WalkStats run_walks(const EmbreeScene& scene, const SubsurfaceMedium& medium, int n, std::uint64_t key) {
-  double sum[3] = {}, sum2[3] = {};
-  WalkStats s;
+// n walks entering at the origin of the top face (z = 0, normal +Z); f(exit) for each
+// walk that leaves the volume.
+template <typename F>
+void for_each_walk(const EmbreeScene& scene, const SubsurfaceMedium& medium, int n, std::uint64_t key, F f) {
   std::uint64_t rays = 0;
   for (int i = 0; i < n; ++i) {
     WalkExit exit;
     const Point2f u = test::hashed_pair(key, static_cast<std::uint64_t>(i));
     const float uc = test::hashed_float(key + 1, static_cast<std::uint64_t>(i));
-    if (!random_walk(scene, 0, {0, 0, 0}, {0, 0, 1}, medium, u, uc, hash_values(key, i), &exit, &rays)) continue;
+    if (random_walk(scene, 0, {0, 0, 0}, {0, 0, 1}, medium, u, uc, hash_values(key, i), &exit, &rays)) f(exit);
+  }
+}
+
+WalkStats run_walks(const EmbreeScene& scene, const SubsurfaceMedium& medium, int n, std::uint64_t key) {
+  double sum[3] = {}, sum2[3] = {};
+  WalkStats s;
+  for_each_walk(scene, medium, n, key, [&](const WalkExit& exit) {
     for (int c = 0; c < 3; ++c) {
       sum[c] += exit.weight[c];
       sum2[c] += double(exit.weight[c]) * exit.weight[c];
       s.max_weight = std::max(s.max_weight, exit.weight[c]);
     }
-  }
+  });
   for (int c = 0; c < 3; ++c) {
     s.mean[c] = static_cast<float>(sum[c] / n);
     s.sigma[c] = static_cast<float>(std::sqrt(std::max(0.0, sum2[c] / n - sqr(s.mean[c])) / n));
@@ -147,6 +157,100 @@ TEST(SkinWalk, EnergyNeverExceedsOne) {
   const WalkStats semi = run_walks(thick, medium, 20000, 15);
   EXPECT_LE(o.mean.x, semi.mean.x + 4 * (o.sigma.x + semi.sigma.x));
   EXPECT_LT(o.mean.x, 0.9f * c.mean.x);  // walks through the hole are lost, not reflected
+}
+
+// Reflected and transmitted parts of walks entering the top face (z = 0) of a slab of
+// thickness `depth` (exits through the bottom face, z = -depth, are transmitted).
+struct SplitStats {
+  Rgbf reflected, transmitted, sigma_t;  // means per channel; sigma_t: standard error of transmitted
+};
+SplitStats run_split_walks(const EmbreeScene& scene, const SubsurfaceMedium& medium, float depth, int n,
+                           std::uint64_t key) {
+  double r[3] = {}, t[3] = {}, t2[3] = {};
+  for_each_walk(scene, medium, n, key, [&](const WalkExit& exit) {
+    const bool through = exit.hit.p.z < -0.5f * depth;
+    for (int c = 0; c < 3; ++c) {
+      (through ? t : r)[c] += exit.weight[c];
+      if (through) t2[c] += double(exit.weight[c]) * exit.weight[c];
+    }
+  });
+  SplitStats s;
+  for (int c = 0; c < 3; ++c) {
+    s.reflected[c] = static_cast<float>(r[c] / n);
+    s.transmitted[c] = static_cast<float>(t[c] / n);
+    s.sigma_t[c] = static_cast<float>(std::sqrt(std::max(0.0, t2[c] / n - sqr(t[c] / n)) / n));
+  }
+  return s;
+}
+
+// Transmittance of a purely absorbing slab of optical depth tau for cosine-weighted
+// entry: 2·E3(tau) = 2∫₀¹ μ e^(−tau/μ) dμ (midpoint rule, 20000 intervals).
+double absorbing_slab_transmittance(double tau) {
+  const int n = 20000;
+  double s = 0;
+  for (int i = 0; i < n; ++i) {
+    const double mu = (i + 0.5) / n;
+    s += mu * std::exp(-tau / mu);
+  }
+  return 2 * s / n;
+}
+
+// An independent analog simulation of the same plane-parallel slab (index-matched,
+// isotropic, cosine-weighted entry, one channel): fraction of light transmitted.
+double analog_slab_transmittance(double omega, double sigma_t, double depth, int n, std::uint64_t key) {
+  int through = 0;
+  for (int i = 0; i < n; ++i) {
+    std::uint64_t counter = 0;
+    auto uniform = [&] { return test::hashed_float(hash_values(key, i), counter++); };
+    double z = 0, mu = -std::sqrt(std::max(1e-12, double(uniform())));  // downward, cosine-weighted
+    for (;;) {
+      z += mu * (-std::log1p(-double(uniform())) / sigma_t);
+      if (z < -depth) { ++through; break; }
+      if (z > 0) break;
+      if (uniform() >= omega) break;  // absorbed
+      mu = 2.0 * uniform() - 1.0;     // isotropic
+    }
+  }
+  return double(through) / n;
+}
+
+// Thin parts: a purely absorbing slab transmits exactly 2·E3(d/ℓ), a scattering one what
+// an independent analog simulation of the slab transmits, for every channel of the
+// default skin; and a 3 mm slab of it (an ear's auricle) lets red through several times
+// more than green (the red glow of back-lit ears).
+TEST(SkinWalk, ThinSlabTransmitsTheExpectedFraction) {
+  for (float depth_mm : {0.5f, 1.0f, 2.0f}) {
+    EmbreeScene slab;
+    scene_of(box({-1, -1, -depth_mm * 1e-3f}, {1, 1, 0}), slab);
+    const SubsurfaceMedium black = skin_medium(Rgbf(0.0f), Rgbf(1e-3f));
+    ASSERT_EQ(black.omega.x, 0.0f);
+    const SplitStats s = run_split_walks(slab, black, depth_mm * 1e-3f, 40000, 21);
+    const double expected = absorbing_slab_transmittance(depth_mm);
+    EXPECT_NEAR(s.transmitted.x, expected, std::max(4 * s.sigma_t.x, 0.004f)) << depth_mm << " mm";
+    EXPECT_EQ(s.reflected.x, 0.0f);
+  }
+  const Rgbf base{0.62f, 0.43f, 0.34f};
+  const Rgbf mfp{1.2e-3f, 0.5e-3f, 0.25e-3f};  // the default skin
+  const SubsurfaceMedium medium = skin_medium(base, mfp);
+  for (float depth_mm : {1.0f, 3.0f}) {
+    EmbreeScene slab;
+    const float depth = depth_mm * 1e-3f;
+    scene_of(box({-1, -1, -depth}, {1, 1, 0}), slab);
+    const SplitStats s = run_split_walks(slab, medium, depth, 60000, 31);
+    for (int c = 0; c < 3; ++c) {
+      const double analog = analog_slab_transmittance(medium.omega[c], medium.sigma_t[c], depth, 60000, 41 + c);
+      const double sigma_analog = std::sqrt(analog * (1 - analog) / 60000);
+      EXPECT_NEAR(s.transmitted[c], analog, 4 * (s.sigma_t[c] + sigma_analog) + 1e-4)
+          << depth_mm << " mm, channel " << c;
+      EXPECT_LE(s.reflected[c] + s.transmitted[c], 1.0f + 4 * s.sigma_t[c]);
+    }
+    if (depth_mm == 3.0f) {
+      EXPECT_GT(s.transmitted.x, 0.08f) << "a 3 mm auricle must let red light through";
+      EXPECT_GT(s.transmitted.x, 3 * s.transmitted.y) << "red over green";
+    }
+    std::printf("slab %.1f mm: R %.3f %.3f %.3f  T %.3f %.3f %.3f\n", depth_mm, s.reflected.x, s.reflected.y,
+                s.reflected.z, s.transmitted.x, s.transmitted.y, s.transmitted.z);
+  }
 }
 
 std::vector<SkinSpecular> test_layers() {

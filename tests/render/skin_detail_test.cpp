@@ -1,0 +1,134 @@
+// Pores stick to the skin: the relief is evaluated at the rest-pose (reference) position
+// each vertex carries, so a deformed frame shows the same pores at the same places on
+// the skin. Rendered: a patch of bumpy skin moved (and its camera and light with it)
+// renders the same image when it carries its rest positions, a different one when the
+// relief is evaluated at the world hit point (the old behaviour: pores sliding). And the
+// built-in head's back-lit ear glows red (thin auricle meshes, the skin's random walk).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "anim/rig/face_pipeline.h"
+#include "render_test_util.h"
+#include "renderer/core/math.h"
+
+namespace facefarm {
+namespace {
+
+// A 12 mm square of skin in the plane y = oy, facing -Y (towards the camera), 8×8 quads.
+anim::FrameMesh skin_patch(const Vec3f& offset) {
+  anim::FrameMesh m;
+  m.name = "patch";
+  const int n = 8;
+  const float half = 0.006f;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      const float x = -half + 2 * half * i / n, z = -half + 2 * half * j / n;
+      m.positions.insert(m.positions.end(), {x + offset.x, offset.y, z + offset.z});
+      m.normals.insert(m.normals.end(), {0, -1, 0});
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const std::uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      m.triangles.insert(m.triangles.end(), {a, b, d, a, d, c});  // CCW seen from -Y
+      m.parts.insert(m.parts.end(), {anim::SurfacePart::Skin, anim::SurfacePart::Skin});
+    }
+  return m;
+}
+
+// The patch seen from 25 mm, lit at a grazing angle so the relief shows, everything
+// (camera, light) shifted by `offset`; diffuse skin with a strong bump.
+Image render_patch(const anim::FrameMesh& mesh, const Vec3f& offset) {
+  auto vec = [&](float x, float y, float z) {
+    return "[" + std::to_string(x + offset.x) + ", " + std::to_string(y + offset.y) + ", " + std::to_string(z + offset.z) + "]";
+  };
+  const std::vector<std::string> o = {
+      "render.resolution=[48,48]", "render.spp=2", "render.seed=3",
+      "camera.position=" + vec(0, -0.025f, 0), "camera.look_at=" + vec(0, 0, 0),
+      "environment.colour=0", "materials.skin.type=\"diffuse\"", "materials.skin.bump=1.5",
+      "materials.skin.bump_scale=0.35",
+      "lights=[{name = \"key\", position = " + vec(0.3f, -0.06f, 0.05f) + ", look_at = " + vec(0, 0, 0) +
+          ", width = 0.05, height = 0.05, intensity = 40.0}]"};
+  const SceneSpec s = parse_scene("", "patch.toml", ".", o);
+  FrameRenderer r(s);
+  r.set_geometry(test::single(mesh));
+  return r.render(0, {});
+}
+
+double mean_relative_difference(const Image& a, const Image& b) {
+  double diff = 0, sum = 0;
+  for (std::size_t i = 0; i < a.data.size(); ++i) {
+    diff += std::abs(a.data[i] - b.data[i]);
+    sum += std::abs(a.data[i]);
+  }
+  return diff / std::max(sum, 1e-30);
+}
+
+TEST(SkinDetailRender, PoresFollowTheSkinWhenItMoves) {
+  const Vec3f zero{0, 0, 0};
+  // 1.3 mm across the skin's plane: several pore sizes, so sliding pores change the image.
+  const Vec3f moved{0.0013f, 0.0f, 0.0009f};
+  anim::FrameMesh rest = skin_patch(zero);
+  const Image before = render_patch(rest, zero);
+  anim::FrameMesh deformed = skin_patch(moved);
+  const Image sliding = render_patch(deformed, moved);  // no rest positions: world-space relief
+  deformed.reference_positions = rest.positions;
+  const Image sticking = render_patch(deformed, moved);
+  const double d_stick = mean_relative_difference(before, sticking);
+  const double d_slide = mean_relative_difference(before, sliding);
+  // Only float rounding of the shifted hit points differs when the pores stick.
+  EXPECT_LT(d_stick, 0.01) << "sliding: " << d_slide;
+  EXPECT_GT(d_slide, 0.05) << "the relief is too faint for this test to tell";
+  std::printf("moved patch vs rest: %.5f with rest positions, %.5f without\n", d_stick, d_slide);
+  test::maybe_write_preview(sticking, "pores_sticking");
+  test::maybe_write_preview(sliding, "pores_sliding");
+}
+
+// The face pipeline gives the built-in skin its rest-pose positions in every frame, so a
+// frame with the jaw dropped evaluates the relief where its skin was at rest.
+TEST(SkinDetailRender, PipelineCarriesTheRestPositionsIntoDeformedFrames) {
+  const SceneSpec s = parse_scene("", "jaw.toml", ".",
+                                  {"animation.timeline=[{to = \"surprise\", duration = 0.5}]",
+                                   "face.subdivision_level=1"});
+  anim::FacePipeline pipeline(s.face, s.animation);
+  const anim::FrameGeometry rest = pipeline.geometry_at(0.0);
+  const anim::FrameGeometry open = pipeline.geometry_at(0.5);
+  const auto& ref = open.meshes[0].reference_positions;
+  ASSERT_EQ(ref.size(), open.meshes[0].positions.size());
+  EXPECT_EQ(ref, rest.meshes[0].reference_positions);
+  // The chin moved (millimetres) while its reference did not; at rest the two agree.
+  double moved = 0, rest_offset = 0;
+  for (std::size_t i = 0; i < ref.size(); ++i) {
+    moved = std::max(moved, double(std::abs(open.meshes[0].positions[i] - ref[i])));
+    rest_offset = std::max(rest_offset, double(std::abs(rest.meshes[0].positions[i] - ref[i])));
+  }
+  EXPECT_GT(moved, 0.005);
+  EXPECT_LT(rest_offset, 0.001);
+}
+
+// Ears: the built-in head's auricle, back-lit (a softbox behind the head, nothing in
+// front), glows red: the light that reaches the camera through it has lost its green
+// and blue in the skin's volume. Measured over the ear's middle (8×8 of 48×48 pixels):
+// red/green 5.3 with the thin ear meshes, 1.56 with the earlier ear (a plate of the
+// head's field, 11 mm thick, lit only round its rim).
+TEST(EarRender, BackLitEarGlowsRed) {
+  const SceneSpec s = parse_scene(
+      "", "ear.toml", ".",
+      {"render.resolution=[48,48]", "render.spp=16", "render.seed=1", "camera.position=[0.40, 0.085, -0.01]",
+       "camera.look_at=[0.0, 0.085, -0.01]", "environment.colour=0",
+       "lights=[{name = \"back\", position = [0.12, 0.5, 0.0], look_at = [0.07, 0.08, -0.01], width = 0.3, "
+       "height = 0.3, intensity = 30.0}]"});
+  anim::FacePipeline pipeline(s.face, s.animation);
+  FrameRenderer r(s);
+  r.set_geometry(pipeline.geometry_at(0.0));
+  const Image img = r.render(0, {});
+  const double red = test::channel_mean(img, 0, 20, 20, 28, 28), green = test::channel_mean(img, 1, 20, 20, 28, 28);
+  std::printf("back-lit ear: red %.3f green %.3f ratio %.2f\n", red, green, red / green);
+  EXPECT_GT(red, 0.2) << "the ear is dark: no light comes through";
+  EXPECT_GT(red / green, 3.0);
+  test::maybe_write_preview(img, "ear_backlit");
+}
+
+}  // namespace
+}  // namespace facefarm
