@@ -162,7 +162,7 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
         hair_local = hair_frame(hit.tangent, hit.ns, wo_world, &h);
         hair_bsdf = HairBsdf(material->hair, h);
       } else if (material->bump != 0.0f) {
-        ns = perturb_normal(ns, hit.p, material->bump, material->bump_scale_m);
+        ns = perturb_normal(ns, hit.p_reference, material->bump, material->bump_scale_m);
         // Keep the shading normal on the geometric side (grazing views).
         if (dot(ns, ng) * dot(hit.ns, ng) <= 0.0f) ns = hit.ns;
       }
