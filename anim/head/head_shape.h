@@ -19,7 +19,9 @@ struct HeadShape {
   double ex_x = 0.045;            // exocanthion (ex-ex 90 mm)
   double en_z = 0.0, ex_z = 0.002;
   double en_y = -0.0065, ex_y = -0.0015;
-  double upper_lid_z = 0.0046;    // upper margin height over the pupil
+  // Upper margin over the pupil: its visible edge covers the top ~1.5 mm of the iris
+  // (FACS neutral; at 4.6 mm it covered 0.9 mm and the rest face stared, issue 8).
+  double upper_lid_z = 0.0040;
   double lower_lid_z = -0.0056;   // lower margin, near the lower limbus
   // Head and face.
   double head_half_width = 0.0745;   // eu-eu 149 mm (the cranium; ears excluded)

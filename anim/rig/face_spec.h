@@ -51,8 +51,10 @@ struct FaceSpec {
   bool jaw_hinge = false;           // extension: rotate the jaw about the condyles
   std::string debug_weights_bone;   // non-empty: colour skin by this bone's weight
   Vec3 position{0, 0, 0};           // metres: where the head's origin sits in the world
-  double brows = 0.7;               // 0..1 painted brow hair density (skin_tint); 0 = none
-  double lid_margins = 0.6;         // 0..1 darkness of the painted lash line; 0 = none
+  // Brows and lash line at full density by default: at 0.7 / 0.6 the brows were barely
+  // visible at stimulus size and the eye read as staring (issue 8, classifier).
+  double brows = 1.0;               // 0..1 painted brow hair density (skin_tint); 0 = none
+  double lid_margins = 1.0;         // 0..1 darkness of the painted lash line; 0 = none
   double folds = 1.0;               // 0..2 scale of the AU-driven folds (anim/rig/folds.h); 0 = none
   bool cache = true;                // keep rig weights and subdivision tables on disk (rig_cache)
   double skin_variation = 1.0;      // regional skin colour variation (skin_colour.h), [0, 2]

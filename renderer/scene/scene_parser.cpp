@@ -223,7 +223,10 @@ std::map<std::string, MaterialSpec> default_materials() {
   m["skin"].bump = 0.25;
   m["lips"].bump = 0.12;
   m["lips"].bump_scale_mm = 0.25;
-  add("sclera", "diffuse", {0.80, 0.78, 0.74}, 0.3);
+  // The sclera a little brighter than skin, not paper white: without lashes and their
+  // shadow a 0.8 albedo made every eye look wide open (issue 8: the rest face read as
+  // surprised .65 -> neutral .93 with 0.6, brows and lash line at 1).
+  add("sclera", "diffuse", {0.60, 0.58, 0.55}, 0.3);
   m["sclera"].pattern = "sclera";
   add("iris", "diffuse", {0.20, 0.12, 0.06}, 0.5);
   m["iris"].pattern = "iris";

@@ -55,9 +55,10 @@ TEST(Emotions, EveryEmotionsUIsItsAUSum) {
         EXPECT_DOUBLE_EQ(e.coord[b][k].u, sum) << coordinate_field(name, b, k);
       }
   }
-  // One value by hand: joy = 6D 12E 25B, lip.corner.l.z = 0.8*0.0087 + 1.0*0.1661 + 0.4*(-0.005).
+  // One value by hand: joy = 6C 12E 25C 26A,
+  // lip.corner.l.z = 0.6*0.0087 + 1.0*0.1661 + 0.6*(-0.005) + 0.2*(-0.0728).
   EXPECT_DOUBLE_EQ(builtin_emotions().find("joy")->coord[bone("lip.corner.l")][2].u,
-                   0.8 * 0.0087 + 1.0 * 0.1661 + 0.4 * -0.005);
+                   0.6 * 0.0087 + 1.0 * 0.1661 + 0.6 * -0.005 + 0.2 * -0.0728);
 }
 
 // The paper found "very small" depth (Y) values in its tracked markers; the light-stage

@@ -240,8 +240,9 @@ TEST(TrajectoryExport, SelectionAndErrors) {
                                                   "cheek2.l.x", "cheek2.l.y", "cheek2.l.z"}));
   ASSERT_EQ(csv.rows.size(), 11u);  // frames 0..10 at 10 fps
   EXPECT_EQ(csv.rows[3][0], "0.3");
-  // Frame 10 (t = 1 s) is at joy's target (6D 12E 25B): lip.corner.l.z = 0.8*0.0087 + 1.0*0.1661 - 0.4*0.005.
-  EXPECT_DOUBLE_EQ(std::stod(csv.rows[10][3]), 0.17106);
+  // Frame 10 (t = 1 s) is at joy's target (6C 12E 25C 26A):
+  // lip.corner.l.z = 0.6*0.0087 + 1.0*0.1661 - 0.6*0.005 - 0.2*0.0728.
+  EXPECT_DOUBLE_EQ(std::stod(csv.rows[10][3]), 0.15376);
   std::ostringstream few;
   write_trajectory_csv(tl, {{"jaw", "lip.bottom"}, 0}, few, 5);
   const Csv f = parse_csv(few.str());
