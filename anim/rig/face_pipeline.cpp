@@ -98,6 +98,8 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
     FrameMesh rest = I.subdividers[0].topology();
     I.subdividers[0].evaluate(I.model.meshes[0].positions, rest);
     I.globe_clearance = globe_clearance_candidates(I.lid_slide, rest.positions);
+    // The reference is the rest frame as rendered: lid skin pushed out of the globe too.
+    apply_globe_clearance(I.lid_slide, I.globe_clearance, rest.positions);
     I.place(rest);
     I.skin_reference = std::move(rest.positions);
   }
