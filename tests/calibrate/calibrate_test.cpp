@@ -148,6 +148,8 @@ const fa::AuMeasurement& unit(const fa::Calibration& c, int number) {
     if (u.number == number) return u;
   throw std::runtime_error("no AU" + std::to_string(number));
 }
+// A reference into a temporary calibration would dangle (ASan found one).
+const fa::AuMeasurement& unit(const fa::Calibration&& c, int number) = delete;
 int bone(const char* name) { return *fa::bone_index(name); }
 
 void expect_vec(const Vec3& got, const Vec3& want, const std::string& what) {
@@ -179,7 +181,8 @@ TEST_F(Calibrate, SymmetrisesByDefaultAndKeepsAsymmetryOnRequest) {
   // Only the left corner moves: symmetrised, each corner gets half, mirrored.
   write("map.toml", "[AU12]\nname = \"Lip Corner Puller\"\nshapes = { smile_L = 1.0 }\n");
   auto o = options();
-  const auto& sym = unit(fa::calibrate(o), 12);
+  const auto symmetrised = fa::calibrate(o);
+  const auto& sym = unit(symmetrised, 12);
   expect_vec(sym.displacement[bone("lip.corner.l")], face_units({0.4, 0.3, -0.25}), "symmetrised left");
   expect_vec(sym.displacement[bone("lip.corner.r")], face_units({-0.4, 0.3, -0.25}), "symmetrised right");
   EXPECT_NEAR(sym.asymmetry, 1.0 / std::sqrt(2.0), 1e-12);  // |d - M d| / 2|d| for one-sided d
