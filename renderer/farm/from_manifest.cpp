@@ -103,19 +103,20 @@ void check_input_files(const Manifest& m, const SceneSpec& s, const fs::path& ma
                                    "changed since the shot was rendered; {}",
                                    now, m.head_file_hash, manifest_file.string(), kRefusal));
   }
-  const std::map<std::string, std::string> now = input_file_hashes(s);
+  // Each file listed once (a .gltf head's buffer list is parsed once), hashed once.
   const std::map<std::string, fs::path> files = input_files(s);
   for (const auto& [key, recorded] : m.input_hashes) {
-    const auto it = now.find(key);
-    if (it == now.end())
+    const auto it = files.find(key);
+    if (it == files.end())
       throw InputError({manifest_file.string(), 0, 0}, "input_hashes." + key,
                        fmt::format("is recorded, but the resolved_scene uses no {}: the manifest was edited; {}", key,
                                    kRefusal));
-    if (it->second != recorded) {
-      throw InputError({files.at(key).string(), 0, 0}, key,
+    const std::string now = hash_file(it->second);
+    if (now != recorded) {
+      throw InputError({it->second.string(), 0, 0}, key,
                        fmt::format("the file hashes to {}, the manifest's input_hashes.{} is {} (in {}): it changed "
                                    "since the shot was rendered; {}",
-                                   it->second, key, recorded, manifest_file.string(), kRefusal));
+                                   now, key, recorded, manifest_file.string(), kRefusal));
     }
   }
   const std::string tables = anim::Timeline(s.animation).tables_hash();
