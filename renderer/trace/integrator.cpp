@@ -63,6 +63,115 @@ float Integrator::light_choice_probability(std::size_t i) const {
   return light_choice_.discrete_probability(i);
 }
 
+namespace {
+float fraction(float x) { return x - std::floor(x); }
+}  // namespace
+
+// A scattering vertex as next-event estimation sees it (world space but wo, local).
+struct Integrator::NeeVertex {
+  Vec3f p, ng;            // ng on the side wo is on (two-sided reflectors are flipped)
+  Frame frame;            // shading frame (a strand's own frame for hair)
+  Vec3f wo;               // local
+  float wo_ng = 0;        // dot(wo_world, ng)
+  Bsdf bsdf;
+  const HairBsdf* hair = nullptr;  // a strand: its fibre BSDF instead of bsdf
+  unsigned geometry = 0, primitive = 0;
+  bool shadow_transparent = false;  // the vertex's material lets shadow rays through
+  float p_bsdf = 1;       // probability that the path continues by sampling the BSDF
+  bool mis = true;        // false: NEE alone counts the direct light (weight 1)
+};
+
+// NEE's random numbers: the pixel sampler's dimensions, or (extra walk exits) a hashed stream.
+struct Integrator::NeeRandom {
+  PixelSampler* sampler = nullptr;
+  std::uint64_t seed = 0, counter = 0;
+  float get_1d() {
+    return sampler ? sampler->get_1d()
+                   : u32_to_unit_float(static_cast<std::uint32_t>(hash_values(seed, counter++) >> 32));
+  }
+  Point2f get_2d() {
+    if (sampler) return sampler->get_2d();
+    const float x = get_1d();
+    return {x, get_1d()};
+  }
+};
+
+// Where a subsurface walk leaves the skin: a Lambertian surface of albedo 1 (the walk's
+// weight carries the colour), lit by NEE alone.
+Integrator::NeeVertex Integrator::walk_exit_vertex(const SurfaceHit& exit) const {
+  NeeVertex v;
+  v.p = exit.p;
+  v.ng = exit.ng;
+  v.frame = Frame(exit.ns);
+  v.wo = v.frame.to_local(exit.ns);
+  v.wo_ng = dot(exit.ns, exit.ng);
+  v.bsdf.type = BsdfType::Diffuse;
+  v.bsdf.albedo = Rgbf(1.0f);
+  v.geometry = exit.geometry;
+  v.primitive = exit.primitive;
+  v.mis = false;
+  return v;
+}
+
+Rgbf Integrator::direct_light(const NeeVertex& v, NeeRandom& random, float time, std::uint64_t* rays) const {
+  const std::size_t env_index = lights_.size();
+  Rgbf sum;
+  // One point on light li, chosen with probability p_choice.
+  auto add = [&](std::size_t li, float p_choice, const Point2f& u_point) {
+    Vec3f wi;
+    Rgbf li_radiance;
+    float pdf = 0, distance = INFINITY;
+    bool ok;
+    if (li == env_index) {
+      ok = environment_.sample(u_point, &wi, &li_radiance, &pdf);
+    } else {
+      LightSample ls;
+      ok = lights_[li].sample(v.p, u_point, &ls);
+      wi = ls.wi;
+      li_radiance = ls.radiance;
+      pdf = ls.pdf;
+      distance = ls.distance;
+    }
+    if (!ok || pdf <= 0 || is_black(li_radiance)) return;
+    const Vec3f wi_local = v.frame.to_local(wi);
+    // Shading and geometric normals must agree on reflection vs transmission (a fibre
+    // scatters to every direction: no hemispheres there).
+    const bool shading_reflect = wi_local.z * v.wo.z > 0;
+    const bool geometric_reflect = dot(wi, v.ng) * v.wo_ng > 0;
+    const Rgbf f = v.hair ? v.hair->eval(v.wo, wi_local)
+                          : shading_reflect == geometric_reflect ? v.bsdf.eval(v.wo, wi_local) : Rgbf{};
+    if (is_black(f)) return;
+    // A shadow ray from a strand starts on it and ignores it.
+    const Vec3f origin = v.hair ? v.p : offset_ray_origin(v.p, v.ng, wi);
+    const float tmax = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : INFINITY;
+    ++*rays;
+    bool crossed = false;
+    if (scene_.occluded(origin, wi, tmax, time, &crossed, v.hair ? v.geometry : 0xffffffffu, v.primitive) ||
+        other_light_blocks(li, origin, wi, tmax))
+      return;
+    const float p_light = p_choice * pdf;
+    // Through a shadow-transparent surface BSDF sampling never counts this light, so
+    // NEE takes it in full.
+    const bool nee_only = crossed && !v.shadow_transparent;
+    const float pdf_bsdf = v.hair ? v.hair->pdf(v.wo, wi_local) : v.bsdf.pdf(v.wo, wi_local);
+    const float w = v.mis && !nee_only ? power_heuristic(p_light, v.p_bsdf * pdf_bsdf) : 1.0f;
+    sum += f * li_radiance * (w / p_light);
+  };
+  if (sample_all_lights_) {
+    // Every emitter, one point each.
+    for (std::size_t li : emitters_) add(li, 1.0f, random.get_2d());
+  } else {
+    const float u_light = random.get_1d();
+    const Point2f u_point = random.get_2d();
+    if (has_emitters_) {
+      float p_choice;
+      const std::size_t li = light_choice_.sample_discrete(u_light, &p_choice);
+      add(li, p_choice, u_point);
+    }
+  }
+  return sum;
+}
+
 Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std::uint64_t* rays) const {
   Rgbf radiance, beta(1.0f);
   float prev_pdf = 0, eta_scale = 1;
@@ -77,6 +186,10 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
   // the current segment chain from that vertex has crossed a shadow-transparent surface,
   // whose light that vertex's NEE has already counted in full.
   bool after_surface = false, nee_counted = false;
+  // The path left a walk's exit, whose NEE counted the direct light alone: the lights
+  // this chain meets before its next opaque surface are not counted again.
+  bool exit_nee_only = false;
+  float exit_nee_scale = 1;  // the exit's share of the walks traced at its entry
 
   for (int depth = 0;;) {
     Bsdf bsdf;
@@ -114,7 +227,7 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
       // Emission found by this ray: full weight from the camera, MIS-weighted against NEE
       // after a bounce, or left to NEE alone when MIS is off.
       if (light_hit >= 0) {
-        if (nee_counted) break;
+        if (nee_counted || exit_nee_only) break;
         if (depth == 0) {
           radiance += beta * light_radiance;
           if (primary) primary->light = true;
@@ -126,7 +239,7 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
         break;
       }
       if (!has_hit) {
-        if (environment_.active() && !nee_counted) {
+        if (environment_.active() && !nee_counted && !exit_nee_only) {
           if (depth == 0) {
             if (environment_.visible_to_camera()) radiance += beta * environment_.eval(ray.dir);
           } else if (settings_.mis) {
@@ -191,6 +304,7 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
       } else {
         after_surface = true;
         nee_counted = false;
+        exit_nee_only = false;
       }
     }
 
@@ -205,62 +319,29 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
     // alternative is the walk); it scales the BSDF density in the MIS weights.
     const float p_bsdf = subsurface ? clampf(fresnel_dielectric(wo.z, bsdf.skin.eta), 0.1f, 0.9f) : 1.0f;
 
-    // Next-event estimation: one point on light li, chosen with probability p_choice.
-    // On a shadow-transparent vertex whose chain a surface's NEE already covers, the
-    // light it would scatter towards that surface is left out with the rest of the chain.
+    // Next-event estimation at this vertex: every emitter or one chosen. On a
+    // shadow-transparent vertex whose chain a surface's NEE already covers, the light it
+    // would scatter towards that surface is left out with the rest of the chain. At a
+    // walk's exit NEE alone counts the direct light (the path continuing from it ignores
+    // the lights it meets), weighted by the exit's share of the walks (exit_nee_scale).
     const bool skip_nee = material && material->shadow_transparent && nee_counted;
-    auto add_direct_light = [&](std::size_t li, float p_choice, const Point2f& u_point) {
-      if (skip_nee) return;
-      Vec3f wi;
-      Rgbf li_radiance;
-      float pdf = 0, distance = INFINITY;
-      bool ok;
-      if (li == env_index) {
-        ok = environment_.sample(u_point, &wi, &li_radiance, &pdf);
-      } else {
-        LightSample ls;
-        ok = lights_[li].sample(hit.p, u_point, &ls);
-        wi = ls.wi;
-        li_radiance = ls.radiance;
-        pdf = ls.pdf;
-        distance = ls.distance;
-      }
-      if (!ok || pdf <= 0 || is_black(li_radiance)) return;
-      const Vec3f wi_local = frame.to_local(wi);
-      // Shading and geometric normals must agree on reflection vs transmission (a fibre
-      // scatters to every direction: no hemispheres there).
-      const bool shading_reflect = wi_local.z * wo.z > 0;
-      const bool geometric_reflect = dot(wi, ng) * wo_ng > 0;
-      const Rgbf f = hair ? hair_bsdf.eval(wo, wi_local)
-                          : shading_reflect == geometric_reflect ? bsdf.eval(wo, wi_local) : Rgbf{};
-      if (is_black(f)) return;
-      // A shadow ray from a strand starts on it and ignores it.
-      const Vec3f origin = hair ? hit.p : offset_ray_origin(hit.p, ng, wi);
-      const float tmax = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : INFINITY;
-      ++*rays;
-      bool crossed = false;
-      if (scene_.occluded(origin, wi, tmax, ray.time, &crossed, hair ? hit.geometry : 0xffffffffu, hit.primitive) ||
-          other_light_blocks(li, origin, wi, tmax))
-        return;
-      const float p_light = p_choice * pdf;
-      // Through a shadow-transparent surface BSDF sampling never counts this light, so
-      // NEE takes it in full.
-      const bool nee_only = crossed && !(material && material->shadow_transparent);
-      const float pdf_bsdf = hair ? hair_bsdf.pdf(wo, wi_local) : bsdf.pdf(wo, wi_local);
-      const float w = settings_.mis && !nee_only ? power_heuristic(p_light, p_bsdf * pdf_bsdf) : 1.0f;
-      radiance += beta * f * li_radiance * (w / p_light);
-    };
-    if (sample_all_lights_) {
-      // Every emitter, one point each.
-      for (std::size_t li : emitters_) add_direct_light(li, 1.0f, sampler.get_2d());
-    } else {
-      const float u_light = sampler.get_1d();
-      const Point2f u_point = sampler.get_2d();
-      if (has_emitters_) {
-        float p_choice;
-        const std::size_t li = light_choice_.sample_discrete(u_light, &p_choice);
-        add_direct_light(li, p_choice, u_point);
-      }
+    if (!skip_nee) {
+      NeeVertex v;
+      v.p = hit.p;
+      v.ng = ng;
+      v.frame = frame;
+      v.wo = wo;
+      v.wo_ng = wo_ng;
+      v.bsdf = bsdf;
+      v.hair = hair ? &hair_bsdf : nullptr;
+      v.geometry = hit.geometry;
+      v.primitive = hit.primitive;
+      v.shadow_transparent = material && material->shadow_transparent;
+      v.p_bsdf = p_bsdf;
+      v.mis = settings_.mis && !walk_exit;
+      const Rgbf weight = walk_exit ? beta * exit_nee_scale : beta;
+      NeeRandom random{&sampler};
+      radiance += weight * direct_light(v, random, ray.time, rays);
     }
 
     float u_lobe = sampler.get_1d();
@@ -268,23 +349,57 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
     if (subsurface) {
       if (u_lobe >= p_bsdf) {
         // Below the surface: the light not reflected by the layer (1 − F) walks to
-        // where it leaves the skin; that exit is the next vertex at this depth.
+        // where it leaves the skin. A walk samples its distances by one hero channel and
+        // serves mostly that channel (spectral MIS cannot share a walk between channels
+        // whose mean free paths differ 5×), so one walk per pixel sample made the skin's
+        // red/green grain. Seen from the camera, one walk per hero channel is traced
+        // (multi-sample balance heuristic: each walk counts a third of its one-sample
+        // weight) and every exit is lit by NEE; the path continues from one of them
+        // (the next vertex, at this depth). Deeper skin vertices take one walk.
         sampler.set_dimension(dimension + 2 * dimensions_per_vertex_);
         const float u_seed = sampler.get_1d();
-        const float u_channel = (u_lobe - p_bsdf) / (1.0f - p_bsdf);
+        const float u_channel = std::min((u_lobe - p_bsdf) / (1.0f - p_bsdf), 0.99999f);
         std::uint32_t bits[3];
         std::memcpy(&bits[0], &u_seed, 4);
         std::memcpy(&bits[1], &u_dir.x, 4);
         std::memcpy(&bits[2], &u_dir.y, 4);
         const std::uint64_t seed = hash_values(bits[0], bits[1], bits[2], hit.primitive, depth);
-        WalkExit exit;
         const SubsurfaceMedium medium = skin_medium(bsdf.albedo, material->mean_free_path_m);
-        if (!random_walk(scene_, hit.geometry, hit.p, ng, medium, u_dir, std::min(u_channel, 0.99999f), seed,
-                         &exit, rays, ray.time))
-          break;
-        beta *= exit.weight * ((1.0f - fresnel_dielectric(wo.z, bsdf.skin.eta)) / (1.0f - p_bsdf));
-        hit = exit.hit;
+        const Rgbf entry = beta * ((1.0f - fresnel_dielectric(wo.z, bsdf.skin.eta)) / (1.0f - p_bsdf));
+        const int walks = depth == 0 ? 3 : 1;
+        const int first_hero = std::min(2, static_cast<int>(u_channel * 3.0f));
+        WalkExit exits[3];
+        float share[3] = {0, 0, 0};  // each exit's weight in the estimate (luminance)
+        for (int k = 0; k < walks; ++k) {
+          const int hero = walks == 1 ? first_hero : k;
+          // Each walk's entry direction: the stratified sample, shifted per channel.
+          const float shift = static_cast<float>(hero - first_hero);
+          const Point2f u_entry{fraction(u_dir.x + shift / 3.0f), fraction(u_dir.y + shift * 0.618034f)};
+          if (!random_walk(scene_, hit.geometry, hit.p, ng, medium, u_entry, (static_cast<float>(hero) + 0.5f) / 3.0f,
+                           hash_values(seed, k), &exits[k], rays, ray.time))
+            continue;
+          exits[k].weight *= 1.0f / static_cast<float>(walks);
+          share[k] = std::max(0.0f, luminance(exits[k].weight));
+        }
+        // The path continues from one exit, chosen in proportion to its share (weight
+        // over the choice probability: the three exits' estimate in expectation); the
+        // others are lit here by NEE with hashed random numbers.
+        const float total = share[0] + share[1] + share[2];
+        if (!(total > 0)) break;
+        int chosen = 0;
+        for (float u = u_channel * total; chosen < walks - 1 && u >= share[chosen]; ++chosen) u -= share[chosen];
+        if (share[chosen] <= 0) break;
+        for (int k = 0; k < walks; ++k) {
+          if (k == chosen || share[k] <= 0) continue;
+          NeeRandom random{nullptr, hash_values(seed, k, 0x4e4545u)};
+          radiance += entry * exits[k].weight * direct_light(walk_exit_vertex(exits[k].hit), random, ray.time, rays);
+        }
+        const float p_chosen = share[chosen] / total;
+        exit_nee_scale = p_chosen;  // its NEE counts its own weight, not the continuation's
+        beta = entry * exits[chosen].weight * (1.0f / p_chosen);
+        hit = exits[chosen].hit;
         walk_exit = true;
+        exit_nee_only = true;
         continue;
       }
       u_lobe /= p_bsdf;

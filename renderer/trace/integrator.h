@@ -3,7 +3,8 @@
 // with BSDF sampling by multiple importance sampling (power heuristic), Russian roulette
 // from rr_start_depth on, at most max_depth scattering vertices (1 = direct light only).
 // With MIS off, light sources are reached only by next-event estimation past the camera
-// ray (each strategy alone is unbiased; MIS on/off converge to the same mean).
+// ray (each strategy alone is unbiased; MIS on/off converge to the same mean). Where a
+// skin's subsurface walk leaves the skin, NEE alone counts the direct light (docs/skin.md).
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -80,6 +81,14 @@ class Integrator {
   bool other_light_blocks(std::size_t li, const Vec3f& origin, const Vec3f& dir, float tmax) const;
 
  private:
+  struct NeeVertex;
+  struct NeeRandom;
+  // Light reaching vertex v directly by next-event estimation (every emitter, or one
+  // chosen), times the BSDF and MIS weight, over the light's density. time: the path's
+  // shutter time.
+  Rgbf direct_light(const NeeVertex& v, NeeRandom& random, float time, std::uint64_t* rays) const;
+  NeeVertex walk_exit_vertex(const SurfaceHit& exit) const;
+
   const EmbreeScene& scene_;
   const std::vector<AreaLight>& lights_;
   const Environment& environment_;

@@ -173,14 +173,26 @@ SubsurfaceMedium skin_medium(const Rgbf& base, const Rgbf& mean_free_path_m) {
   for (int c = 0; c < 3; ++c) {
     m.omega[c] = single_scattering_albedo(base[c]);
     m.sigma_t[c] = 1.0f / std::max(mean_free_path_m[c], 1e-9f);
+    // Krivanek & d'Eon 2014, eq. 67: the diffusion eigenvalue of an isotropic medium.
+    const double w = std::clamp(static_cast<double>(m.omega[c]), 1e-3, 0.999);
+    const double nu = 1.0 / std::sqrt(1.0 - std::pow(w, 2.44294 - 0.0215813 * w + 0.578637 / w));
+    m.dwivedi_nu[c] = static_cast<float>(std::max(nu, 1.0001));
   }
   return m;
 }
+
+namespace {
+// Dwivedi's direction density about the guide axis (per steradian) at cosine mu.
+inline double dwivedi_pdf(double nu, double mu) {
+  return 1.0 / (2.0 * M_PI * std::log((nu + 1) / (nu - 1)) * (nu - mu));
+}
+}  // namespace
 
 bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, const Vec3f& ng,
                  const SubsurfaceMedium& medium, Point2f u_entry, float u_channel, std::uint64_t seed,
                  WalkExit* exit, std::uint64_t* rays, float time) {
   const Frame inward(-ng);
+  const Frame guide(ng);  // Dwivedi's axis: back out through the entry surface
   Vec3f dir = inward.to_world(square_to_cosine_hemisphere(u_entry));
   Vec3f pos = p;
   // The first flight starts on the surface itself (an offset origin would start every
@@ -188,13 +200,21 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
   // skips only the entry triangle's own hit, within the float spacing there.
   float tnear = 4e-6f * std::max({1.0f, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
   const int hero = std::min(2, static_cast<int>(u_channel * 3.0f));
-  // Path contribution f and the density p of the path under each channel's distance
-  // sampling, both up to a common factor (renormalised every step).
+  // Path contribution f and the density p of the path under each channel's sampling,
+  // both up to a common factor (renormalised every step). After the entry flight each
+  // step draws its direction and distance either classically (isotropic, σt) or guided
+  // (Dwivedi: direction about the entry normal, distance with σt·(1 − μ/ν)), with
+  // probability kGuidedFraction; the density is that mixture.
   std::array<double, 3> f{1, 1, 1}, pdf{1, 1, 1};
   std::uint64_t counter = 0;
+  constexpr double kIsotropic = 1.0 / (4.0 * M_PI);
+  bool first = true, guided = false;
   for (int step = 0; step < kMaxWalkSteps; ++step) {
+    const double mu = dot(dir, ng);
     const float u = unit_float(seed, counter++);
-    const float t = -std::log1p(-u) / medium.sigma_t[hero];
+    const double sigma_hero =
+        guided ? medium.sigma_t[hero] * (1.0 - mu / medium.dwivedi_nu[hero]) : medium.sigma_t[hero];
+    const float t = static_cast<float>(-std::log1p(-u) / sigma_hero);
     // Rays end at the sampled distance (short rays are cheap); every fourth runs to the
     // boundary however far, and missing the mesh then, or meeting it from outside at
     // any step, means the walk is outside the volume (it left through a hole).
@@ -205,27 +225,34 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
     tnear = 0;
     if (probe && !met) return false;
     if (met && dot(dir, hit.ng) <= 0) return false;
-    if (met && hit.t <= t) {
-      double mean = 0;
-      for (int c = 0; c < 3; ++c) {
-        const double transmittance = std::exp(-static_cast<double>(medium.sigma_t[c]) * hit.t);
-        f[c] *= transmittance;
-        pdf[c] *= transmittance;
-        mean += pdf[c] / 3;
+    const bool leaves = met && hit.t <= t;
+    const double d = leaves ? hit.t : t;
+    // This step's factors per channel: the flight (scattering at d, or passing d to the
+    // boundary) times, after the entry, the direction's density.
+    double mean = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double st = medium.sigma_t[c], transmittance = std::exp(-st * d);
+      const double flight = leaves ? transmittance : st * transmittance;
+      if (first) {
+        f[c] *= leaves ? flight : medium.omega[c] * flight;
+        pdf[c] *= flight;
+      } else {
+        const double nu = medium.dwivedi_nu[c], sg = st * (1.0 - mu / nu), tg = std::exp(-sg * d);
+        const double flight_guided = leaves ? tg : sg * tg;
+        f[c] *= kIsotropic * (leaves ? flight : medium.omega[c] * flight);
+        pdf[c] *= (1 - kGuidedFraction) * kIsotropic * flight + kGuidedFraction * dwivedi_pdf(nu, mu) * flight_guided;
       }
+    }
+    first = false;
+    if (leaves) {
+      for (int c = 0; c < 3; ++c) mean += pdf[c] / 3;
       for (int c = 0; c < 3; ++c) exit->weight[c] = static_cast<float>(f[c] / mean);
       if (dot(hit.ns, hit.ng) <= 0) hit.ns = hit.ng;
       exit->hit = hit;
       exit->steps = step;
       return is_finite(exit->weight);
     }
-    // A scattering event at distance t: σs·T for the contribution, σt·T for the density.
-    double mean = 0, largest = 0;
-    for (int c = 0; c < 3; ++c) {
-      const double st = medium.sigma_t[c], transmittance = std::exp(-st * t);
-      f[c] *= medium.omega[c] * st * transmittance;
-      pdf[c] *= st * transmittance;
-    }
+    double largest = 0;
     const double scale = pdf[hero];
     if (!(scale > 0)) return false;
     for (int c = 0; c < 3; ++c) {
@@ -243,7 +270,16 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
     pos = pos + dir * t;
     const Point2f ud{unit_float(seed, counter), unit_float(seed ^ 0x9e3779b97f4a7c15ull, counter)};
     ++counter;
-    dir = square_to_uniform_sphere(ud);
+    guided = unit_float(seed ^ 0x5bd1e995ull, counter) < kGuidedFraction;
+    if (guided) {
+      // μ from Dwivedi's density by inversion, the azimuth uniform.
+      const double nu = medium.dwivedi_nu[hero];
+      const double m = std::clamp(nu - (nu + 1) * std::pow((nu - 1) / (nu + 1), double(ud.x)), -1.0, 1.0);
+      const double sin_m = std::sqrt(std::max(0.0, 1 - m * m)), phi = 2 * M_PI * ud.y;
+      dir = normalize(guide.to_world(Vec3f{float(sin_m * std::cos(phi)), float(sin_m * std::sin(phi)), float(m)}));
+    } else {
+      dir = square_to_uniform_sphere(ud);
+    }
   }
   return false;
 }

@@ -11,8 +11,12 @@
 // colour C renders as diffuse colour C: ω = single_scattering_albedo(C).
 // The extinction per channel is 1 / mean free path (σt = 1/ℓ). Each walk samples its
 // free-flight distances with one channel chosen uniformly (hero channel) and weights
-// every channel by the balance heuristic over the whole path's densities, so a channel's
-// weight is bounded by 3·ω^n and the walk never creates energy.
+// every channel by the balance heuristic over the whole path's densities (unguided, a
+// channel's weight is bounded by 3·ω^n). After the entry flight, half of the steps are
+// Dwivedi-guided back toward the entry surface (Křivánek & d'Eon 2014): the densities
+// are the guided/classical mixture, so the estimate stays unbiased (its mean never
+// exceeds the energy that entered) while walks get shorter; a single walk's weight can
+// then exceed that bound.
 // Open meshes: a walk ray that meets the mesh from outside, or (every fourth ray runs to
 // the boundary) misses it, means the walk left through a hole (the neck, the mouth): it
 // ends with zero weight there, so a hole only ever loses light.
@@ -38,6 +42,7 @@ float single_scattering_albedo(float reflectance);
 struct SubsurfaceMedium {
   Rgbf sigma_t;  // extinction per metre, per channel
   Rgbf omega;    // single-scattering albedo per channel
+  Rgbf dwivedi_nu;  // diffusion eigenvalue ν > 1 per channel (Dwivedi-guided sampling)
 };
 // The medium that renders base colour `base` (reflectances in [0, 1]) with mean free
 // paths `mean_free_path_m` (metres, per channel, > 0).
@@ -49,6 +54,9 @@ struct WalkExit {
   int steps = 0;   // scattering events
 };
 
+// Probability that a scattering event draws its direction and distance guided back
+// toward the entry surface (Dwivedi sampling) instead of classically.
+constexpr double kGuidedFraction = 0.5;
 // Longest walk (scattering events) before it is abandoned with zero weight.
 constexpr int kMaxWalkSteps = 65536;
 

@@ -8,6 +8,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "anim/rig/frame_mesh.h"
+#include "renderer/core/math.h"
 #include "renderer/core/image.h"
 #include "renderer/scene/scene_parser.h"
 #include "renderer/trace/frame_renderer.h"
@@ -43,6 +44,34 @@ inline anim::FrameMesh uv_sphere(float radius, Vec3 centre, int nu, int nv, bool
 }
 
 inline anim::FrameGeometry single(anim::FrameMesh m) {
+  anim::FrameGeometry g;
+  g.meshes.push_back(std::move(m));
+  return g;
+}
+
+// Axis-aligned box [lo, hi] (metres) of skin as one mesh named "slab", faces outward (CCW from outside), flat normals;
+// `skip_bottom` leaves the z = lo.z face out (an open mesh).
+inline anim::FrameGeometry skin_box(const Vec3f& lo, const Vec3f& hi, bool skip_bottom = false) {
+  anim::FrameMesh m;
+  m.name = "slab";
+  m.deforming = false;
+  auto quad = [&](Vec3f a, Vec3f b, Vec3f c, Vec3f d) {  // CCW seen from outside
+    const Vec3f n = normalize(cross(b - a, c - a));
+    const auto base = static_cast<std::uint32_t>(m.positions.size() / 3);
+    for (const Vec3f& p : {a, b, c, d}) {
+      m.positions.insert(m.positions.end(), {p.x, p.y, p.z});
+      m.normals.insert(m.normals.end(), {n.x, n.y, n.z});
+    }
+    m.triangles.insert(m.triangles.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+    m.parts.insert(m.parts.end(), 2, anim::SurfacePart::Skin);
+  };
+  const float x0 = lo.x, y0 = lo.y, z0 = lo.z, x1 = hi.x, y1 = hi.y, z1 = hi.z;
+  quad({x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1});                   // top +z
+  if (!skip_bottom) quad({x0, y0, z0}, {x0, y1, z0}, {x1, y1, z0}, {x1, y0, z0});  // bottom
+  quad({x0, y0, z0}, {x1, y0, z0}, {x1, y0, z1}, {x0, y0, z1});                   // -y
+  quad({x1, y1, z0}, {x0, y1, z0}, {x0, y1, z1}, {x1, y1, z1});                   // +y
+  quad({x0, y1, z0}, {x0, y0, z0}, {x0, y0, z1}, {x0, y1, z1});                   // -x
+  quad({x1, y0, z0}, {x1, y1, z0}, {x1, y1, z1}, {x1, y0, z1});                   // +x
   anim::FrameGeometry g;
   g.meshes.push_back(std::move(m));
   return g;

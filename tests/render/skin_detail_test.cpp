@@ -6,6 +6,7 @@
 // built-in head's back-lit ear glows red (thin auricle meshes, the skin's random walk).
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -128,6 +129,54 @@ TEST(EarRender, BackLitEarGlowsRed) {
   EXPECT_GT(red, 0.2) << "the ear is dark: no light comes through";
   EXPECT_GT(red / green, 3.0);
   test::maybe_write_preview(img, "ear_backlit");
+}
+
+// Skin grain: a 40 mm block of the default skin under a studio softbox, rendered at
+// 16 spp with two seeds; the noise (RMS of the difference / √2, relative to the mean,
+// per channel) against the same block as diffuse skin of the same colour. One random
+// walk per pixel sample, whose distances follow one hero channel, serves mostly that
+// channel: red/green grain, ≈ 6× the diffuse noise on the default head. Measured on
+// this block: see the message below (main: one walk per sample).
+struct Noise {
+  Rgbf relative;  // per channel: RMS(seed 1 − seed 2)/√2 over the mean
+  double seconds = 0;
+};
+Noise block_noise(const std::string& skin_type) {
+  Noise n;
+  Image img[2];
+  for (int k = 0; k < 2; ++k) {
+    const SceneSpec s = parse_scene(
+        "", "block.toml", ".",
+        {"render.resolution=[32,32]", "render.spp=16", "render.seed=" + std::to_string(k + 1),
+         "camera.position=[0.0, -0.06, 0.0]", "camera.look_at=[0.0, 0.0, 0.0]", "camera.focal_length=85.0",
+         "materials.skin.type=\"" + skin_type + "\"", "environment.colour=[0.02, 0.02, 0.025]",
+         "lights=[{name = \"key\", position = [0.35, -0.45, 0.35], look_at = [0.0, 0.0, 0.0], width = 0.6, "
+         "height = 0.6, intensity = 8.0}]"});
+    FrameRenderer r(s);
+    r.set_geometry(test::skin_box({-0.02f, 0.0f, -0.02f}, {0.02f, 0.02f, 0.02f}));
+    const auto start = std::chrono::steady_clock::now();
+    img[k] = r.render(0, {});
+    n.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  for (int c = 0; c < 3; ++c) {
+    double d2 = 0;
+    for (int y = 0; y < 32; ++y)
+      for (int x = 0; x < 32; ++x) d2 += sqr(double(img[0].at(x, y, c)) - img[1].at(x, y, c));
+    const double mean = 0.5 * (test::channel_mean(img[0], c) + test::channel_mean(img[1], c));
+    n.relative[c] = static_cast<float>(std::sqrt(d2 / (32 * 32) / 2) / mean);
+  }
+  test::maybe_write_preview(img[0], "block_" + skin_type);
+  return n;
+}
+
+TEST(SkinNoise, WalkGrainStaysNearTheDiffuseNoise) {
+  const Noise skin = block_noise("skin"), diffuse = block_noise("diffuse");
+  float worst = 0;
+  for (int c = 0; c < 3; ++c) worst = std::max(worst, skin.relative[c] / diffuse.relative[c]);
+  std::printf("block noise: skin %.4f %.4f %.4f (%.2f s), diffuse %.4f %.4f %.4f (%.2f s); worst ratio %.2f\n",
+              skin.relative.x, skin.relative.y, skin.relative.z, skin.seconds, diffuse.relative.x,
+              diffuse.relative.y, diffuse.relative.z, diffuse.seconds, worst);
+  EXPECT_LT(worst, 4.5f);
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 #include <cstdio>
 
 #include "chi2_util.h"
+#include "render_test_util.h"
 #include "renderer/trace/bsdfs.h"
 #include "renderer/trace/embree_scene.h"
 #include "renderer/trace/skin.h"
@@ -15,33 +16,7 @@
 namespace facefarm {
 namespace {
 
-// Axis-aligned box [lo, hi] as one mesh, faces outward (CCW from outside), flat normals;
-// `skip_bottom` leaves the z = lo.z face out (an open mesh).
-anim::FrameGeometry box(const Vec3f& lo, const Vec3f& hi, bool skip_bottom = false) {
-  anim::FrameMesh m;
-  m.name = "slab";
-  m.deforming = false;
-  auto quad = [&](Vec3f a, Vec3f b, Vec3f c, Vec3f d) {  // CCW seen from outside
-    const Vec3f n = normalize(cross(b - a, c - a));
-    const auto base = static_cast<std::uint32_t>(m.positions.size() / 3);
-    for (const Vec3f& p : {a, b, c, d}) {
-      m.positions.insert(m.positions.end(), {p.x, p.y, p.z});
-      m.normals.insert(m.normals.end(), {n.x, n.y, n.z});
-    }
-    m.triangles.insert(m.triangles.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
-    m.parts.insert(m.parts.end(), 2, anim::SurfacePart::Skin);
-  };
-  const float x0 = lo.x, y0 = lo.y, z0 = lo.z, x1 = hi.x, y1 = hi.y, z1 = hi.z;
-  quad({x0, y0, z1}, {x1, y0, z1}, {x1, y1, z1}, {x0, y1, z1});                   // top +z
-  if (!skip_bottom) quad({x0, y0, z0}, {x0, y1, z0}, {x1, y1, z0}, {x1, y0, z0});  // bottom
-  quad({x0, y0, z0}, {x1, y0, z0}, {x1, y0, z1}, {x0, y0, z1});                   // -y
-  quad({x1, y1, z0}, {x0, y1, z0}, {x0, y1, z1}, {x1, y1, z1});                   // +y
-  quad({x0, y1, z0}, {x0, y0, z0}, {x0, y0, z1}, {x0, y1, z1});                   // -x
-  quad({x1, y0, z0}, {x1, y1, z0}, {x1, y1, z1}, {x1, y0, z1});                   // +x
-  anim::FrameGeometry g;
-  g.meshes.push_back(std::move(m));
-  return g;
-}
+using test::skin_box;
 
 struct WalkStats {
   Rgbf mean, sigma;   // per channel: mean exit weight and its standard error
@@ -105,7 +80,7 @@ TEST(SkinAlbedo, InversionRoundTrips) {
 // A slab 1000 mean free paths thick and 2000 wide: semi-infinite for the walk.
 TEST(SkinWalk, ThickSlabReflectanceMatchesBaseColour) {
   EmbreeScene scene;
-  scene_of(box({-1, -1, -1}, {1, 1, 0}), scene);
+  scene_of(skin_box({-1, -1, -1}, {1, 1, 0}), scene);
   for (float albedo : {0.1f, 0.2f, 0.35f, 0.5f, 0.65f, 0.8f, 0.9f, 0.95f}) {
     // Walks enough that 4σ stays within the 2 % tolerance (checked below).
     const int n = std::min(150000, static_cast<int>(12000 + 24000 * (1 - albedo) / albedo));
@@ -113,7 +88,9 @@ TEST(SkinWalk, ThickSlabReflectanceMatchesBaseColour) {
     const WalkStats s = run_walks(scene, medium, n, 100 + static_cast<std::uint64_t>(albedo * 100));
     EXPECT_LT(4 * s.sigma.x, 0.02f * albedo) << "too few walks to test " << albedo;
     EXPECT_NEAR(s.mean.x, albedo, 0.02f * albedo) << "n " << n << " sigma " << s.sigma.x;
-    EXPECT_LE(s.max_weight, 1.0f + 1e-5f);  // one channel: the weight is the product of ω
+    // One channel, unguided: the weight is the product of ω. Half the steps guided can
+    // exceed it in principle (per step at most 2ω); these walks stay within it.
+    EXPECT_LE(s.max_weight, 1.0f + 1e-5f);
   }
 }
 
@@ -121,7 +98,7 @@ TEST(SkinWalk, ThickSlabReflectanceMatchesBaseColour) {
 // balance heuristic still each match their base colour.
 TEST(SkinWalk, ChromaticMediumMatchesEveryChannel) {
   EmbreeScene scene;
-  scene_of(box({-1, -1, -1}, {1, 1, 0}), scene);
+  scene_of(skin_box({-1, -1, -1}, {1, 1, 0}), scene);
   const Rgbf base{0.62f, 0.43f, 0.34f};
   const SubsurfaceMedium medium = skin_medium(base, Rgbf{1.2e-3f, 0.5e-3f, 0.25e-3f});
   const WalkStats s = run_walks(scene, medium, 80000, 7);
@@ -137,20 +114,20 @@ TEST(SkinWalk, ChromaticMediumMatchesEveryChannel) {
 // bottom (walks leave through the hole) reflects no more than the closed thick one.
 TEST(SkinWalk, EnergyNeverExceedsOne) {
   EmbreeScene thick;
-  scene_of(box({-1, -1, -1}, {1, 1, 0}), thick);
+  scene_of(skin_box({-1, -1, -1}, {1, 1, 0}), thick);
   const WalkStats white = run_walks(thick, skin_medium(Rgbf(1.0f), Rgbf(1e-3f)), 3000, 11);
   EXPECT_LE(white.mean.x, 1.0f + 4 * white.sigma.x);
   EXPECT_GT(white.mean.x, 0.97f);  // only walks longer than kMaxWalkSteps are lost
 
   EmbreeScene thin;
-  scene_of(box({-1, -1, -2e-3f}, {1, 1, 0}), thin);
+  scene_of(skin_box({-1, -1, -2e-3f}, {1, 1, 0}), thin);
   const WalkStats t = run_walks(thin, skin_medium(Rgbf(1.0f), Rgbf(1e-3f)), 20000, 12);
   EXPECT_LE(t.mean.x, 1.0f + 4 * t.sigma.x);
   EXPECT_GT(t.mean.x, 0.9f);  // reflected plus transmitted: nothing is absorbed
 
   EmbreeScene open, closed;
-  scene_of(box({-1, -1, -2e-3f}, {1, 1, 0}, true), open);
-  scene_of(box({-1, -1, -2e-3f}, {1, 1, 0}), closed);
+  scene_of(skin_box({-1, -1, -2e-3f}, {1, 1, 0}, true), open);
+  scene_of(skin_box({-1, -1, -2e-3f}, {1, 1, 0}), closed);
   const SubsurfaceMedium medium = skin_medium(Rgbf(0.9f), Rgbf(1e-3f));
   const WalkStats o = run_walks(open, medium, 20000, 13);
   const WalkStats c = run_walks(closed, medium, 20000, 14);
@@ -221,7 +198,7 @@ double analog_slab_transmittance(double omega, double sigma_t, double depth, int
 TEST(SkinWalk, ThinSlabTransmitsTheExpectedFraction) {
   for (float depth_mm : {0.5f, 1.0f, 2.0f}) {
     EmbreeScene slab;
-    scene_of(box({-1, -1, -depth_mm * 1e-3f}, {1, 1, 0}), slab);
+    scene_of(skin_box({-1, -1, -depth_mm * 1e-3f}, {1, 1, 0}), slab);
     const SubsurfaceMedium black = skin_medium(Rgbf(0.0f), Rgbf(1e-3f));
     ASSERT_EQ(black.omega.x, 0.0f);
     const SplitStats s = run_split_walks(slab, black, depth_mm * 1e-3f, 40000, 21);
@@ -235,7 +212,7 @@ TEST(SkinWalk, ThinSlabTransmitsTheExpectedFraction) {
   for (float depth_mm : {1.0f, 3.0f}) {
     EmbreeScene slab;
     const float depth = depth_mm * 1e-3f;
-    scene_of(box({-1, -1, -depth}, {1, 1, 0}), slab);
+    scene_of(skin_box({-1, -1, -depth}, {1, 1, 0}), slab);
     const SplitStats s = run_split_walks(slab, medium, depth, 60000, 31);
     for (int c = 0; c < 3; ++c) {
       const double analog = analog_slab_transmittance(medium.omega[c], medium.sigma_t[c], depth, 60000, 41 + c);
