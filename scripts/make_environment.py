@@ -25,7 +25,7 @@ def radiance(theta, phi):
         return [w * power * c for c in colour]
     for add in (patch(math.radians(135), math.radians(25), math.radians(22), math.radians(16), 5.0, (1.0, 0.93, 0.82)),
                 patch(math.radians(-125), math.radians(8), math.radians(28), math.radians(20), 0.9, (0.80, 0.88, 1.0)),
-                patch(math.radians(-35), math.radians(22), math.radians(6), math.radians(22), 3.0, (1.0, 1.0, 1.0))):
+                patch(math.radians(-60), math.radians(22), math.radians(6), math.radians(22), 3.0, (1.0, 1.0, 1.0))):
         r, g, b = r + add[0], g + add[1], b + add[2]
     return r, g, b
 
