@@ -15,7 +15,7 @@
 
 int main(int argc, char** argv) {
   facefarm::reexec_with_malloc_tuning(argv);
-  facefarm::Options o;
+  facefarm::CommandLineOptions o;
   CLI::App app{"facefarm: figure-quality videos of facial emotions, path-traced (see README)"};
   app.set_version_flag("--version", std::string("facefarm ") + FACEFARM_VERSION);
   app.require_subcommand(1);

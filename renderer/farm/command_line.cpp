@@ -25,7 +25,7 @@ namespace facefarm {
 namespace {
 
 // Shorthand flags become scene overrides, applied after the user's --set values.
-std::vector<std::string> scene_overrides(const Options& o) {
+std::vector<std::string> scene_overrides(const CommandLineOptions& o) {
   std::vector<std::string> sets = o.sets;
   if (!o.out_dir.empty()) {
     std::ostringstream quoted;  // a TOML string literal, whatever the folder is called
@@ -48,7 +48,7 @@ std::vector<std::string> scene_overrides(const Options& o) {
 
 }  // namespace
 
-void define_command_line(CLI::App& app, Options& o) {
+void define_command_line(CLI::App& app, CommandLineOptions& o) {
 
   auto* render = app.add_subcommand("render", "Render a scene's frames to an EXR sequence");
   auto* info = app.add_subcommand("info", "Validate a scene and print a summary (no rendering)");
@@ -158,7 +158,7 @@ void define_command_line(CLI::App& app, Options& o) {
   facefarm::add_landmarks_subcommand(app, o.landmarks);
 }
 
-int run_command(Options& o) {
+int run_command(CommandLineOptions& o) {
   if (o.command == "status") return facefarm::print_job_status(o.job_dir, std::cout);
   if (o.command == "fit" || o.command == "landmarks") {
     if (o.command == "fit") facefarm::run_fit_command(o.fit, std::cout);

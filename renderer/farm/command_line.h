@@ -1,6 +1,6 @@
 #pragma once
-// The facefarm command line: every subcommand's options parsed into one Options struct,
-// and the dispatch of a parsed, validated Options to the subsystem that does the work.
+// The facefarm command line: every subcommand's options parsed into one CommandLineOptions struct,
+// and the dispatch of a parsed, validated CommandLineOptions to the subsystem that does the work.
 // main.cpp only parses, validates and maps exceptions to exit codes.
 #include <string>
 #include <vector>
@@ -18,7 +18,7 @@
 
 namespace facefarm {
 
-struct Options {
+struct CommandLineOptions {
   std::vector<std::string> arguments;  // argv as given (submit passes its tail to the tasks)
   std::string command;                // the subcommand's name
   std::string scene;
@@ -57,11 +57,11 @@ struct Options {
 };
 
 // Adds every subcommand and option to `app`, bound to the fields of `o`.
-void define_command_line(CLI::App& app, Options& o);
+void define_command_line(CLI::App& app, CommandLineOptions& o);
 
 // Runs the parsed command `o.command`; returns the exit code (status: 3 while frames are
 // not done). Throws InputError for bad input, Interrupted on SIGINT/SIGTERM, anything
 // else on failure.
-int run_command(Options& o);
+int run_command(CommandLineOptions& o);
 
 }  // namespace facefarm

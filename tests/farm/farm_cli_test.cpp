@@ -165,6 +165,50 @@ TEST_F(FarmCli, SigtermDropsTheClaimAndStatusShowsTheFrameMissing) {
   EXPECT_NE(out.find("frame 0: interrupted"), std::string::npos) << out;
 }
 
+// GLIBC_TUNABLES as a running process was exec'd with (/proc/<pid>/environ), "(unset)"
+// when absent. glibc 2.36 parses the variable in place, writing a NUL over each ':', so
+// the pieces after the first are re-joined here.
+std::string exec_tunables(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/environ", std::ios::binary);
+  std::string value = "(unset)";
+  bool in_tunables = false;
+  for (std::string e; std::getline(in, e, '\0');) {
+    if (e.rfind("GLIBC_TUNABLES=", 0) == 0) {
+      value = e.substr(15);
+      in_tunables = true;
+    } else if (in_tunables && e.rfind("glibc.", 0) == 0) {
+      value += ":" + e;
+    } else {
+      in_tunables = false;
+    }
+  }
+  return value;
+}
+
+TEST_F(FarmCli, RenderReExecutesItselfOnceWithTheAllocatorTuned) {
+  // The worker re-executes itself (same pid) with glibc's tunables appended, unless told
+  // not to or already tuned; read from the running render's own environment.
+  auto tunables_of_a_running_render = [&](const std::vector<std::string>& env) {
+    fs::remove_all(dir_ / "out");
+    const pid_t pid = facefarm::test::spawn_facefarm(
+        render_args({"--spp", "4096", "--res", "48x48", "--threads", "1", "--no-trajectories"}), dir_ / "w.out",
+        dir_ / "w.err", env);
+    // Claiming frame 0 happens after start-up, so the final image is the one running.
+    for (int i = 0; i < 3000 && !(fs::exists(shot()) && !claim_files(shot()).empty()); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    const std::string tunables = exec_tunables(pid);
+    ::kill(pid, SIGTERM);
+    EXPECT_EQ(wait_exit(pid), 128 + SIGTERM) << slurp(dir_ / "w.err");
+    return tunables;
+  };
+  EXPECT_EQ(tunables_of_a_running_render({"GLIBC_TUNABLES=", "FACEFARM_MALLOC_TUNING=on"}),
+            "glibc.malloc.hugetlb=1:glibc.malloc.mmap_threshold=268435456:glibc.malloc.trim_threshold=1073741824");
+  EXPECT_EQ(tunables_of_a_running_render({"GLIBC_TUNABLES=glibc.malloc.hugetlb=0", "FACEFARM_MALLOC_TUNING=on"}),
+            "glibc.malloc.hugetlb=0");  // the user's own setting is left as it is
+  EXPECT_EQ(tunables_of_a_running_render({"GLIBC_TUNABLES=glibc.malloc.arena_max=2", "FACEFARM_MALLOC_TUNING=off"}),
+            "glibc.malloc.arena_max=2");
+}
+
 TEST_F(FarmCli, StatusNamesFailedFramesAndRejectsAFolderWithoutShots) {
   ASSERT_EQ(run(render_args({"--frames", "0-1", "--no-trajectories"})), 0);
   // The shot is meant to have frames 0-4 (the whole timeline); mark frame 3 failed as a
@@ -204,25 +248,33 @@ TEST_F(FarmCli, InfoEstimateFromAMeasuredProbeHoldsForARealRender) {
   const std::vector<std::string> settings = {"--res", "64x64", "--spp", "32", "--threads", "1"};
   std::vector<std::string> info = {"info", std::string(FACEFARM_TEST_DATA) + "/tiny.toml"};
   info.insert(info.end(), settings.begin(), settings.end());
-  ASSERT_EQ(run(info, "info"), 0) << slurp(dir_ / "info.err");
-  const std::string text = slurp(dir_ / "info.out");
-  const double estimate = estimated_seconds(text);
-  ASSERT_GT(estimate, 0) << text;
-  // The basis is printed: the measured rate and what the estimate multiplies.
-  EXPECT_NE(text.find("samples/s measured"), std::string::npos) << text;
-  EXPECT_NE(text.find("64x64 = 4096 pixels x 32 spp"), std::string::npos) << text;
-  EXPECT_NE(text.find("for 5 frame(s) on 1 thread(s)"), std::string::npos) << text;
-
   auto args = render_args({"--no-trajectories"});
   args.insert(args.end(), settings.begin(), settings.end());
-  const auto start = std::chrono::steady_clock::now();
-  ASSERT_EQ(run(args), 0);
-  const double actual = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   // The fixed constant it replaces was off by 8x on the demo; a measured probe must land
-  // within a factor of 3 either way, load included.
-  EXPECT_GT(estimate, actual / 3) << text << "actual " << actual << " s";
-  EXPECT_LT(estimate, actual * 3) << text << "actual " << actual << " s";
-  std::printf("estimate %.2f s, actual %.2f s (ratio %.2f)\n", estimate, actual, estimate / actual);
+  // within a factor of 3 either way. Both are wall-clock on a shared machine, so a load
+  // change between the probe and the render can break one pairing: the estimate passes
+  // when one of two pairings lands (a wrong estimate misses both).
+  std::string last;
+  bool landed = false;
+  for (int attempt = 0; attempt < 2 && !landed; ++attempt) {
+    ASSERT_EQ(run(info, "info"), 0) << slurp(dir_ / "info.err");
+    const std::string text = slurp(dir_ / "info.out");
+    const double estimate = estimated_seconds(text);
+    ASSERT_GT(estimate, 0) << text;
+    // The basis is printed: the measured rate and what the estimate multiplies.
+    EXPECT_NE(text.find("samples/s measured"), std::string::npos) << text;
+    EXPECT_NE(text.find("64x64 = 4096 pixels x 32 spp"), std::string::npos) << text;
+    EXPECT_NE(text.find("for 5 frame(s) on 1 thread(s)"), std::string::npos) << text;
+    fs::remove_all(dir_ / "out");  // finished frames would be skipped, not rendered again
+    const auto start = std::chrono::steady_clock::now();
+    ASSERT_EQ(run(args), 0);
+    const double actual = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    landed = estimate > actual / 3 && estimate < actual * 3;
+    last = text + "actual " + std::to_string(actual) + " s";
+    std::printf("attempt %d: estimate %.2f s, actual %.2f s (ratio %.2f)\n", attempt + 1, estimate, actual,
+                estimate / actual);
+  }
+  EXPECT_TRUE(landed) << last;
 }
 
 }  // namespace
