@@ -30,6 +30,7 @@ Uses matplotlib from Debian (python3-matplotlib); no network, no other packages.
 import argparse
 import csv
 import os
+import socket
 import sys
 
 import matplotlib
@@ -130,12 +131,12 @@ IMAGE_EXTENSIONS = (".png", ".pdf", ".svg", ".jpg", ".jpeg", ".eps")
 
 def save(fig, out):
     # "trajectory.png" is the file the user named; "trajectory" is a prefix for both formats.
-    # Each goes through a hidden, pid-tagged temporary and a rename, as facefarm writes
+    # Each goes through a hidden, host- and pid-tagged temporary and a rename, as facefarm writes
     # every file: a killed plot never leaves an image that looks finished.
     files = [out] if out.lower().endswith(IMAGE_EXTENSIONS) else [out + ".png", out + ".pdf"]
     for final in files:
         head, tail = os.path.split(final)
-        tmp = os.path.join(head, f".{tail}.tmp-{os.getpid()}")
+        tmp = os.path.join(head, f".{tail}.tmp-{socket.gethostname().split('.')[0]}-{os.getpid()}")
         try:
             fig.savefig(tmp, format=os.path.splitext(final)[1][1:].lower(), dpi=100)
             os.replace(tmp, final)

@@ -1,5 +1,7 @@
 #include "anim/core/atomic_file.h"
 
+#include "anim/core/host_name.h"
+
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -40,7 +42,18 @@ void commit(const std::filesystem::path& tmp, const std::filesystem::path& file)
 
 std::filesystem::path temporary_path_for(const std::filesystem::path& final_path) {
   return final_path.parent_path() /
-         ("." + final_path.filename().string() + ".tmp-" + std::to_string(::getpid()));
+         ("." + final_path.filename().string() + ".tmp-" + this_host() + "-" + std::to_string(::getpid()));
+}
+
+std::optional<TemporaryWriter> temporary_writer(const std::string& file_name) {
+  const auto tag = file_name.rfind(".tmp-");
+  if (file_name.empty() || file_name.front() != '.' || tag == std::string::npos) return std::nullopt;
+  const std::string owner = file_name.substr(tag + 5);
+  // The pid follows the last '-' (host names may hold '-'); no '-' is the older form.
+  const auto dash = owner.rfind('-');
+  const std::string pid_text = dash == std::string::npos ? owner : owner.substr(dash + 1);
+  if (pid_text.empty() || pid_text.size() > 9 || pid_text.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+  return TemporaryWriter{dash == std::string::npos ? "" : owner.substr(0, dash), std::stol(pid_text)};
 }
 
 void write_file_atomically(const std::filesystem::path& file, const std::function<void(std::ostream&)>& emit) {

@@ -1,15 +1,26 @@
 #pragma once
 // Every output file (frames, previews, CSVs, OBJ exports) is written to a hidden,
-// pid-tagged temporary beside it and renamed when complete: a crash or kill never
-// leaves a file that looks finished, and two processes never share a temporary.
+// host- and pid-tagged temporary beside it and renamed when complete: a crash or kill
+// never leaves a file that looks finished, and two processes never share a temporary,
+// even on a folder shared by the hosts of a farm.
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <ostream>
+#include <string>
 
 namespace facefarm {
 
-// ".<name>.tmp-<pid>" in the same folder; never ends in the final extension.
+// ".<name>.tmp-<host>-<pid>" in the same folder; never ends in the final extension.
 std::filesystem::path temporary_path_for(const std::filesystem::path& final_path);
+
+// Who wrote a temporary, from its file name: host "" for the older ".<name>.tmp-<pid>"
+// (taken as this host's); nullopt when the name is not a temporary's.
+struct TemporaryWriter {
+  std::string host;
+  long pid = 0;
+};
+std::optional<TemporaryWriter> temporary_writer(const std::string& file_name);
 
 // Writes `file` through `emit`. A target that exists and is not a regular file (a
 // device such as /dev/stdout or /dev/full, a FIFO) is written directly: renaming over

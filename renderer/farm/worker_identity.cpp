@@ -10,13 +10,6 @@
 
 namespace facefarm {
 
-std::string this_host() {
-  char name[256] = {};
-  if (::gethostname(name, sizeof name - 1) != 0 || name[0] == 0) return "unknown-host";
-  std::string host(name);
-  return host.substr(0, host.find('.'));
-}
-
 std::uint64_t process_start_ticks(pid_t pid) {
   std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
   std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());

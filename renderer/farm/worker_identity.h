@@ -7,10 +7,9 @@
 
 #include <sys/types.h>
 
-namespace facefarm {
+#include "anim/core/host_name.h"  // this_host
 
-// The short host name (gethostname), "unknown-host" if it cannot be read.
-std::string this_host();
+namespace facefarm {
 
 // Start time of process `pid` in clock ticks since boot (/proc/<pid>/stat field 22);
 // 0 when the process does not exist. Together with the pid it names one process even

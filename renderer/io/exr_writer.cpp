@@ -1,7 +1,10 @@
 #include "renderer/io/exr_writer.h"
 
+#include "anim/core/host_name.h"
+
 #include <fcntl.h>
 #include <cerrno>
+#include <chrono>
 #include <signal.h>
 #include <unistd.h>
 
@@ -96,13 +99,20 @@ void remove_stale_temporaries(const std::filesystem::path& dir, const std::strin
   std::error_code ec;
   if (!std::filesystem::is_directory(dir, ec)) return;
   const std::string prefix = "." + stem + ".";
+  const std::string here = this_host();
   for (const auto& entry : std::filesystem::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.rfind(prefix, 0) != 0 || name.find(".tmp-") == std::string::npos) continue;
+    const auto writer = temporary_writer(name);
+    if (name.rfind(prefix, 0) != 0 || !writer) continue;
     // Only temporaries of processes that are gone: a live farm task may share the folder.
-    const std::string pid_text = name.substr(name.rfind('-') + 1);
-    const pid_t pid = static_cast<pid_t>(std::atol(pid_text.c_str()));
-    if (pid > 0 && (::kill(pid, 0) == 0 || errno == EPERM)) continue;
+    // Another host's process cannot be asked; a day without a write means it is gone.
+    if (writer->host.empty() || writer->host == here) {
+      const auto pid = static_cast<pid_t>(writer->pid);
+      if (pid > 0 && (::kill(pid, 0) == 0 || errno == EPERM)) continue;
+    } else {
+      const auto written = std::filesystem::last_write_time(entry.path(), ec);
+      if (ec || std::filesystem::file_time_type::clock::now() - written < std::chrono::hours(24)) continue;
+    }
     std::filesystem::remove_all(entry.path(), ec);  // a PNG-sequence temporary is a folder
   }
 }

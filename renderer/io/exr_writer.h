@@ -29,8 +29,9 @@ bool is_colour_channel(const std::string& name);
 void write_exr_atomic(const std::filesystem::path& final_path, const Image& image,
                       const ExrOptions& options);
 
-// Removes temporaries (".<stem>.*.tmp-<pid>", files or folders) left in `dir` by killed
-// processes: frames named `stem.*`, videos `stem.mp4`, ...; those of live pids are kept.
+// Removes temporaries (".<stem>.*.tmp-<host>-<pid>", files or folders) left in `dir` by
+// killed processes: frames named `stem.*`, videos `stem.mp4`, ...; this host's are kept
+// while their pid lives, another host's until untouched for 24 hours.
 void remove_stale_temporaries(const std::filesystem::path& dir, const std::string& stem);
 
 }  // namespace facefarm

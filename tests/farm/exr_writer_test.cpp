@@ -6,8 +6,10 @@
 
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imageio.h>
+#include <chrono>
 #include <fstream>
 
+#include "anim/core/host_name.h"
 #include "renderer/io/exr_writer.h"
 
 namespace facefarm {
@@ -56,6 +58,8 @@ TEST(ExrWriter, TemporaryNameIsHiddenAndNotExr) {
   EXPECT_EQ(tmp.parent_path(), "/x/out");
   EXPECT_EQ(tmp.filename().string().front(), '.');
   EXPECT_NE(tmp.extension(), ".exr");
+  // Host and pid name the writer: pids repeat across the hosts of a shared folder.
+  EXPECT_EQ(tmp.filename().string(), ".frame.0001.exr.tmp-" + this_host() + "-" + std::to_string(::getpid()));
 }
 
 TEST(ExrWriter, FailureLeavesNoFile) {
@@ -76,6 +80,26 @@ TEST(ExrWriter, RemovesStaleTemporariesOfDeadProcessesOnly) {
   EXPECT_FALSE(std::filesystem::exists(dead));
   EXPECT_TRUE(std::filesystem::exists(mine));        // a live writer (us) is left alone
   EXPECT_TRUE(std::filesystem::exists(other_name));  // another sequence's files too
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ExrWriter, KeepsTheTemporariesOfAnotherHostsWritersUntilADayOld) {
+  // On a folder shared by several hosts, a pid says nothing about another host's process:
+  // its temporary is kept unless untouched for a day (no writer keeps one that long).
+  const auto dir = fresh_dir("stale_hosts");
+  const std::string here = this_host();
+  const auto remote = dir / ".frame.0005.exr.tmp-render-node-3-4194311";  // a host name with '-'
+  const auto remote_old = dir / ".frame.0006.exr.tmp-render-node-3-4194312";
+  const auto local_dead = dir / (".frame.0007.exr.tmp-" + here + "-4194311");
+  const auto local_live = dir / (".frame.0008.exr.tmp-" + here + "-" + std::to_string(::getpid()));
+  for (const auto& p : {remote, remote_old, local_dead, local_live}) std::ofstream(p) << "partial";
+  std::filesystem::last_write_time(remote_old,
+                                   std::filesystem::file_time_type::clock::now() - std::chrono::hours(25));
+  remove_stale_temporaries(dir, "frame");
+  EXPECT_TRUE(std::filesystem::exists(remote));
+  EXPECT_FALSE(std::filesystem::exists(remote_old));
+  EXPECT_FALSE(std::filesystem::exists(local_dead));
+  EXPECT_TRUE(std::filesystem::exists(local_live));
   std::filesystem::remove_all(dir);
 }
 
