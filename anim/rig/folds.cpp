@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 #include "anim/model/bones.h"
 
@@ -56,6 +57,33 @@ std::vector<float> paint_segment(const CageMesh& skin, Vec3 a, Vec3 b, double ou
   return d;
 }
 
+// The visible skin in a frontal window: cage vertices facing forward (rest normal's -Y
+// part > 0.3) and within 4 mm of the most forward skin at their (x, z) (within 1.5 mm),
+// so a fold on the nose or brow never reaches the socket or mouth bag behind it.
+template <class Inside>
+std::vector<std::size_t> front_skin(const CageMesh& skin, const std::vector<Vec3>& normals, const Inside& inside) {
+  std::vector<std::size_t> window, front;
+  for (std::size_t v = 0; v < skin.positions.size(); ++v)
+    if (inside(skin.positions[v]) && -normals[v].y > 0.3) window.push_back(v);
+  for (std::size_t v : window) {
+    const Vec3& p = skin.positions[v];
+    double y_front = p.y;
+    for (std::size_t u : window) {
+      const Vec3& q = skin.positions[u];
+      if (std::hypot(q.x - p.x, q.z - p.z) < 0.0015) y_front = std::min(y_front, q.y);
+    }
+    if (p.y - y_front < 0.004) front.push_back(v);
+  }
+  return front;
+}
+
+// Distance of (x, z) across the line through a and b (frontal plane), and the position
+// along it (0 at a, 1 at b).
+std::pair<double, double> across_along(double x, double z, double ax, double az, double bx, double bz) {
+  const double dx = bx - ax, dz = bz - az, len = std::hypot(dx, dz);
+  return {((x - ax) * dz - (z - az) * dx) / len, ((x - ax) * dx + (z - az) * dz) / (len * len)};
+}
+
 }  // namespace
 
 FoldSet paint_folds(const FaceModel& model, const ActionUnitTable& table) {
@@ -64,14 +92,23 @@ FoldSet paint_folds(const FaceModel& model, const ActionUnitTable& table) {
   set.rest_normals = cage_normals(skin);
   const double ipd = model.reference_length_m;
   const auto L = [&](const char* name) { return model.landmarks[*bone_index(name)]; };
-  const auto au_offset = [&](int au, const char* bone) {
+  const auto key = [&](int au, const char* bone) {
     const ActionUnit* u = table.find(au);
-    return u ? u->displacement[*bone_index(bone)] : Vec3{};
+    return FoldKey{*bone_index(bone), u ? u->displacement[*bone_index(bone)] : Vec3{}};
+  };
+  // Keeps the drivers whose keys all have an AU displacement; the fold if any is left.
+  const auto add = [&](Fold f) {
+    std::erase_if(f.drivers, [](const std::vector<FoldKey>& d) {
+      return std::any_of(d.begin(), d.end(), [](const FoldKey& k) { return !(length(k.au_offset) > 0); });
+    });
+    if (!f.drivers.empty()) set.folds.push_back(std::move(f));
   };
 
   // Nasolabial folds: from beside the nose wing (0.27 IPD out, 0.17 IPD above the
   // upper lip) to 0.1 IPD outside and 0.06 below the lip corner; 1.2 mm deep at full
-  // activation, the cheek bulging 1.0 mm just outside it. Driven by AU12 at the corner.
+  // activation, the cheek bulging 1.0 mm just outside it. Driven by AU12 at the corner,
+  // by AU10 at the upper lip, and by AU9 (cheek raised and inner brow lowered): the fold
+  // deepens whenever the cheek or the upper lip is pulled up against it.
   for (int side : {+1, -1}) {
     const char* corner_name = side > 0 ? "lip.corner.l" : "lip.corner.r";
     const Vec3 corner = L(corner_name), upper = L("lip.upper");
@@ -83,36 +120,89 @@ FoldSet paint_folds(const FaceModel& model, const ActionUnitTable& table) {
       const double bulge = 0.0010 * std::exp(-((s - 0.0055) * (s - 0.0055)) / (0.0040 * 0.0040));
       return ends * (groove + bulge);
     };
-    Fold f{side > 0 ? "nasolabial.l" : "nasolabial.r", paint_segment(skin, ala, end, side, 0.012, profile),
-           *bone_index(corner_name), au_offset(12, corner_name)};
-    if (length(f.au_offset) > 0) set.folds.push_back(std::move(f));
+    const char* cheek = side > 0 ? "cheek2.l" : "cheek2.r";
+    const char* brow = side > 0 ? "brow.inner.l" : "brow.inner.r";
+    add({side > 0 ? "nasolabial.l" : "nasolabial.r", paint_segment(skin, ala, end, side, 0.012, profile),
+         {{key(12, corner_name)}, {key(10, "lip.upper")}, {key(9, cheek), key(9, brow)}}});
   }
 
   // Glabella: two vertical furrows 0.3 x the inner brows' half-distance off the
   // midline, from 4 mm below to 10 mm above the inner brow landmarks, 0.7 mm deep, the
-  // procerus bunching 0.5 mm between them. Driven by AU4 at the inner brows.
+  // procerus bunching 0.5 mm between them; and the corrugator bulge: the lowered brow
+  // head bunches 0.8 mm forward over 5 mm round a point 2 mm above and 2 mm inside its
+  // landmark, the shelf that shades the inner upper lid in a frown. Driven by AU4 at the
+  // inner brows.
   for (int side : {+1, -1}) {
     const char* brow_name = side > 0 ? "brow.inner.l" : "brow.inner.r";
     const Vec3 brow = L(brow_name);
     const double x = 0.3 * brow.x;
     const Vec3 a{x, brow.y - 0.002, brow.z - 0.004}, b{x, brow.y, brow.z + 0.010};
+    const double head_s = 0.7 * std::fabs(brow.x) - 0.002, head_t = 0.006 / 0.014;
     const auto profile = [&](double s, double t) {
       const double ends = smoothstep(-0.3, 0.1, t) * (1.0 - smoothstep(0.8, 1.3, t));
       const double groove = -0.0007 * std::exp(-(s * s) / (0.0012 * 0.0012));
       const double bunch = 0.0005 * std::exp(-((s + std::fabs(x)) * (s + std::fabs(x))) / (0.0025 * 0.0025));
-      return ends * (groove + 0.5 * bunch);  // each side paints half of the shared bunch
+      const double ds = s - head_s, dt = (t - head_t) * 0.014;
+      const double head = 0.0008 * std::exp(-(ds * ds + dt * dt) / (0.005 * 0.005));
+      return ends * (groove + 0.5 * bunch) + head;  // each side paints half of the shared bunch
     };
-    Fold f{side > 0 ? "glabella.l" : "glabella.r", paint_segment(skin, a, b, side, 0.010, profile),
-           *bone_index(brow_name), au_offset(4, brow_name)};
-    if (length(f.au_offset) > 0) set.folds.push_back(std::move(f));
+    add({side > 0 ? "glabella.l" : "glabella.r", paint_segment(skin, a, b, side, 0.010, profile),
+         {{key(4, brow_name)}}});
+  }
+
+  // Nose wrinkle (AU9): two transverse lines across the nasal root, 0 and 3.5 mm below
+  // the eye centres' height, 0.5 mm deep over |x| < 7 mm; two oblique "bunny lines" on
+  // each side of the bridge from (5 mm out, 2 mm down) to (11 mm out, 12 mm down), 0.6 mm
+  // deep; the skin bunches up to 0.4 mm between the lines. 1.2 mm wide (the cage's spacing on
+  // the built-in head is ~2.5 mm). Each side is its own fold (AU9 may be one-sided); the
+  // midline is shared smoothly. Driven by AU9: cheek raised AND inner brow lowered.
+  {
+    const double zc = 0.5 * (model.eye_centre_l.z + model.eye_centre_r.z);
+    const auto inside = [&](const Vec3& p) { return std::fabs(p.x) < 0.016 && p.z < zc + 0.004 && p.z > zc - 0.017; };
+    const std::vector<std::size_t> front = front_skin(skin, set.rest_normals, inside);
+    const double w = 0.0012;
+    const auto line = [&](double s) { return std::exp(-(s * s) / (w * w)); };
+    const auto depth = [&](const Vec3& p) {
+      const double ax = std::fabs(p.x), dz = p.z - zc;
+      double d = 0;
+      // Transverse lines, and the bunching between them.
+      const double span = 1.0 - smoothstep(0.005, 0.008, ax);
+      d += span * (-0.0005 * (line(dz) + line(dz + 0.0035)) + 0.0004 * line(dz + 0.00175));
+      // Bunny lines, 3 mm apart across, with the bunching between.
+      for (double off : {0.0, 0.003}) {
+        const auto [s, t] = across_along(ax, dz, 0.005 + off, -0.002, 0.011 + off, -0.012);
+        const double ends = smoothstep(-0.15, 0.1, t) * (1.0 - smoothstep(0.85, 1.15, t));
+        d += ends * (-0.0006 * line(s) + (off > 0 ? 0.0004 * line(s - 0.0015) : 0.0));
+      }
+      return d;
+    };
+    for (int side : {+1, -1}) {
+      Fold f{side > 0 ? "nose.l" : "nose.r", std::vector<float>(skin.positions.size(), 0.0f), {}};
+      for (std::size_t v : front) {
+        const Vec3& p = skin.positions[v];
+        const double share = smoothstep(-0.002, 0.002, side * p.x);
+        f.depth_m[v] = static_cast<float>(share * depth(p));
+      }
+      const char* cheek = side > 0 ? "cheek2.l" : "cheek2.r";
+      const char* brow = side > 0 ? "brow.inner.l" : "brow.inner.r";
+      f.drivers = {{key(9, cheek), key(9, brow)}};
+      add(std::move(f));
+    }
   }
   return set;
 }
 
 double fold_activation(const Fold& fold, const BonePose& pose) {
-  const double n2 = dot(fold.au_offset, fold.au_offset);
-  if (!(n2 > 0)) return 0.0;
-  return std::clamp(dot(pose.offset[fold.bone], fold.au_offset) / n2, 0.0, 1.0);
+  double best = 0.0;
+  for (const auto& driver : fold.drivers) {
+    double a = driver.empty() ? 0.0 : 1.0;
+    for (const FoldKey& k : driver) {
+      const double n2 = dot(k.au_offset, k.au_offset);
+      a = n2 > 0 ? std::min(a, std::clamp(dot(pose.offset[k.bone], k.au_offset) / n2, 0.0, 1.0)) : 0.0;
+    }
+    best = std::max(best, a);
+  }
+  return best;
 }
 
 void apply_folds(const FoldSet& folds, const BonePose& pose, std::vector<Vec3>& skin) {

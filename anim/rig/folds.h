@@ -7,9 +7,14 @@
 //   cheek): a groove from beside the nose wing to beside the lip corner with the cheek
 //   bulging over it;
 // - the glabella (AU4 brow lowerer): two vertical furrows between the inner brows with
-//   the procerus bunching between them.
-// Each fold's activation is its AU's activation recovered from the pose: the key bone's
+//   the procerus bunching between them, and the corrugator bulge of the lowered brow
+//   heads (the shelf whose shadow falls on the upper lids in anger);
+// - the nose wrinkle (AU9 nose wrinkler): transverse lines across the nasal root and the
+//   oblique "bunny lines" on the sides of the nasal bridge.
+// Each fold's activation is its AU's activation recovered from the pose: a key bone's
 // offset projected on that AU's own displacement of the bone in the AU table (0..1).
+// An AU whose key bone is shared with others (AU9 moves the cheek like AU12 and the
+// inner brow like AU4) is recognised by several keys at once: the smallest projection.
 #include <vector>
 
 #include "anim/model/facs.h"
@@ -20,11 +25,17 @@ namespace facefarm::anim {
 
 // One fold painted on the rest skin cage: per-vertex displacement (metres, along the
 // rest normal: negative = into the face) at full activation, and what activates it.
-struct Fold {
-  std::string name;               // "nasolabial.l", "glabella", ...
-  std::vector<float> depth_m;     // per skin-cage vertex; 0 outside the fold
+struct FoldKey {
   int bone = -1;                  // key bone whose offset activates the fold
   Vec3 au_offset;                 // that bone's displacement at full AU intensity, face units
+};
+
+struct Fold {
+  std::string name;               // "nasolabial.l", "glabella.l", "nose.l", ...
+  std::vector<float> depth_m;     // per skin-cage vertex; 0 outside the fold
+  // The AUs that deepen it: the activation is the largest driver's; a driver's is the
+  // smallest projection over its keys (all of them must move as that AU moves them).
+  std::vector<std::vector<FoldKey>> drivers;
 };
 
 struct FoldSet {
@@ -33,7 +44,8 @@ struct FoldSet {
 };
 
 // Paints the folds on model.meshes[0] from its landmarks; `table` gives the AUs' own
-// displacements (AU12, AU10 and AU4). Folds whose AU is missing are left out.
+// displacements (AU12, AU10, AU9 and AU4). Drivers whose AU is missing are left out,
+// and folds without any driver.
 FoldSet paint_folds(const FaceModel& model, const ActionUnitTable& table);
 
 // A fold's activation 0..1 in `pose`.

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "anim/model/bones.h"
+#include "anim/model/emotions.h"
 #include "anim/model/facs.h"
 #include "anim/rig/face_pipeline.h"
 #include "anim/rig/folds.h"
@@ -20,6 +21,14 @@ namespace {
 fa::BonePose au_pose(const char* code) {
   fa::BonePose p;
   p.offset = fa::ActionUnitTable::builtin().action_unit(code);
+  return p;
+}
+
+// The apex of a built-in emotion at alpha 1: its prototype's AU sum.
+fa::BonePose apex_pose(const char* emotion) {
+  const auto& aus = fa::ActionUnitTable::builtin();
+  fa::BonePose p;
+  p.offset = fa::action_unit_sum(fa::EmotionTable::builtin(aus).find(emotion)->action_units, aus, {}, "test");
   return p;
 }
 
@@ -93,14 +102,106 @@ TEST(SkinTint, AlbedoScaleIsOneOffTheBrowsAndHairColourOnThem) {
 TEST(Folds, ActivationIsTheAuIntensityRecoveredFromItsKeyBone) {
   fa::FacePipeline p(facefarm::test::builtin_face_spec(1), {});
   const fa::FoldSet set = fa::paint_folds(p.model(), fa::ActionUnitTable::builtin());
-  ASSERT_EQ(set.folds.size(), 4u);  // nasolabial l/r, glabella l/r
+  ASSERT_EQ(set.folds.size(), 6u);  // nasolabial l/r, glabella l/r, nose l/r
   for (const auto& f : set.folds) {
-    const bool nl = f.name.rfind("nasolabial", 0) == 0;
-    EXPECT_NEAR(fa::fold_activation(f, au_pose(nl ? "12" : "4")), 1.0, 1e-12) << f.name;
-    EXPECT_NEAR(fa::fold_activation(f, au_pose(nl ? "12C" : "4B")), nl ? 0.6 : 0.4, 1e-12) << f.name;
+    const bool nl = f.name.rfind("nasolabial", 0) == 0, nose = f.name.rfind("nose", 0) == 0;
+    const char* full = nl ? "12" : nose ? "9" : "4";
+    const char* part = nl ? "12C" : nose ? "9C" : "4B";
+    EXPECT_NEAR(fa::fold_activation(f, au_pose(full)), 1.0, 1e-12) << f.name;
+    EXPECT_NEAR(fa::fold_activation(f, au_pose(part)), nose || nl ? 0.6 : 0.4, 1e-12) << f.name;
     EXPECT_EQ(fa::fold_activation(f, {}), 0.0) << f.name;
     EXPECT_EQ(fa::fold_activation(f, au_pose(nl ? "15" : "1")), 0.0) << f.name;  // corners down / brows up
   }
+}
+
+// The nasolabial fold deepens with AU10 and AU9 too (the upper lip or the cheek pulled
+// up against it); the nose wrinkles with AU9 only: not with AU4 (which lowers the inner
+// brow like AU9), nor AU12 or AU10 (which raise the cheek / upper lip like AU9). So of
+// the six apexes disgust wrinkles the nose, and anger and joy do not.
+TEST(Folds, NoseWrinkleAndNasolabialFollowAu9AndAu10) {
+  fa::FacePipeline p(facefarm::test::builtin_face_spec(1), {});
+  const fa::FoldSet set = fa::paint_folds(p.model(), fa::ActionUnitTable::builtin());
+  for (const auto& f : set.folds) {
+    if (f.name.rfind("nasolabial", 0) == 0) {
+      EXPECT_NEAR(fa::fold_activation(f, au_pose("10")), 1.0, 1e-12) << f.name;
+      EXPECT_NEAR(fa::fold_activation(f, au_pose("9")), 1.0, 1e-12) << f.name;
+      EXPECT_GT(fa::fold_activation(f, apex_pose("disgust")), 0.9) << f.name;
+    } else if (f.name.rfind("nose", 0) == 0) {
+      for (const char* other : {"4", "12", "10", "6", "7", "1", "2"})
+        EXPECT_LT(fa::fold_activation(f, au_pose(other)), 0.2) << f.name << " AU" << other;
+      EXPECT_GT(fa::fold_activation(f, apex_pose("disgust")), 0.8) << f.name;
+      for (const char* e : {"joy", "anger", "sadness", "surprise", "fear"})
+        EXPECT_LT(fa::fold_activation(f, apex_pose(e)), 0.15) << f.name << " " << e;
+    }
+  }
+  // One-sided AU9 wrinkles its own side only.
+  for (const auto& f : set.folds)
+    if (f.name == "nose.r") {
+      EXPECT_EQ(fa::fold_activation(f, au_pose("L9")), 0.0);
+    }
+}
+
+// At AU9 E the nose wrinkles on the visible skin of the nasal root and bridge, between
+// the eyes and above the nose tip: grooves up to 0.6 mm deep and bunching between them;
+// at AU4 E the brow heads bulge forward up to 0.8 mm above the inner brow landmarks.
+void expect_nose_wrinkle_and_brow_bulge(const fa::FaceSpec& base) {
+  fa::FaceSpec spec = base;
+  fa::FacePipeline with(spec, {});
+  spec.folds = 0;
+  fa::FacePipeline without(spec, {});
+  const fa::FoldSet set = fa::paint_folds(with.model(), fa::ActionUnitTable::builtin());
+  const fa::FaceModel& m = with.model();
+  const double zc = 0.5 * (m.eye_centre_l.z + m.eye_centre_r.z);
+  {
+    // The two sides' paint: only the nasal root and bridge, grooves and bunching.
+    std::vector<double> nose(m.meshes[0].positions.size(), 0.0);
+    for (const auto& f : set.folds)
+      if (f.name.rfind("nose", 0) == 0)
+        for (std::size_t v = 0; v < nose.size(); ++v) nose[v] += f.depth_m[v];
+    double deepest = 0, highest = 0;
+    int painted = 0;
+    for (std::size_t v = 0; v < nose.size(); ++v) {
+      if (nose[v] == 0) continue;
+      const Vec3& p = m.meshes[0].positions[v];
+      ++painted;
+      EXPECT_LT(std::fabs(p.x), 0.016) << v;
+      EXPECT_LT(p.z, zc + 0.004) << v;
+      EXPECT_GT(p.z, zc - 0.017) << v;
+      EXPECT_LT(p.y, m.eye_centre_l.y) << v;  // in front of the eyeballs' centres: outer skin
+      deepest = std::min(deepest, nose[v]);
+      highest = std::max(highest, nose[v]);
+    }
+    EXPECT_GT(painted, 6);
+    EXPECT_LT(deepest, -0.0003);
+    EXPECT_GE(deepest, -0.0012 - 1e-6);
+    EXPECT_GT(highest, 0.00005);  // the bunching, as sampled by the cage (~2.5 mm on the built-in head)
+    // AU9 at E puts it on the skin (plus the folds AU9 also drives: nasolabial, glabella).
+    const auto a = with.cage_for_pose(au_pose("9")), b = without.cage_for_pose(au_pose("9"));
+    double moved_deepest = 0;
+    for (std::size_t v = 0; v < nose.size(); ++v)
+      if (nose[v] != 0) moved_deepest = std::min(moved_deepest, dot(a[0].positions[v] - b[0].positions[v], set.rest_normals[v]));
+    EXPECT_LT(moved_deepest, 0.8 * deepest);
+  }
+  {
+    const auto a = with.cage_for_pose(au_pose("4")), b = without.cage_for_pose(au_pose("4"));
+    double highest = 0;
+    const Vec3 brow = m.landmarks[*fa::bone_index("brow.inner.l")];
+    for (std::size_t v = 0; v < a[0].positions.size(); ++v) {
+      const Vec3& p = m.meshes[0].positions[v];
+      if (length(p - brow) < 0.008) highest = std::max(highest, dot(a[0].positions[v] - b[0].positions[v], set.rest_normals[v]));
+    }
+    EXPECT_GT(highest, 0.0004);
+    EXPECT_LE(highest, 0.0008 + 0.0005 + 1e-9);  // the bulge plus at most the procerus bunching
+  }
+}
+
+TEST(Folds, NoseWrinkleAndBrowBulgeOnTheBuiltinHead) {
+  expect_nose_wrinkle_and_brow_bulge(facefarm::test::builtin_face_spec(1));
+}
+
+TEST(Folds, NoseWrinkleAndBrowBulgeOnTheIctHead) {
+  FACEFARM_REQUIRE_ICT();
+  expect_nose_wrinkle_and_brow_bulge(facefarm::test::ict_face_spec(1));
 }
 
 // At AU12 E the nasolabial groove is 1.2 mm deep along the rest normal (the cage
