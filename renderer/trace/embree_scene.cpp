@@ -21,50 +21,43 @@ const char* error_name(RTCError code) {
   }
   return "error";
 }
-// The tie query: every triangle hit at exactly distance t is rejected (so traversal goes
-// on to the others) and the one with the lowest (geometry id, primitive id) remembered.
-struct TieContext {
+// Closest-hit queries: every candidate Embree finds (nearest first within a leaf, and
+// only those at or before the current tfar, inclusive) passes this filter, which keeps
+// the nearest one and, among hits at exactly the same distance (a shared edge or vertex,
+// coincident surfaces), the lowest (geometry id, primitive id). Traversal order depends
+// on how the BVH was built or refit; this choice does not, so a hit is a function of the
+// geometry alone, in one traversal. Hits on other geometries than `only` (the walk's
+// boundary) and on the primitive a ray leaves from (a hair strand) are passed through.
+struct ClosestContext {
   RTCIntersectContext context;  // first member: Embree passes its address back
-  float t;
-  unsigned geometry, primitive;
-  float u, v;
+  unsigned only = RTC_INVALID_GEOMETRY_ID;
   unsigned skip_geometry = RTC_INVALID_GEOMETRY_ID, skip_primitive = RTC_INVALID_GEOMETRY_ID;
+  float t = INFINITY;
+  unsigned geometry = RTC_INVALID_GEOMETRY_ID, primitive = RTC_INVALID_GEOMETRY_ID;
 };
 
-// A ray leaving a hair strand ignores that strand (a fibre is a far-field scatterer: its
-// exit rays start on its own tube).
-struct SkipContext {
-  RTCIntersectContext context;  // first member
-  unsigned skip_geometry, skip_primitive;
-};
-void skip_one_primitive(const RTCFilterFunctionNArguments* args) {
-  const auto* skip = reinterpret_cast<const SkipContext*>(args->context);
-  for (unsigned i = 0; i < args->N; ++i)
-    if (RTCHitN_geomID(args->hit, args->N, i) == skip->skip_geometry &&
-        RTCHitN_primID(args->hit, args->N, i) == skip->skip_primitive)
-      args->valid[i] = 0;
-}
-
-void collect_exact_ties(const RTCFilterFunctionNArguments* args) {
-  auto* tie = reinterpret_cast<TieContext*>(args->context);
+void keep_nearest_lowest_id(const RTCFilterFunctionNArguments* args) {
+  auto* c = reinterpret_cast<ClosestContext*>(args->context);
   for (unsigned i = 0; i < args->N; ++i) {
     if (args->valid[i] == 0) continue;
-    args->valid[i] = 0;
-    if (RTCRayN_tfar(args->ray, args->N, i) != tie->t) continue;
     const unsigned g = RTCHitN_geomID(args->hit, args->N, i), p = RTCHitN_primID(args->hit, args->N, i);
-    if (g == tie->skip_geometry && p == tie->skip_primitive) continue;
-    if (g < tie->geometry || (g == tie->geometry && p < tie->primitive)) {
-      tie->geometry = g;
-      tie->primitive = p;
-      tie->u = RTCHitN_u(args->hit, args->N, i);
-      tie->v = RTCHitN_v(args->hit, args->N, i);
+    const float t = RTCRayN_tfar(args->ray, args->N, i);  // the candidate's distance
+    const bool wanted = (c->only == RTC_INVALID_GEOMETRY_ID || g == c->only) &&
+                        !(g == c->skip_geometry && p == c->skip_primitive);
+    const bool better = t < c->t || (t == c->t && (g < c->geometry || (g == c->geometry && p < c->primitive)));
+    if (!wanted || !better) {
+      args->valid[i] = 0;
+      continue;
     }
+    c->t = t;
+    c->geometry = g;
+    c->primitive = p;
   }
 }
 
 // Shadow rays: hits on shadow-transparent triangles are rejected (traversal goes on) and
 // remembered, so next-event estimation can tell the segment crossed one; a shadow ray
-// leaving a hair strand also ignores that strand (see SkipContext).
+// leaving a hair strand also ignores that strand (see ClosestContext).
 struct ShadowContext {
   RTCIntersectContext context;  // first member: Embree passes its address back
   const std::vector<std::vector<char>>* transparent = nullptr;  // [geometry][primitive]; null = none
@@ -402,61 +395,25 @@ bool EmbreeScene::intersect_geometry(const Ray& ray, unsigned geometry, SurfaceH
 
 bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, SurfaceHit* hit) const {
   if (meshes_.empty() && curves_.empty()) return false;
-  SkipContext skip;
-  rtcInitIntersectContext(&skip.context);
-  skip.skip_geometry = ray.skip_geometry;
-  skip.skip_primitive = ray.skip_primitive;
-  if (ray.skip_geometry != RTC_INVALID_GEOMETRY_ID) skip.context.filter = &skip_one_primitive;
-  RTCIntersectContext& context = skip.context;
+  ClosestContext closest;
+  rtcInitIntersectContext(&closest.context);
+  closest.context.filter = &keep_nearest_lowest_id;
+  closest.only = only;
+  closest.skip_geometry = ray.skip_geometry;
+  closest.skip_primitive = ray.skip_primitive;
   RTCRayHit rh;
-  // Hits on other geometries restart the query just past them (few: eyes, teeth).
-  for (int pass = 0;; ++pass) {
-    rh.ray.org_x = ray.origin.x; rh.ray.org_y = ray.origin.y; rh.ray.org_z = ray.origin.z;
-    rh.ray.dir_x = ray.dir.x; rh.ray.dir_y = ray.dir.y; rh.ray.dir_z = ray.dir.z;
-    rh.ray.tnear = tnear;
-    rh.ray.tfar = ray.tmax;
-    rh.ray.time = ray.time;
-    rh.ray.mask = 0xffffffffu;
-    rh.ray.id = 0;
-    rh.ray.flags = 0;
-    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(scene_, &context, &rh);
-    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-    if (only == RTC_INVALID_GEOMETRY_ID || rh.hit.geomID == only) break;
-    if (pass >= 64) return false;
-    tnear = std::nextafter(rh.ray.tfar, INFINITY);
-  }
-
-  // Triangles hit at exactly the same distance (a shared edge or vertex, coincident
-  // surfaces) are found in traversal order, which depends on how the BVH was built or
-  // refit. A second query over [t, t] sees all of them and keeps the lowest (geometry,
-  // primitive) id, so the hit is a function of the geometry alone.
-  TieContext tie;
-  rtcInitIntersectContext(&tie.context);
-  tie.context.filter = &collect_exact_ties;
-  tie.t = rh.ray.tfar;
-  tie.geometry = rh.hit.geomID;
-  tie.primitive = rh.hit.primID;
-  tie.u = rh.hit.u;
-  tie.v = rh.hit.v;
-  tie.skip_geometry = ray.skip_geometry;
-  tie.skip_primitive = ray.skip_primitive;
-  RTCRayHit probe = rh;
-  probe.ray.tnear = std::nextafter(tie.t, 0.0f);
-  probe.ray.tfar = std::nextafter(tie.t, INFINITY);
-  probe.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(scene_, &tie.context, &probe);
-  if (only != RTC_INVALID_GEOMETRY_ID && tie.geometry != only) {
-    tie.geometry = rh.hit.geomID;  // a tie on another geometry: keep the one asked for
-    tie.primitive = rh.hit.primID;
-    tie.u = rh.hit.u;
-    tie.v = rh.hit.v;
-  }
-  rh.hit.geomID = tie.geometry;
-  rh.hit.primID = tie.primitive;
-  rh.hit.u = tie.u;
-  rh.hit.v = tie.v;
+  rh.ray.org_x = ray.origin.x; rh.ray.org_y = ray.origin.y; rh.ray.org_z = ray.origin.z;
+  rh.ray.dir_x = ray.dir.x; rh.ray.dir_y = ray.dir.y; rh.ray.dir_z = ray.dir.z;
+  rh.ray.tnear = tnear;
+  rh.ray.tfar = ray.tmax;
+  rh.ray.time = ray.time;
+  rh.ray.mask = 0xffffffffu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(scene_, &closest.context, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
 
   if (mesh_of_geometry_[rh.hit.geomID] <= -2) {
     // A hair strand: the tube's normal from Embree, the tangent from the curve.
