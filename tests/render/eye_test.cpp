@@ -10,6 +10,7 @@
 
 #include "anim/rig/face_pipeline.h"
 #include "render_test_util.h"
+#include "renderer/core/noise.h"
 #include "renderer/core/rng.h"
 #include "renderer/trace/bsdfs.h"
 #include "renderer/trace/embree_scene.h"
@@ -188,6 +189,48 @@ TEST(SkinDetail, BumpOffIsExactAndOnTiltsTheNormal) {
     tilt += std::acos(std::min(1.0f, dot(b, n)));
   }
   EXPECT_GT(tilt / 200, 0.01);  // a visible relief: mean tilt > 0.6°
+}
+
+// The noise's definition, written out: each lattice corner's gradient is one of 12
+// cube-edge directions chosen by hash_values(x, y, z, seed) % 12; quintic fade;
+// trilinear blend. gradient_noise (which hashes shared prefixes once and keeps the last
+// cell's gradients) must give exactly these values, cached or not.
+float reference_noise(const Vec3f& p, std::uint32_t seed) {
+  const int x = static_cast<int>(std::floor(p.x)), y = static_cast<int>(std::floor(p.y)), z = static_cast<int>(std::floor(p.z));
+  const float dx = p.x - std::floor(p.x), dy = p.y - std::floor(p.y), dz = p.z - std::floor(p.z);
+  auto fade = [](float t) { return t * t * t * (t * (t * 6.0f - 15.0f) + 10.0f); };
+  auto corner = [&](int i, int j, int k) {
+    const float a = dx - i, b = dy - j, c = dz - k;
+    const float d[12] = {a + b, -a + b, a - b, -a - b, a + c, -a + c, a - c, -a - c, b + c, -b + c, b - c, -b - c};
+    return d[hash_values(static_cast<std::uint32_t>(x + i), static_cast<std::uint32_t>(y + j),
+                         static_cast<std::uint32_t>(z + k), seed) % 12];
+  };
+  auto lerp = [](float a, float b, float t) { return a + (b - a) * t; };
+  const float u = fade(dx), v = fade(dy), w = fade(dz);
+  return lerp(lerp(lerp(corner(0, 0, 0), corner(1, 0, 0), u), lerp(corner(0, 1, 0), corner(1, 1, 0), u), v),
+              lerp(lerp(corner(0, 0, 1), corner(1, 0, 1), u), lerp(corner(0, 1, 1), corner(1, 1, 1), u), v), w);
+}
+
+TEST(SkinDetail, CachedNoiseIsBitIdenticalToItsDefinition) {
+  NoiseCell cell;
+  int same_cell = 0;
+  for (int i = 0; i < 20000; ++i) {
+    // Pairs of nearby points (as a central difference takes them), negative coordinates too.
+    const std::uint64_t h = hash_values(7, static_cast<std::uint64_t>(i));
+    const Vec3f p{(u32_to_unit_float(static_cast<std::uint32_t>(h)) - 0.5f) * 40.0f,
+                  (u32_to_unit_float(static_cast<std::uint32_t>(h >> 32)) - 0.5f) * 40.0f,
+                  (u32_to_unit_float(static_cast<std::uint32_t>(mix64(h))) - 0.5f) * 40.0f};
+    const std::uint32_t seed = 101u + 2u * static_cast<std::uint32_t>(i % 3);
+    for (const Vec3f& q : {p, p + Vec3f{0.05f, -0.03f, 0.02f}}) {
+      const int before_x = cell.x, before_y = cell.y, before_z = cell.z;
+      const bool was_valid = cell.valid;
+      const float cached = gradient_noise(q, seed, &cell), plain = gradient_noise(q, seed), ref = reference_noise(q, seed);
+      same_cell += was_valid && before_x == cell.x && before_y == cell.y && before_z == cell.z;
+      ASSERT_EQ(std::memcmp(&cached, &ref, sizeof ref), 0) << "cached, at " << q.x << " " << q.y << " " << q.z;
+      ASSERT_EQ(std::memcmp(&plain, &ref, sizeof ref), 0) << "uncached, at " << q.x << " " << q.y << " " << q.z;
+    }
+  }
+  EXPECT_GT(same_cell, 10000);  // the cache was exercised (the second point of most pairs)
 }
 
 // A close-up of the built-in head's left eye under a key and a fill light.
