@@ -29,12 +29,18 @@ inline std::uint32_t laine_karras(std::uint32_t x, std::uint32_t seed) {
 
 // Sobol dimension 1 in bit-reversed form: direction numbers of dimension 2 (primitive
 // polynomial x + 1: v_0 = 1/2, v_k = v_{k-1} ^ (v_{k-1} >> 1), the Pascal matrix mod 2),
-// bit-reversed so the scramble below needs no reversal on input.
+// bit-reversed so the scramble below needs no reversal on input. Bit j of reversed v_k
+// is C(k, j) mod 2 = [j ⊆ k] (Lucas), so bit j of the result is the parity of the index
+// bits k ⊇ j: the superset-parity transform over the 5 bits of the bit position, one
+// shift-and-xor per bit (was a loop with a data-dependent branch per index bit).
 std::uint32_t reversed_sobol_dim1(std::uint32_t index) {
-  std::uint32_t result = 0, v = 1u;
-  for (; index; index >>= 1, v ^= v << 1)
-    if (index & 1) result ^= v;
-  return result;
+  std::uint32_t r = index;
+  r ^= (r >> 1) & 0x55555555u;
+  r ^= (r >> 2) & 0x33333333u;
+  r ^= (r >> 4) & 0x0f0f0f0fu;
+  r ^= (r >> 8) & 0x00ff00ffu;
+  r ^= (r >> 16) & 0x0000ffffu;
+  return r;
 }
 }  // namespace
 

@@ -25,6 +25,24 @@ TEST(Sampler, SobolFirstPoints) {
   EXPECT_FLOAT_EQ(sobol_dim1(3) * k, 0.25f);
 }
 
+// Sobol dimension 1 against its definition: the XOR of the direction numbers
+// v_k = v_{k-1} ^ (v_{k-1} >> 1), v_0 = 1/2 (32-bit fractions), of the index's set bits,
+// over every 16-bit index and spread-out 32-bit ones.
+TEST(Sampler, SobolDimension1MatchesItsDirectionNumbers) {
+  auto definition = [](std::uint32_t index) {
+    std::uint32_t result = 0, v = 0x80000000u;
+    for (; index; index >>= 1, v ^= v >> 1)
+      if (index & 1) result ^= v;
+    return result;
+  };
+  for (std::uint32_t i = 0; i < 65536; ++i) ASSERT_EQ(sobol_dim1(i), definition(i)) << i;
+  std::uint32_t x = 12345;
+  for (int i = 0; i < 100000; ++i) {
+    x = x * 1664525u + 1013904223u;
+    ASSERT_EQ(sobol_dim1(x), definition(x)) << x;
+  }
+}
+
 // For spp = 2^m, the spp points of one pixel's 2D dimension form a (0, m, 2)-net: every
 // elementary box of area 1/spp (2^a × 2^(m−a) grid, a = 0..m) holds exactly one point.
 // 1D dimensions are stratified in spp equal intervals.
