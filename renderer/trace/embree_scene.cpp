@@ -412,6 +412,7 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
   rh.ray.flags = 0;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  if (query_log_) query_log_->push_back({ray.origin, ray.dir, tnear, ray.tmax, ray.time, false});
   rtcIntersect1(scene_, &closest.context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
 
@@ -503,6 +504,7 @@ bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, fl
   r.mask = 0xffffffffu;
   r.id = 0;
   r.flags = 0;
+  if (query_log_) query_log_->push_back({origin, dir, 0.0f, tmax, time, true});
   rtcOccluded1(scene_, &context, &r);
   if (crossed_transparent) *crossed_transparent = shadow.crossed;
   return r.tfar < 0.0f;  // Embree sets tfar = -inf on a hit

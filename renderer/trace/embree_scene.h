@@ -35,6 +35,13 @@ struct SurfaceHit {
   Vec3f tangent;
 };
 
+// One ray query as the renderer issued it (benchmarks replay them through bare Embree).
+struct TracedQuery {
+  Vec3f origin, dir;  // world, metres; dir unit
+  float tnear = 0, tfar = INFINITY, time = 0;
+  bool occlusion = false;  // rtcOccluded1 (shadow ray) rather than a closest hit
+};
+
 class EmbreeScene {
  public:
   // Embree errors reported by the device's callback are collected and raised as
@@ -79,6 +86,9 @@ class EmbreeScene {
   std::size_t triangle_count() const;
   std::size_t strand_count() const;
   RTCScene handle() const { return scene_; }
+  // Benchmarks: while set, every query (closest hit, occlusion) is appended to *log.
+  // Not thread-safe: record with one rendering thread. nullptr stops recording.
+  void record_queries(std::vector<TracedQuery>* log) { query_log_ = log; }
   // Centre of the triangles of a part over all meshes (e.g. the pupils, for autofocus);
   // false if no triangle has that part.
   bool part_centroid(anim::SurfacePart part, Vec3f* centre) const;
@@ -130,6 +140,7 @@ class EmbreeScene {
   std::vector<std::vector<char>> transparent_geometry_;  // [geometry id][primitive]: 1 = shadow-transparent
   bool has_transparent_ = false;
   std::vector<EyeFrame> eyes_;
+  std::vector<TracedQuery>* query_log_ = nullptr;
   Vec3f bounds_min_, bounds_max_;
   mutable std::mutex error_mutex_;
   std::string pending_error_;

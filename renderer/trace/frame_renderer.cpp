@@ -132,6 +132,8 @@ FrameRenderer::~FrameRenderer() = default;
 
 void FrameRenderer::set_thread_count(int threads) { impl_->threads = threads; }
 
+void FrameRenderer::record_queries(std::vector<TracedQuery>* log) { impl_->embree.record_queries(log); }
+
 void FrameRenderer::set_geometry(const anim::FrameGeometry& geometry) {
   Impl& im = *impl_;
   im.last_refit = im.embree.set_geometry(geometry, [&](const anim::FrameMesh&, anim::SurfacePart part) {

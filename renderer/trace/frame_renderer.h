@@ -6,12 +6,15 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <vector>
 
 #include "anim/rig/frame_mesh.h"
 #include "renderer/core/image.h"
 #include "renderer/scene/scene_spec.h"
 
 namespace facefarm {
+
+struct TracedQuery;  // embree_scene.h
 
 struct RenderStats {
   std::uint64_t camera_samples = 0;
@@ -49,6 +52,10 @@ class FrameRenderer {
 
   // Overrides render.threads (0 = all cores); the image does not change with it.
   void set_thread_count(int threads);
+
+  // Benchmarks: the ray queries of the following renders are appended to *log (render
+  // with one thread while recording); nullptr stops.
+  void record_queries(std::vector<TracedQuery>* log);
 
  private:
   struct Impl;

@@ -1,7 +1,8 @@
 // Path tracer throughput on the default head scene, next to the practical limit: the
 // same number of random incoherent rays shot at the same geometry straight through
 // Embree (bare rtcIntersect1 closest-hit queries, one ray at a time as the tracer does,
-// no shading, no shadow-ray shortcut). Counters: rays/s.
+// no shading, no shadow-ray shortcut), and the tracer's own recorded rays replayed the
+// same way (BM_EmbreeTracerRays). Counters: rays/s.
 // Run: build/tests/trace_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include "tests/bench/tuned_benchmark_main.h"
 
@@ -181,6 +182,68 @@ void BM_EmbreeIncoherentRays(benchmark::State& state) {
   set_ray_counters(state, count, cpu0, hits.load());
 }
 BENCHMARK(BM_EmbreeIncoherentRays)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The tracer's own rays through bare Embree: every query one path-traced frame of the
+// head scene issues (camera, bounce and walk closest hits with their tnear/tfar, shadow
+// rays as occlusion queries), recorded once and replayed with plain rtcIntersect1 /
+// rtcOccluded1: no filter callbacks, no hit resolution, no shading. The same count as
+// BM_PathTracer's rays_per_frame, the same geometry and the same ray distribution
+// (rays leaving surfaces, short walk segments), unlike the random rays above.
+const std::vector<TracedQuery>& tracer_queries() {
+  static const std::vector<TracedQuery> log = [] {
+    std::vector<TracedQuery> q;
+    FrameRenderer r(head().scene);
+    r.set_geometry(head().geometry);
+    r.set_thread_count(1);
+    r.record_queries(&q);
+    r.render(0);
+    return q;
+  }();
+  return log;
+}
+
+void BM_EmbreeTracerRays(benchmark::State& state) {
+  const int threads = static_cast<int>(state.range(0));
+  EmbreeScene scene;
+  scene.set_geometry(head().geometry, [](const anim::FrameMesh&, anim::SurfacePart) { return 0; });
+  const std::vector<TracedQuery>& queries = tracer_queries();
+  const auto count = static_cast<std::int64_t>(queries.size());
+  tbb::task_arena arena(threads);
+  std::atomic<std::uint64_t> hits{0}, shadow{0};
+  const double cpu0 = process_cpu_seconds();
+  for (auto _ : state) {
+    arena.execute([&] {
+      tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, count, 4096), [&](const auto& r) {
+        std::uint64_t h = 0, s = 0;
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        for (std::int64_t i = r.begin(); i != r.end(); ++i) {
+          const TracedQuery& q = queries[static_cast<std::size_t>(i)];
+          RTCRayHit rh;
+          rh.ray.org_x = q.origin.x; rh.ray.org_y = q.origin.y; rh.ray.org_z = q.origin.z;
+          rh.ray.dir_x = q.dir.x; rh.ray.dir_y = q.dir.y; rh.ray.dir_z = q.dir.z;
+          rh.ray.tnear = q.tnear; rh.ray.tfar = q.tfar; rh.ray.time = q.time; rh.ray.mask = ~0u;
+          rh.ray.id = 0; rh.ray.flags = 0;
+          if (q.occlusion) {
+            rtcOccluded1(scene.handle(), &context, &rh.ray);
+            h += rh.ray.tfar < 0;
+            ++s;
+          } else {
+            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+            rtcIntersect1(scene.handle(), &context, &rh);
+            h += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+          }
+        }
+        hits += h;
+        shadow += s;
+      });
+    });
+  }
+  set_ray_counters(state, count, cpu0, hits.load());
+  state.counters["occlusion_fraction"] = static_cast<double>(shadow.load()) / (static_cast<double>(count) * state.iterations());
+}
+BENCHMARK(BM_EmbreeTracerRays)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A dense UV sphere (2·nu·nv triangles) standing in for a finely subdivided head.
 anim::FrameGeometry dense_sphere(int nu, int nv) {
