@@ -341,17 +341,26 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
       image.at(x, y, L.variance) = accepted > 1 ? static_cast<float>(lum_m2 / (accepted - 1) / accepted) : 0.0f;
   };
 
-  // One pass over the tiles; progress is reported for the final pass only.
+  // One pass over the tiles; progress is reported for the final pass only. The work
+  // unit handed to a thread is one pixel row of a tile (units in tile order, so a thread
+  // mostly works through whole tiles): with whole tiles as units a small frame (60×60:
+  // 16 tiles on 2 threads) ended with one thread idle for about half a tile, a fixed
+  // cost per frame. A tile counts as done when its last row is.
+  const int units = tiles * tile;
+  std::vector<std::atomic<int>> rows_left(static_cast<std::size_t>(tiles));
   auto run_pass = [&](auto&& pixel, bool report) {
+    for (int t = 0; t < tiles; ++t)
+      rows_left[static_cast<std::size_t>(t)] = std::min(tile, height - (t / tiles_x) * tile);
     tbb::parallel_for(
-        tbb::blocked_range<int>(0, tiles, 1),
+        tbb::blocked_range<int>(0, units, 1),
         [&](const tbb::blocked_range<int>& range) {
           std::uint64_t rays = 0, samples = 0;
-          for (int t = range.begin(); t != range.end(); ++t) {
-            const int x0 = (t % tiles_x) * tile, y0 = (t / tiles_x) * tile;
-            for (int y = y0; y < std::min(height, y0 + tile); ++y)
-              for (int x = x0; x < std::min(width, x0 + tile); ++x) pixel(x, y, &rays, &samples);
-            if (report && progress) {
+          for (int u = range.begin(); u != range.end(); ++u) {
+            const int t = u / tile;
+            const int x0 = (t % tiles_x) * tile, y = (t / tiles_x) * tile + u % tile;
+            if (y >= height) continue;  // the bottom tiles' rows below the image
+            for (int x = x0; x < std::min(width, x0 + tile); ++x) pixel(x, y, &rays, &samples);
+            if (report && progress && --rows_left[static_cast<std::size_t>(t)] == 0) {
               // Counted under the lock so the callback sees 1, 2, ..., tiles in order.
               std::lock_guard<std::mutex> lock(report_mutex);
               progress(++tiles_done, tiles);
