@@ -245,13 +245,22 @@ if want(7):
     # Cost per pixel-sample: the render phase (FrameRenderer::render, from the manifests)
     # and the whole process, over frame count and resolution.
     cps = []
-    for res, fr, n in [("60x60", "24", 1), ("120x120", "24", 1), ("120x120", "20-27", 8), ("240x240", "24", 1)]:
-        out = os.path.join(scratch, "cps-" + res + "-" + str(n))
-        w, c, _, o = run([FF, "render", DEFAULT, "--frames", fr, "--res", res, "--spp", "32", "--out", out,
-                          "--overwrite", "--no-trajectories", "--set", "output.preview=false"])
-        wpx, hpx = map(int, res.split("x"))
-        ps = wpx * hpx * 32 * n
-        cps.append((res, n, 1e9 * manifest_render_seconds(out) / ps, 1e9 * w / ps))
+    # Medians of REPEAT runs per cell, the cells interleaved: one run of a 0.4 s frame moves by
+    # 10-20 % on this machine, more than the flatness being measured.
+    cells = [("60x60", "24", 1), ("120x120", "24", 1), ("120x120", "20-27", 8), ("240x240", "24", 1)]
+    samples = {cell: ([], []) for cell in cells}
+    for _ in range(REPEAT):
+        for res, fr, n in cells:
+            out = os.path.join(scratch, "cps-" + res + "-" + str(n))
+            w, c, _, o = run([FF, "render", DEFAULT, "--frames", fr, "--res", res, "--spp", "32", "--out", out,
+                              "--overwrite", "--no-trajectories", "--set", "output.preview=false"])
+            wpx, hpx = map(int, res.split("x"))
+            ps = wpx * hpx * 32 * n
+            samples[(res, fr, n)][0].append(1e9 * manifest_render_seconds(out) / ps)
+            samples[(res, fr, n)][1].append(1e9 * w / ps)
+    for res, fr, n in cells:
+        render_ns, whole_ns = samples[(res, fr, n)]
+        cps.append((res, n, st.median(render_ns), st.median(whole_ns)))
     flat = max(x[2] for x in cps) / min(x[2] for x in cps)
     row(7, "whole-batch throughput of the six-emotion demo batch (scripts/demo: 224×280, 16 spp, 12 fps), and ns per pixel-sample (default scene, 32 spp)",
         f"{fph:.0f} frames/h ({nframes} frames in {bwall:.0f} s wall, of which render {brender:.0f} s{'; first 4 frames of each emotion' if quick else ''}); "
@@ -259,7 +268,7 @@ if want(7):
         + ", ".join(f"{r} {n} frame(s) {v:.0f} ({wv:.0f})" for r, n, v, wv in cps)
         + f"; render-phase max/min {flat:.2f}",
         "flat cost per pixel-sample (render phase max/min ≤ 1.15)", flat <= 1.15,
-        "`facefarm batch scenes/default.toml --no-finish` (wall); `facefarm render` at 4 sizes, render seconds from the manifests")
+        "`facefarm batch scenes/default.toml --no-finish` (wall); `facefarm render` at 4 sizes, render seconds from the manifests, median of the repetitions")
 
 # 6. Blender 3.4 Cycles side by side.
 if want(6):
