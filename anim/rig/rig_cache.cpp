@@ -1,5 +1,7 @@
 #include "anim/rig/rig_cache.h"
 
+#include "anim/core/atomic_file.h"  // temporary_path_for
+
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
@@ -7,8 +9,6 @@
 #include <fstream>
 #include <stdexcept>
 #include <type_traits>
-
-#include <unistd.h>
 
 #include "anim/core/hash.h"
 #include "anim/rig/rig_code_hash.h"  // generated: kRigCodeHash
@@ -253,14 +253,14 @@ bool store_rig_tables(const std::filesystem::path& directory, const std::string&
   head.put(key);
   head.put<std::uint64_t>(payload.out.size());
   head.put(hash_bytes(payload.out.data(), payload.out.size(), kChecksumSeed));
-  // A temporary unique to this process and call, renamed over the final name: another
-  // task writing the same key at the same time renames an identical file.
+  // A temporary unique to this host, process and call (the project's temporary name plus
+  // a per-call counter), renamed over the final name: another task writing the same key
+  // at the same time, on this or another host sharing the folder, renames an identical file.
   static std::atomic<unsigned> counter{0};
   std::error_code ec;
   std::filesystem::create_directories(directory, ec);
   const std::filesystem::path final_path = directory / (key + ".rig");
-  const std::filesystem::path tmp =
-      directory / ("." + key + ".tmp-" + std::to_string(::getpid()) + "-" + std::to_string(counter++));
+  const std::filesystem::path tmp = temporary_path_for(final_path).string() + "-" + std::to_string(counter++);
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
     out.write(head.out.data(), static_cast<std::streamsize>(head.out.size()));
