@@ -6,10 +6,10 @@
 #include <limits>
 #include <map>
 #include <ostream>
-#include <unistd.h>
 
 #include <fmt/format.h>
 
+#include "anim/core/atomic_file.h"
 #include "anim/core/geometry.h"
 #include "anim/import/mesh_io.h"
 #include "anim/model/embedded_data.h"
@@ -408,16 +408,7 @@ void run_calibrate(const CalibrationOptions& o, const std::filesystem::path& out
   const Calibration c = calibrate(o);
   const std::string text = format_action_unit_table(c, o);
   ActionUnitTable::parse(text, out_file.string());  // what we write must load
-  const std::filesystem::path tmp = out_file.string() + ".tmp." + std::to_string(::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary);
-    f << text;
-    if (!f.flush()) {
-      std::filesystem::remove(tmp);
-      throw std::runtime_error("cannot write " + tmp.string());
-    }
-  }
-  std::filesystem::rename(tmp, out_file);
+  write_file_atomically(out_file, [&](std::ostream& f) { f << text; });
   print_calibration_report(c, report);
 }
 
