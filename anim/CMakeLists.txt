@@ -34,4 +34,3 @@ add_library(facefarm_anim STATIC ${FACEFARM_ANIM_SOURCES} ${FACEFARM_EMBEDDED_DA
 target_include_directories(facefarm_anim PUBLIC ${PROJECT_SOURCE_DIR} ${OSD_INCLUDE})
 target_include_directories(facefarm_anim PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(facefarm_anim PUBLIC tomlplusplus::tomlplusplus fmt::fmt ${OSD_CPU} TBB::tbb)
-target_compile_definitions(facefarm_anim PUBLIC FACEFARM_ANIM_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data")
