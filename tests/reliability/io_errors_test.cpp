@@ -45,7 +45,7 @@ TEST(IoErrors, FileSizeLimitFailsTheFrameAndKeepsTheEarlierOnes) {
   for (const bool preview : {false, true}) {
     const ProcessResult r = run_facefarm(
         dir, job(out, {"--frames", "2-4", "--set", std::string("output.preview=") + (preview ? "true" : "false")}),
-        {.file_size_limit_bytes = preview ? 1024 : 2048});
+        {.file_size_limit_bytes = preview ? 1024 : 2048, .cwd = {}});
     EXPECT_EQ(r.exit_code, 1) << r.err;
     const std::string file = (shot / (preview ? "frame.0002.png" : "frame.0002.exr")).string();
     EXPECT_TRUE(names_failed_file(last_line(r.err), file, shot, "File too large"));

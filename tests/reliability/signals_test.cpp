@@ -37,7 +37,9 @@ void expect_only_finished_files(const fs::path& shot, int frame_count) {
     const fs::path p = e.path();
     const std::string n = p.filename().string();
     if (n.front() == '.') continue;  // hidden temporaries of a killed process: not finished-looking
-    if (p.extension() == ".exr") EXPECT_TRUE(frame_is_complete(p)) << p;
+    if (p.extension() == ".exr") {
+      EXPECT_TRUE(frame_is_complete(p)) << p;
+    }
     if (p.extension() == ".png") {
       EXPECT_TRUE(frame_is_complete(p)) << p;
     }

@@ -50,7 +50,9 @@ TEST(Cornea, RefractionFollowsSnellsLaw) {
         const float sin_i = std::sqrt(std::max(0.0f, 1 - bs.wi.z * bs.wi.z));
         EXPECT_NEAR(n_o * sin_o, n_i * sin_i, 0.01f) << theta_deg << " inside " << inside;
         EXPECT_LT(bs.wi.z * wo.z, 0.0f);
-        if (theta_deg > 0) EXPECT_LT(bs.wi.x * wo.x, 0.0f);  // opposite side of the normal
+        if (theta_deg > 0) {
+          EXPECT_LT(bs.wi.x * wo.x, 0.0f);  // opposite side of the normal
+        }
       }
       EXPECT_GT(transmitted, 300) << theta_deg;  // Fresnel: mostly transmitted
     }
