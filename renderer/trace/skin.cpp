@@ -187,10 +187,12 @@ float skin_thickness(const EmbreeScene& scene, unsigned geometry, const Vec3f& p
 }
 
 namespace {
-// Dwivedi's direction density about the guide axis (per steradian) at cosine mu.
-inline double dwivedi_pdf(double nu, double mu) {
-  return 1.0 / (2.0 * M_PI * std::log((nu + 1) / (nu - 1)) * (nu - mu));
-}
+// Dwivedi's direction density about the guide axis (per steradian) at cosine mu is
+// 1 / (norm · (ν − μ)) with norm = 2π ln((ν + 1)/(ν − 1)): a constant of the medium,
+// so a walk takes the logarithm once per channel instead of once per channel and step
+// (the same expression, so the same bits as evaluating it whole).
+inline double dwivedi_norm(double nu) { return 2.0 * M_PI * std::log((nu + 1) / (nu - 1)); }
+inline double dwivedi_pdf(double norm, double nu, double mu) { return 1.0 / (norm * (nu - mu)); }
 }  // namespace
 
 bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, const Vec3f& ng,
@@ -210,7 +212,8 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
   // step draws its direction and distance either classically (isotropic, σt) or guided
   // (Dwivedi: direction about the entry normal, distance with σt·(1 − μ/ν)), with
   // probability kGuidedFraction; the density is that mixture.
-  std::array<double, 3> f{1, 1, 1}, pdf{1, 1, 1};
+  std::array<double, 3> f{1, 1, 1}, pdf{1, 1, 1}, norm;
+  for (int c = 0; c < 3; ++c) norm[c] = dwivedi_norm(medium.dwivedi_nu[c]);
   std::uint64_t counter = 0;
   constexpr double kIsotropic = 1.0 / (4.0 * M_PI);
   bool first = true, guided = false;
@@ -245,7 +248,7 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
         const double nu = medium.dwivedi_nu[c], sg = st * (1.0 - mu / nu), tg = std::exp(-sg * d);
         const double flight_guided = leaves ? tg : sg * tg;
         f[c] *= kIsotropic * (leaves ? flight : medium.omega[c] * flight);
-        pdf[c] *= (1 - kGuidedFraction) * kIsotropic * flight + kGuidedFraction * dwivedi_pdf(nu, mu) * flight_guided;
+        pdf[c] *= (1 - kGuidedFraction) * kIsotropic * flight + kGuidedFraction * dwivedi_pdf(norm[c], nu, mu) * flight_guided;
       }
     }
     first = false;
