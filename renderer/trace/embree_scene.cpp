@@ -415,7 +415,7 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
   rh.ray.flags = 0;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  if (query_log_) query_log_->push_back({ray.origin, ray.dir, tnear, ray.tmax, ray.time, false});
+  if (query_log_) query_log_->push_back({ray.origin, ray.dir, tnear, ray.tmax, ray.time, false, only});
   rtcIntersect1(scene_, &closest.context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
 

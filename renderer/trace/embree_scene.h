@@ -46,6 +46,7 @@ struct TracedQuery {
   Vec3f origin, dir;  // world, metres; dir unit
   float tnear = 0, tfar = INFINITY, time = 0;
   bool occlusion = false;  // rtcOccluded1 (shadow ray) rather than a closest hit
+  unsigned only = 0xffffffffu;  // closest hit on this Embree geometry only (the skin walk), else any
 };
 
 class EmbreeScene {

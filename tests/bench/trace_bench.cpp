@@ -202,7 +202,10 @@ const std::vector<TracedQuery>& tracer_queries() {
   return log;
 }
 
-void BM_EmbreeTracerRays(benchmark::State& state) {
+// Replays the recorded queries on `threads` threads, `answer(scene, query)` telling
+// whether each hit; counts rays/s, hits and the shadow-ray fraction.
+template <class Answer>
+void replay_tracer_queries(benchmark::State& state, Answer answer) {
   const int threads = static_cast<int>(state.range(0));
   EmbreeScene scene;
   scene.set_geometry(head().geometry, [](const anim::FrameMesh&, anim::SurfacePart) { return 0; });
@@ -215,25 +218,10 @@ void BM_EmbreeTracerRays(benchmark::State& state) {
     arena.execute([&] {
       tbb::parallel_for(tbb::blocked_range<std::int64_t>(0, count, 4096), [&](const auto& r) {
         std::uint64_t h = 0, s = 0;
-        RTCIntersectContext context;
-        rtcInitIntersectContext(&context);
         for (std::int64_t i = r.begin(); i != r.end(); ++i) {
           const TracedQuery& q = queries[static_cast<std::size_t>(i)];
-          RTCRayHit rh;
-          rh.ray.org_x = q.origin.x; rh.ray.org_y = q.origin.y; rh.ray.org_z = q.origin.z;
-          rh.ray.dir_x = q.dir.x; rh.ray.dir_y = q.dir.y; rh.ray.dir_z = q.dir.z;
-          rh.ray.tnear = q.tnear; rh.ray.tfar = q.tfar; rh.ray.time = q.time; rh.ray.mask = ~0u;
-          rh.ray.id = 0; rh.ray.flags = 0;
-          if (q.occlusion) {
-            rtcOccluded1(scene.handle(), &context, &rh.ray);
-            h += rh.ray.tfar < 0;
-            ++s;
-          } else {
-            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-            rtcIntersect1(scene.handle(), &context, &rh);
-            h += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-          }
+          h += answer(scene, q);
+          s += q.occlusion;
         }
         hits += h;
         shadow += s;
@@ -243,7 +231,41 @@ void BM_EmbreeTracerRays(benchmark::State& state) {
   set_ray_counters(state, count, cpu0, hits.load());
   state.counters["occlusion_fraction"] = static_cast<double>(shadow.load()) / (static_cast<double>(count) * state.iterations());
 }
+
+void BM_EmbreeTracerRays(benchmark::State& state) {
+  replay_tracer_queries(state, [](const EmbreeScene& scene, const TracedQuery& q) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    RTCRayHit rh;
+    rh.ray.org_x = q.origin.x; rh.ray.org_y = q.origin.y; rh.ray.org_z = q.origin.z;
+    rh.ray.dir_x = q.dir.x; rh.ray.dir_y = q.dir.y; rh.ray.dir_z = q.dir.z;
+    rh.ray.tnear = q.tnear; rh.ray.tfar = q.tfar; rh.ray.time = q.time; rh.ray.mask = ~0u;
+    rh.ray.id = 0; rh.ray.flags = 0;
+    if (q.occlusion) {
+      rtcOccluded1(scene.handle(), &context, &rh.ray);
+      return rh.ray.tfar < 0;
+    }
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(scene.handle(), &context, &rh);
+    return rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+  });
+}
 BENCHMARK(BM_EmbreeTracerRays)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same recorded queries through facefarm's own query API (EmbreeScene::
+// intersect_geometry / occluded): Embree with the deterministic nearest-hit filter, the
+// walk's `only` geometry and the hit resolution (normals, colours, reference positions),
+// but no shading or sampling. Between BM_EmbreeTracerRays and BM_PathTracer: the gap
+// from bare Embree to this is the query layer's cost, from this to the tracer shading's.
+void BM_SceneTracerRays(benchmark::State& state) {
+  replay_tracer_queries(state, [](const EmbreeScene& scene, const TracedQuery& q) {
+    if (q.occlusion) return scene.occluded(q.origin, q.dir, q.tfar, q.time);
+    SurfaceHit hit;
+    return scene.intersect_geometry(Ray{q.origin, q.dir, q.tfar, q.time}, q.only, &hit, q.tnear);
+  });
+}
+BENCHMARK(BM_SceneTracerRays)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // A dense UV sphere (2·nu·nv triangles) standing in for a finely subdivided head.
 anim::FrameGeometry dense_sphere(int nu, int nv) {
