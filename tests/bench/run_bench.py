@@ -177,7 +177,7 @@ if want(2):
 
 # 3 and 4. Ray throughput vs pure Embree; thread scaling.
 if want(3) or want(4):
-    tb = gbench("trace_bench", "BM_PathTracer|BM_EmbreeIncoherentRays|BM_EmbreePacket|BM_EmbreeTracerRays|BM_ParallelControl", 0.3)
+    tb = gbench("trace_bench", "BM_PathTracer|BM_EmbreeIncoherentRays|BM_EmbreePacket|BM_EmbreeTracerRays|BM_SceneTracerRays|BM_ParallelControl", 0.3)
     if want(3):
         lim = {k: med(tb, f"{k}/2", "rays_per_second") for k in
                ["BM_EmbreeIncoherentRays", "BM_EmbreePacket4", "BM_EmbreePacket8", "BM_EmbreePacket16"]}
@@ -188,14 +188,23 @@ if want(3) or want(4):
         own = med(tb, "BM_EmbreeTracerRays/2", "rays_per_second")
         hit_random = med(tb, "BM_EmbreeIncoherentRays/2", "hit_fraction")
         occl = med(tb, "BM_EmbreeTracerRays/2", "occlusion_fraction")
+        # The same rays through EmbreeScene (filter, tie-break, hit resolution; no shading):
+        # the tracer's time per ray over bare Embree split into that query layer and shading.
+        api = med(tb, "BM_SceneTracerRays/2", "rays_per_second")
+        gap_ns = 1e9 / tr - 1e9 / own
+        query_share = (1e9 / api - 1e9 / own) / gap_ns
         row(3, "path tracer rays/s on the default head scene / best pure-Embree incoherent rays (rtcIntersect1, 4/8/16 packets), 2 threads",
             f"{tr / 1e6:.2f} M / {lim[best] / 1e6:.2f} M ({best.replace('BM_Embree', '')}) = {tr / lim[best]:.2f}; "
             + ", ".join(f"{k.replace('BM_Embree', '')} {v / 1e6:.2f} M" for k, v in lim.items())
             + f" (random rays, {100 * hit_random:.0f} % hit the head); the tracer's own rays through bare Embree "
-            f"{own / 1e6:.2f} M ({100 * occl:.0f} % shadow rays) → tracer / its own rays {tr / own:.2f}",
+            f"{own / 1e6:.2f} M ({100 * occl:.0f} % shadow rays) → tracer / its own rays {tr / own:.2f}; "
+            f"those rays through facefarm's query API (nearest-hit filter, tie-break, hit resolution, no shading) {api / 1e6:.2f} M: "
+            f"of the tracer's {gap_ns:.0f} ns per ray over bare Embree, {100 * query_share:.0f} % is the query layer, "
+            f"{100 * (1 - query_share):.0f} % shading and sampling",
             "≥ 0.70", tr / lim[best] >= 0.70,
             "tests/bench/trace_bench (BM_PathTracer counts every ray it traces: camera, bounce, skin-walk segments, "
-            "shadow rays; BM_EmbreeTracerRays replays exactly those queries with no filter, hit resolution or shading)")
+            "shadow rays; BM_EmbreeTracerRays replays exactly those queries with no filter, hit resolution or shading; "
+            "BM_SceneTracerRays replays them through EmbreeScene)")
     if want(4):
         s_render = med(tb, "BM_PathTracer/2", "rays_per_second") / med(tb, "BM_PathTracer/1", "rays_per_second")
         s_ctrl = med(tb, "BM_ParallelControl/1", "real_time") / med(tb, "BM_ParallelControl/2", "real_time")
