@@ -94,6 +94,7 @@ def write_table():
              "target of issue 13, whether it is met, what measured it, and when, with the 1-minute load average at the",
              "time (the machine has 2 cores shared with other work: a load well above 2 means the wall-clock figures",
              "are pessimistic and the thread scaling is limited by the machine, not the code).", "",
+             "Why row 3 falls short, measured part by part: [tracer_throughput.md](tracer_throughput.md).", "",
              f"Machine: {machine}. " + ("Quick mode (fewer repetitions)." if quick else "Medians of 5 runs."), "",
              "| # | what | figure | target | met | measured by | when (load) |", "|---|---|---|---|---|---|---|"]
     for n in range(1, 8):
