@@ -7,6 +7,7 @@
 #include "tests/bench/tuned_benchmark_main.h"
 
 #include <atomic>
+#include <map>
 
 #include <sys/resource.h>
 
@@ -266,6 +267,46 @@ void BM_SceneTracerRays(benchmark::State& state) {
   });
 }
 BENCHMARK(BM_SceneTracerRays)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The skin walk's segments alone (the recorded queries with an `only` geometry), through
+// the whole scene (Arg 0: as the tracer traces them, the other meshes rejected by the
+// filter) or through a scene holding just the walked mesh (Arg 1: what a separate
+// skin-only Embree scene for the walk would cost). One thread.
+void BM_WalkSegments(benchmark::State& state) {
+  const bool alone = state.range(0) == 1;
+  // The mesh most walks are on (the head; other meshes with a skin material walk too).
+  std::map<unsigned, std::size_t> by_mesh;
+  for (const TracedQuery& q : tracer_queries())
+    if (!q.occlusion && q.only != RTC_INVALID_GEOMETRY_ID) ++by_mesh[q.only];
+  unsigned walked = 0;
+  for (const auto& [id, n] : by_mesh)
+    if (n > by_mesh[walked]) walked = id;
+  std::vector<TracedQuery> walk;
+  for (const TracedQuery& q : tracer_queries())
+    if (!q.occlusion && q.only == walked) walk.push_back(q);
+  anim::FrameGeometry geometry = head().geometry;
+  if (alone) {
+    // Embree numbers a fresh scene's meshes with triangles 0, 1, ... in order.
+    std::vector<anim::FrameMesh> kept;
+    unsigned id = 0;
+    for (auto& m : geometry.meshes)
+      if (m.triangle_count() > 0 && id++ == walked) kept.push_back(std::move(m));
+    geometry.meshes = std::move(kept);
+    geometry.curves.clear();
+  }
+  EmbreeScene scene;
+  scene.set_geometry(geometry, [](const anim::FrameMesh&, anim::SurfacePart) { return 0; });
+  std::uint64_t hits = 0;
+  const double cpu0 = process_cpu_seconds();
+  for (auto _ : state)
+    for (const TracedQuery& q : walk) {
+      SurfaceHit hit;
+      hits += scene.intersect_geometry(Ray{q.origin, q.dir, q.tfar, q.time}, alone ? 0u : q.only, &hit, q.tnear);
+    }
+  set_ray_counters(state, static_cast<std::int64_t>(walk.size()), cpu0, hits);
+  state.counters["walked_meshes"] = static_cast<double>(by_mesh.size());
+}
+BENCHMARK(BM_WalkSegments)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 // A dense UV sphere (2·nu·nv triangles) standing in for a finely subdivided head.
 anim::FrameGeometry dense_sphere(int nu, int nv) {
