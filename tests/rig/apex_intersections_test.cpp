@@ -79,7 +79,9 @@ ApexIntersections measure(fa::FacePipeline& p, const fa::BonePose& pose) {
 }
 
 // What a head is held to. The target is 0.1 mm everywhere; `lips_mm` is the bound
-// reached so far (before the contact resolve: 0.85 mm built-in anger, 0.37 mm ICT anger),
+// reached so far (before the contact resolve: 0.85 mm built-in anger, 0.37 mm ICT anger;
+// with it: built-in 0 pairs at every apex; ICT sadness 0.14 mm, fear 0.12 mm, small folds
+// of the joined skin within 2 mm of the mouth corners),
 // and the upper teeth against the lips are checked only where the scanned AUs do not pull
 // the lips back onto them (ICT joy: 0.34 mm, left to the expression work). The lower
 // teeth against the lips and skin: none deeper than 0.1 mm on the built-in head; on the ICT
@@ -125,12 +127,12 @@ TEST(ApexIntersections, BuiltinHeadHasNoIntersectionsAtRestAndAtEveryApex) {
   // The built-in rows meet edge to edge: no crossing at rest (before: 950 pairs, 1.64 mm).
   fa::FacePipeline p(ft::builtin_face_spec(2), {});
   EXPECT_EQ(measure(p, fa::BonePose{}).teeth_teeth.pairs, 0);
-  expect_no_intersections(ft::builtin_face_spec(2), "builtin", {0.3, true});
+  expect_no_intersections(ft::builtin_face_spec(2), "builtin", {0.1, true});
 }
 
 TEST(ApexIntersections, IctHeadHasNoIntersectionsAtRestAndAtEveryApex) {
   FACEFARM_REQUIRE_ICT();
-  expect_no_intersections(ft::ict_face_spec(2), "ict", {0.3, false, 0.2});
+  expect_no_intersections(ft::ict_face_spec(2), "ict", {0.15, false, 0.2});
 }
 
 // The measure itself: a unit square pierced by a triangle that dips 2 mm below it is one
