@@ -112,12 +112,14 @@ void expect_no_intersections(const fa::FaceSpec& spec, const char* head, const B
       // The mandible never closes past the rest bite.
       EXPECT_LE(x.teeth_teeth.pairs, rest.teeth_teeth.pairs) << at << ": lower teeth through upper, " << mm(x.teeth_teeth) << " mm";
       EXPECT_LE(mm(x.teeth_teeth), mm(rest.teeth_teeth) + 0.01) << at;
-      if (bounds.lower_teeth_flesh_mm <= kAllowedDepthM * 1000.0)
+      if (bounds.lower_teeth_flesh_mm <= kAllowedDepthM * 1000.0) {
         EXPECT_EQ(x.lower_teeth_flesh.pairs, 0) << at << ": lower teeth through the lips or skin, " << mm(x.lower_teeth_flesh) << " mm";
+      }
       EXPECT_LE(mm(x.lower_teeth_flesh), bounds.lower_teeth_flesh_mm) << at << ": lower teeth through the lips or skin, "
                                                                       << x.lower_teeth_flesh.pairs << " pairs";
-      if (bounds.upper_teeth_flesh)
+      if (bounds.upper_teeth_flesh) {
         EXPECT_EQ(x.upper_teeth_flesh.pairs, 0) << at << ": upper teeth through the lips or skin, " << mm(x.upper_teeth_flesh) << " mm";
+      }
     }
 }
 
