@@ -7,6 +7,7 @@
 #include "anim/core/geometry.h"
 #include "anim/model/bones.h"
 #include "anim/rig/face_model.h"
+#include "anim/rig/lid_slide.h"
 
 namespace facefarm::anim {
 
@@ -187,8 +188,84 @@ Vec3 along_polyline(const std::vector<Vec3>& line, double u) {
   return line.back();
 }
 
+// The lid margins of a head that names none (an imported mesh): the rim of the eye's
+// aperture seen from the gaze axis. Per azimuth about the eye's forward axis, the skin
+// vertex on or just over the globe nearest that axis (the lid's edge resting on the
+// eye); the ring is split at its most medial and most lateral points (the canthi).
+LidMargins rim_lid_margins(const FrameMesh& skin, const Vec3& eye, double globe_radius) {
+  constexpr int kBins = 96;
+  std::vector<bool> on_skin(skin.vertex_count(), false);
+  for (std::uint32_t t = 0; t < skin.triangle_count(); ++t)
+    if (skin.parts[t] == SurfacePart::Skin)
+      for (int k = 0; k < 3; ++k) on_skin[skin.triangles[3 * t + k]] = true;
+  std::vector<double> best(kBins, kPi);
+  std::vector<Vec3> rim(kBins);
+  for (std::uint32_t v = 0; v < skin.vertex_count(); ++v) {
+    if (!on_skin[v]) continue;
+    const Vec3 d = vertex(skin, v) - eye;
+    const double r = length(d);
+    // On the globe or within 8 mm over it (a lid edge lifts off it by up to ~2.5 mm on
+    // the ICT head), in front of its centre.
+    if (r < globe_radius - 0.002 || r > globe_radius + 0.008 || dot(d, kForward) < 0.2 * r) continue;
+    const double polar = std::acos(std::clamp(dot(d, kForward) / r, -1.0, 1.0));
+    const double azimuth = std::atan2(d.z, d.x);
+    const int bin = std::clamp(static_cast<int>((azimuth + kPi) / (2 * kPi) * kBins), 0, kBins - 1);
+    if (polar < best[bin]) {
+      best[bin] = polar;
+      rim[bin] = vertex(skin, v);
+    }
+  }
+  std::vector<Vec3> ring;
+  for (int b = 0; b < kBins; ++b)
+    if (best[b] < kPi) ring.push_back(rim[b]);
+  LidMargins out;
+  if (ring.size() < 8) return out;
+  // Canthi: the ring's extreme points across the face; medial = nearer the midline.
+  std::size_t lo = 0, hi = 0;
+  for (std::size_t i = 0; i < ring.size(); ++i) {
+    if (ring[i].x < ring[lo].x) lo = i;
+    if (ring[i].x > ring[hi].x) hi = i;
+  }
+  const bool left = eye.x > 0;
+  const std::size_t medial = left ? lo : hi, lateral = left ? hi : lo;
+  // The two arcs medial → lateral, one each way round the ring.
+  std::vector<Vec3> a, b;
+  for (std::size_t i = medial;; i = (i + 1) % ring.size()) {
+    a.push_back(ring[i]);
+    if (i == lateral) break;
+  }
+  for (std::size_t i = medial;; i = (i + ring.size() - 1) % ring.size()) {
+    b.push_back(ring[i]);
+    if (i == lateral) break;
+  }
+  auto mean_height = [](const std::vector<Vec3>& arc) {
+    double z = 0;
+    for (const Vec3& p : arc) z += p.z / arc.size();
+    return z;
+  };
+  // Per-bin vertices zig-zag by an edge length: two passes of neighbour averaging,
+  // the canthi kept.
+  for (std::vector<Vec3>* arc : {&a, &b})
+    for (int pass = 0; pass < 2; ++pass) {
+      std::vector<Vec3> s = *arc;
+      for (std::size_t i = 1; i + 1 < arc->size(); ++i) s[i] = ((*arc)[i - 1] + (*arc)[i] * 2.0 + (*arc)[i + 1]) * 0.25;
+      *arc = s;
+    }
+  if (mean_height(a) > mean_height(b)) {
+    out.upper = a;
+    out.lower = b;
+  } else {
+    out.upper = b;
+    out.lower = a;
+  }
+  return out;
+}
+
+// `margin_on_globe`: the margin is the aperture's rim where the lid rests on the eye
+// (derived), not the built-in head's anterior lid row: roots step forward off it onto the
+// lid's edge instead of outward through the lid's thickness.
 void grow_lashes(const FrameMesh& skin, const std::vector<Vec3>& margin, const Vec3& eye, bool upper,
-                 const GroomSpec& spec, Jitter& jitter, std::vector<HairGroom::Strand>* out) {
+                 bool margin_on_globe, const GroomSpec& spec, Jitter& jitter, std::vector<HairGroom::Strand>* out) {
   if (margin.size() < 2) return;
   const SkinLocator locator(skin, eye, 0.03);
   if (locator.empty()) return;
@@ -201,7 +278,8 @@ void grow_lashes(const FrameMesh& skin, const std::vector<Vec3>& margin, const V
     const Vec3 m = along_polyline(margin, u);
     const Vec3 radial = normalize(m - eye);
     // Roots on the anterior lid edge, in two to three irregular rows.
-    const Vec3 target = m + radial * jitter.in(0.0006, 0.0012) + kUp * (upper ? 0.0003 : -0.0003);
+    const Vec3 step = margin_on_globe ? kForward : radial;
+    const Vec3 target = m + step * jitter.in(0.0006, 0.0012) + kUp * (upper ? 0.0003 : -0.0003);
     const double peak = std::sin(kPi * std::clamp((u - 0.05) / 0.95, 0.0, 1.0));
     const double length_m = max_len * (0.5 + 0.5 * std::pow(peak, 0.7)) * jitter.in(0.85, 1.1);
     // Out of the lid forward, then curling up (upper) or down (lower), fanning out.
@@ -232,14 +310,26 @@ HairGroom::HairGroom(const FaceModel& model, const FrameMesh& rest_skin, const V
   }
   brow_count_ = strands_.size();
   if (spec.lashes) {
-    for (const char* side : {"l", "r"}) {
-      const Vec3 eye = (std::string(side) == "l" ? model.eye_centre_l : model.eye_centre_r) + origin;
-      for (bool upper : {true, false}) {
-        const std::string set = std::string("eye.") + side + ".margin." + (upper ? "upper" : "lower");
-        grow_lashes(rest_skin, margin_polyline(model, set, origin), eye, upper, spec, jitter, &strands_);
-      }
+    for (bool left : {true, false}) {
+      const Vec3 eye = (left ? model.eye_centre_l : model.eye_centre_r) + origin;
+      const LidMargins margins = lid_margins(model, rest_skin, origin, left);
+      grow_lashes(rest_skin, margins.upper, eye, true, margins.on_globe, spec, jitter, &strands_);
+      grow_lashes(rest_skin, margins.lower, eye, false, margins.on_globe, spec, jitter, &strands_);
     }
   }
+}
+
+LidMargins lid_margins(const FaceModel& model, const FrameMesh& rest_skin, const Vec3& origin, bool left_eye) {
+  const std::string side = left_eye ? "l" : "r";
+  LidMargins named{margin_polyline(model, "eye." + side + ".margin.upper", origin),
+                   margin_polyline(model, "eye." + side + ".margin.lower", origin)};
+  if (named.upper.size() >= 2 && named.lower.size() >= 2) return named;
+  const Vec3 centre = left_eye ? model.eye_centre_l : model.eye_centre_r;
+  const double radius = globe_radius(model, centre);
+  if (!(radius > 0)) return {};
+  LidMargins rim = rim_lid_margins(rest_skin, centre + origin, radius);
+  rim.on_globe = true;
+  return rim;
 }
 
 Vec3 HairGroom::root(const FrameMesh& skin, std::size_t i) const {

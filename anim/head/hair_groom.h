@@ -31,6 +31,16 @@ struct GroomSpec {
   std::uint64_t seed = 1;               // placement jitter
 };
 
+// One eye's lid margins, each a polyline from the medial to the lateral canthus (world
+// metres): the built-in head's named cage rows eye.{l,r}.margin.{upper,lower}; on a head
+// without them (imported meshes) the rim of the eye's aperture on the rest skin, nearest
+// the gaze axis per azimuth on or just over the globe. Empty when neither exists.
+struct LidMargins {
+  std::vector<Vec3> upper, lower;
+  bool on_globe = false;  // derived: the rim where the lid rests on the eye (posterior edge)
+};
+LidMargins lid_margins(const FaceModel& model, const FrameMesh& rest_skin, const Vec3& origin, bool left_eye);
+
 class HairGroom {
  public:
   // rest_skin: the skin mesh (FrameGeometry::meshes[0]) of the neutral pose, world

@@ -3,13 +3,16 @@
 // is a pure function of the face and [hair].
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "anim/core/geometry.h"
+#include "anim/head/hair_groom.h"
 #include "anim/model/bones.h"
 #include "anim/rig/face_model.h"
 #include "anim/rig/face_pipeline.h"
+#include "anim/rig/lid_slide.h"
 #include "rig_test_util.h"
 
 namespace fa = facefarm::anim;
@@ -75,6 +78,75 @@ TEST(HairGroom, RootsStayOnTheDeformedSkinIctHead) {
 
 // Raising the brow bones lifts the brow roots (by a good part of the bone's own motion)
 // and turns the strands with the skin: the root-to-tip vectors keep their length.
+// Distance from p to a polyline.
+double distance_to_polyline(const std::vector<Vec3>& line, const Vec3& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < line.size(); ++i) {
+    const Vec3 e = line[i] - line[i - 1];
+    const double t = std::clamp(dot(p - line[i - 1], e) / std::max(dot(e, e), 1e-30), 0.0, 1.0);
+    best = std::min(best, length(line[i - 1] + e * t - p));
+  }
+  return best;
+}
+
+// The ICT head names no lid margins: they are derived from the rest skin (the rim of each
+// eye's aperture) and the lashes grow from them, upper and lower on both eyes, rooted on
+// the lid edge, on the skin at the apexes, and never through the eyeball.
+TEST(HairGroom, IctHeadGrowsLashesFromItsDerivedLidMargins) {
+  FACEFARM_REQUIRE_ICT();
+  const fa::FaceSpec spec = hairy(facefarm::test::ict_face_spec(1));
+  fa::FacePipeline face(spec, {});
+  const fa::FrameGeometry rest = face.geometry_for_pose({});
+  ASSERT_EQ(rest.curves.size(), 2u) << "brows and lashes";
+  ASSERT_EQ(rest.curves[1].name, "eyelashes");
+  // Lashes in the groom's order: left upper, left lower, right upper, right lower.
+  const int upper_n = spec.hair.lash_count, lower_n = static_cast<int>(std::lround(0.4 * upper_n));
+  ASSERT_EQ(rest.curves[1].strand_count(), static_cast<std::size_t>(2 * (upper_n + lower_n)));
+  const fa::FaceModel& model = face.model();
+  std::size_t strand = 0;
+  for (bool left : {true, false}) {
+    const fa::LidMargins m = fa::lid_margins(model, rest.meshes[0], spec.position, left);
+    ASSERT_GE(m.upper.size(), 8u);
+    ASSERT_GE(m.lower.size(), 8u);
+    const Vec3 eye = (left ? model.eye_centre_l : model.eye_centre_r) + spec.position;
+    const double radius = fa::globe_radius(model, left ? model.eye_centre_l : model.eye_centre_r);
+    // The aperture: canthi 25-35 mm apart (adult palpebral fissure), the lids 7-14 mm apart at the middle.
+    const double fissure = length(m.upper.back() - m.upper.front());
+    EXPECT_GT(fissure, 0.022);
+    EXPECT_LT(fissure, 0.036);
+    const double opening = m.upper[m.upper.size() / 2].z - m.lower[m.lower.size() / 2].z;
+    EXPECT_GT(opening, 0.006) << "lid opening " << opening * 1e3 << " mm";
+    EXPECT_LT(opening, 0.015) << "lid opening " << opening * 1e3 << " mm";
+    for (int lid = 0; lid < 2; ++lid) {
+      const std::vector<Vec3>& margin = lid == 0 ? m.upper : m.lower;
+      double worst_margin = 0, deepest = std::numeric_limits<double>::infinity();
+      for (int i = 0; i < (lid == 0 ? upper_n : lower_n); ++i, ++strand) {
+        const auto& pts = rest.curves[1].points;
+        worst_margin = std::max(worst_margin, distance_to_polyline(margin, point(pts, 16 * strand)));
+        // The Bézier sampled densely: every point outside the globe.
+        for (int k = 0; k <= 32; ++k) {
+          const double t = k / 32.0, u = 1 - t;
+          const Vec3 p = point(pts, 16 * strand) * (u * u * u) + point(pts, 16 * strand + 4) * (3 * u * u * t) +
+                         point(pts, 16 * strand + 8) * (3 * u * t * t) + point(pts, 16 * strand + 12) * (t * t * t);
+          deepest = std::min(deepest, length(p - eye) - radius);
+        }
+      }
+      EXPECT_LT(worst_margin, 0.0015) << (left ? "left " : "right ") << (lid == 0 ? "upper" : "lower")
+                                      << ": a root " << worst_margin * 1e3 << " mm from the lid margin";
+      EXPECT_GT(deepest, 0.0) << (left ? "left " : "right ") << (lid == 0 ? "upper" : "lower")
+                              << ": a lash " << -deepest * 1e3 << " mm inside the eyeball";
+    }
+  }
+  // Roots on the deformed skin at apexes that move the lids most.
+  for (const char* emotion : {"surprise", "joy", "anger"}) {
+    const fa::FrameGeometry g = face.geometry_for_pose(facefarm::test::apex_pose(emotion, 1.0));
+    double worst = 0;
+    for (std::size_t s = 0; s < g.curves[1].strand_count(); ++s)
+      worst = std::max(worst, distance_to_skin(g.meshes[0], point(g.curves[1].points, 16 * s)));
+    EXPECT_LT(worst, 1e-4) << emotion << ": a lash root " << worst * 1e3 << " mm off the skin";
+  }
+}
+
 TEST(HairGroom, BrowsFollowTheBrowBonesAndLashesTheLids) {
   fa::FacePipeline face(hairy(facefarm::test::builtin_face_spec(1)), {});
   const auto poses = posed_sequence();
