@@ -130,8 +130,10 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   const double buccal = sd_ellipsoid(p, {0.040 * fw, 0.030, zl(-0.050)}, {0.020 * fw, 0.032, 0.027 * fh});
   face = smin(face, buccal, 0.03);
   // Anterior mandible under the lower lip and chin: rounds the lower face out laterally.
+  // Blended as widely as the buccal pad: at 15 mm it met the cheek in a groove running
+  // down from the mouth corner over a lit bulge (tests/head/lower_face_test.cpp).
   const double mentum = sd_ellipsoid(p, {0, 0.006, zl(-0.093)}, {0.035 * fw, 0.024, 0.022 * fh});
-  face = smin(face, mentum, 0.015);
+  face = smin(face, mentum, 0.030);
   const double jw = s.jaw_width;
   const Vec3 gonion{0.041 * jw * fw, 0.052, zl(-0.084)};
   const Vec3 chin_side{0.0, -0.006, s.gnathion_z + 0.011};

@@ -88,10 +88,11 @@ TEST(LowerFace, ProfilesUnderTheMouthStayNearTheirFrontEnvelope) {
     double z = 0;
     double bottom = 0;
     const double depth = groove_depth(front, &z, &bottom);
-    // Measured with the mentum blended into the face at 15 mm: 6.51, 7.44, 6.47, 3.35,
-    // 2.63 mm at x = 25..45 mm, the groove 10-15 mm below the stomion (the crease running
-    // down from the mouth corner in the renders, over a lit bulge).
-    EXPECT_LT(depth, 0.0075) << "x " << x_mm << " mm: the profile falls " << depth * 1e3
+    // With the mentum blended into the face at 15 mm: 6.51, 7.44, 6.47, 3.35, 2.63 mm at
+    // x = 25..45 mm, the groove 10-15 mm below the stomion (the crease running down from
+    // the mouth corner in the renders, over a lit bulge); at 30 mm 2.12, 2.03, 1.70, 1.02,
+    // 0.41 mm.
+    EXPECT_LT(depth, 0.0025) << "x " << x_mm << " mm: the profile falls " << depth * 1e3
                              << " mm behind its front envelope at z " << z * 1e3 << " mm (profile down to z "
                              << bottom * 1e3 << " mm; stomion " << dims.stomion_z * 1e3 << " mm)";
   }

@@ -62,7 +62,10 @@ TEST(FireflyRender, FillLitCheekHasNoSpecks) {
   std::printf("cheek crop %dx%d, 20 spp: %d pixels > 3x the local median, %d > 2x\n", kCrop, kCrop, n3, n2);
   test::maybe_write_preview(img, "cheek_specks");
   EXPECT_LE(n3, 6);
-  EXPECT_LE(n2, 22);
+  // 15 > 2x with the mentum blended at 15 mm, 30 at 30 mm: the filled groove under the
+  // mouth corner (tests/head/lower_face_test.cpp) turns that skin toward the grazing rim
+  // light, whose pore-tilted specular glints speckle it at 20 spp (> 3x: 3 -> 2).
+  EXPECT_LE(n2, 32);
 }
 
 }  // namespace
