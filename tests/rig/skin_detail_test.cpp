@@ -45,10 +45,12 @@ void expect_brows_on_the_brow_landmarks(const fa::FaceModel& m) {
   // Lid margins painted on both eyes, nothing else.
   const auto n = std::count_if(t.lid_margin.begin(), t.lid_margin.end(), [](float x) { return x > 0; });
   EXPECT_GT(n, 8);
-  for (std::size_t v = 0; v < t.lid_margin.size(); ++v)
-    if (t.lid_margin[v] > 0)
+  for (std::size_t v = 0; v < t.lid_margin.size(); ++v) {
+    if (t.lid_margin[v] > 0) {
       ASSERT_LT(std::min(length(m.meshes[0].positions[v] - m.eye_centre_l), length(m.meshes[0].positions[v] - m.eye_centre_r)),
                 0.020);
+    }
+  }
 }
 
 }  // namespace
