@@ -76,8 +76,6 @@ TEST(HairGroom, RootsStayOnTheDeformedSkinIctHead) {
   expect_roots_on_skin(face);
 }
 
-// Raising the brow bones lifts the brow roots (by a good part of the bone's own motion)
-// and turns the strands with the skin: the root-to-tip vectors keep their length.
 // Distance from p to a polyline.
 double distance_to_polyline(const std::vector<Vec3>& line, const Vec3& p) {
   double best = std::numeric_limits<double>::infinity();
@@ -147,6 +145,8 @@ TEST(HairGroom, IctHeadGrowsLashesFromItsDerivedLidMargins) {
   }
 }
 
+// Raising the brow bones lifts the brow roots (by a good part of the bone's own motion)
+// and turns the strands with the skin: the root-to-tip vectors keep their length.
 TEST(HairGroom, BrowsFollowTheBrowBonesAndLashesTheLids) {
   fa::FacePipeline face(hairy(facefarm::test::builtin_face_spec(1)), {});
   const auto poses = posed_sequence();
