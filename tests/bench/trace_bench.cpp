@@ -6,6 +6,7 @@
 // Run: build/tests/trace_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include "tests/bench/tuned_benchmark_main.h"
 
+#include <algorithm>
 #include <atomic>
 #include <map>
 
@@ -278,9 +279,12 @@ void BM_WalkSegments(benchmark::State& state) {
   std::map<unsigned, std::size_t> by_mesh;
   for (const TracedQuery& q : tracer_queries())
     if (!q.occlusion && q.only != RTC_INVALID_GEOMETRY_ID) ++by_mesh[q.only];
-  unsigned walked = 0;
-  for (const auto& [id, n] : by_mesh)
-    if (n > by_mesh[walked]) walked = id;
+  if (by_mesh.empty()) {
+    state.SkipWithError("the recorded frame has no skin-walk segments");
+    return;
+  }
+  const unsigned walked =
+      std::max_element(by_mesh.begin(), by_mesh.end(), [](const auto& a, const auto& b) { return a.second < b.second; })->first;
   std::vector<TracedQuery> walk;
   for (const TracedQuery& q : tracer_queries())
     if (!q.occlusion && q.only == walked) walk.push_back(q);
