@@ -106,14 +106,24 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   // Cranium and neck.
   // The vault: a rounder blob than a box, widest over the parietal eminences (above and
   // behind the ears), with the occiput bulging behind; not a capsule.
-  double head = sd_blob(p, {0, 0.073, 0.033}, {s.head_half_width * 0.93, 0.099, 0.089}, 2.2);
-  const double parietal = sd_ellipsoid(p, {0, 0.094, 0.052}, {s.head_half_width * 0.91, 0.082, 0.068});
+  // The vault is 195 mm long from the glabella (Farkas g-op 190-197): its front stays
+  // where the forehead was, its back (parietal, occiput) sits ~20 mm further forward
+  // than before so the face is not a mask on an egg.
+  double head = sd_blob(p, {0, 0.065, 0.033}, {s.head_half_width * 0.93, 0.091, 0.089}, 2.05);
+  const double parietal = sd_ellipsoid(p, {0, 0.080, 0.052}, {s.head_half_width * 0.91, 0.080, 0.068});
   head = smin(head, parietal, 0.03);
-  const double occiput = sd_ellipsoid(p, {0, 0.128, 0.006}, {0.050, 0.050, 0.056});
+  const double occiput = sd_ellipsoid(p, {0, 0.110, 0.004}, {0.050, 0.050, 0.054});
   head = smin(head, occiput, 0.03);
-  // Elliptic neck, 112 mm wide and 104 mm deep.
-  const double neck = sd_capsule(Vec3{p.x * (0.052 / 0.056), p.y, p.z}, {0, 0.064, -0.060}, {0, 0.070, -0.32}, 0.052);
-  head = smin(head, neck, 0.03);
+  // The neck leans forward: its section is an ellipse about the leaning axis, in a frame
+  // sheared along y so horizontal sections keep their size; it narrows towards the jaw
+  // (15 mm of width per 100 mm of height) so it does not fill out the jaw's angle.
+  {
+    const double half_width = s.neck_half_width + (-0.145 - p.z) * 0.15;
+    const Vec3 q{p.x * (s.neck_half_depth / half_width), p.y - neck_axis_y_at(s, p.z), p.z};
+    const double neck = sd_capsule(q, {0, 0, -0.095}, {0, 0, -0.32}, s.neck_half_depth) *
+                        std::cos(std::atan(s.neck_lean));
+    head = smin(head, neck, 0.035);
+  }
 
   // Face skeleton under soft tissue: midface, cheekbones and arches, cheek pads,
   // mandible and chin, blended generously among themselves, then more tightly into
@@ -121,7 +131,7 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   double face = sd_ellipsoid(p, {0, 0.042, zl(-0.032)}, {0.058 * fw, 0.062, 0.066 * fh});
   const double malar = sd_ellipsoid(p, {0.046 * fw, 0.008, -0.020}, {0.021 * fw, 0.017, 0.014});
   face = smin(face, malar, 0.022);
-  const double arch = sd_capsule(p, {0.052 * fw, 0.012, -0.013}, {0.064 * fw, 0.052, -0.011}, 0.0075);
+  const double arch = sd_capsule(p, {0.052 * fw, 0.012, -0.013}, {0.060 * fw, 0.052, -0.011}, 0.0075);
   face = smin(face, arch, 0.02);
   const double cheek_pad = sd_ellipsoid(p, {0.031 * fw, 0.004, zl(-0.033)}, {0.020 * fw, 0.015, 0.019 * fh});
   face = smin(face, cheek_pad, 0.016);
@@ -135,7 +145,7 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   const double mentum = sd_ellipsoid(p, {0, 0.006, zl(-0.093)}, {0.035 * fw, 0.024, 0.022 * fh});
   face = smin(face, mentum, 0.030);
   const double jw = s.jaw_width;
-  const Vec3 gonion{0.041 * jw * fw, 0.052, zl(-0.084)};
+  const Vec3 gonion{0.036 * jw * fw, 0.052, zl(-0.084)};
   const Vec3 chin_side{0.0, -0.006, s.gnathion_z + 0.011};
   const double mandible = sd_capsule(p, gonion, chin_side, 0.0095);
   face = smin(face, mandible, 0.03);
@@ -152,7 +162,7 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   }
   const double chin = sd_ellipsoid(p, {0, -0.0135, s.gnathion_z + 0.0125}, {0.019 * fw, 0.0135, 0.0125 * fh});
   face = smin(face, chin, 0.025);
-  double d = smin(head, face, 0.02);
+  double d = smin(head, face, 0.026);
 
   // Orbits: carve the socket, then lay the lids over the globe.
   const Vec3 eye{s.eye_x, 0, 0};

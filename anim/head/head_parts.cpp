@@ -299,12 +299,17 @@ void add_garment(const HeadShape& s, FaceModel* model) {
   // flat band between them meets the neck all round, so no gap shows the neck's cut.
   const double w = s.head_half_width / 0.0745;
   struct Ring { double z, a, b, yc, n; };
-  const std::vector<Ring> rings = {
-      {-0.158, 0.040, 0.038, 0.066, 2.0},     {-0.158, 0.063 * w, 0.059, 0.066, 2.2},
-      {-0.168, 0.072 * w, 0.066, 0.067, 2.3}, {-0.184, 0.112 * w, 0.080, 0.070, 2.6},
+  // The collar hugs the neck (7 mm proud of it at the lip) and the whole bust sits under
+  // the neck's leaning axis (tests/head/bust_test.cpp: the collar hides the cut).
+  const double nw = s.neck_half_width, nd = s.neck_half_depth;
+  const double shift = neck_axis_y_at(s, -0.158) - 0.066;
+  std::vector<Ring> rings = {
+      {-0.158, nw - 0.016, nd - 0.014, 0.066, 2.0},     {-0.158, nw + 0.007 * w, nd + 0.007, 0.066, 2.2},
+      {-0.168, nw + 0.016 * w, nd + 0.014, 0.067, 2.3}, {-0.184, 0.112 * w, 0.080, 0.070, 2.6},
       {-0.204, 0.160 * w, 0.092, 0.072, 3.0}, {-0.236, 0.190 * w, 0.100, 0.075, 3.4},
       {-0.290, 0.204 * w, 0.106, 0.076, 3.4}, {-0.380, 0.198 * w, 0.110, 0.076, 3.2},
       {-0.425, 0.150 * w, 0.085, 0.076, 2.6}};
+  for (Ring& r : rings) r.yc += shift;
   const int segments = 32;
   const double kTwoPi = 2 * kPi;
   // Pole at each end, rings between; faces wound outward (normals away from the axis).

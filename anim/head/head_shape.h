@@ -43,6 +43,14 @@ struct HeadShape {
   // Chin: gnathion at n-gn = 120 mm under the nasion.
   double gnathion_z = -0.1135;
 
+  // Neck: an elliptic cylinder (circumference ~375 mm) whose axis leans forward 15 deg
+  // (its top ahead of its base), through neck_axis_y at z = -0.13 (ICT-FaceKit neck,
+  // aligned at the eyes); the garment's collar follows it.
+  double neck_half_width = 0.060;
+  double neck_half_depth = 0.063;
+  double neck_axis_y = 0.082;        // axis depth 130 mm below the eyes
+  double neck_lean = 0.268;          // tan(15 deg): axis depth gained per metre of drop
+
   // The point the cage is projected from (rays from it meet the surface once).
   Vec3 ray_origin{0, 0.090, -0.005};
 };
@@ -51,6 +59,9 @@ HeadShape make_head_shape(const IdentitySpec& identity);
 
 // Signed field of the skin's outer surface: < 0 inside the head, roughly metres.
 double head_field(const HeadShape& shape, const Vec3& p);
+
+// Depth (y, metres) of the neck's axis at height z (metres, face frame).
+inline double neck_axis_y_at(const HeadShape& s, double z) { return s.neck_axis_y + (-0.13 - z) * s.neck_lean; }
 
 // Mouth seam (lips closed) at lateral parameter u in [-1, 1] (u = x / half width).
 Vec3 mouth_seam_point(const HeadShape& shape, double u);
