@@ -109,8 +109,8 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   // The vault is 195 mm long from the glabella (Farkas g-op 190-197): its front stays
   // where the forehead was, its back (parietal, occiput) sits ~20 mm further forward
   // than before so the face is not a mask on an egg.
-  double head = sd_blob(p, {0, 0.065, 0.033}, {s.head_half_width * 0.93, 0.091, 0.089}, 2.05);
-  const double parietal = sd_ellipsoid(p, {0, 0.080, 0.052}, {s.head_half_width * 0.91, 0.080, 0.068});
+  double head = sd_blob(p, {0, 0.065, 0.033}, {s.head_half_width * 0.93, 0.091, 0.080}, 2.05);
+  const double parietal = sd_ellipsoid(p, {0, 0.080, 0.046}, {s.head_half_width * 0.91, 0.080, 0.062});
   head = smin(head, parietal, 0.03);
   const double occiput = sd_ellipsoid(p, {0, 0.110, 0.004}, {0.050, 0.050, 0.054});
   head = smin(head, occiput, 0.03);

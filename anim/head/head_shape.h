@@ -43,11 +43,12 @@ struct HeadShape {
   // Chin: gnathion at n-gn = 120 mm under the nasion.
   double gnathion_z = -0.1135;
 
-  // Neck: an elliptic cylinder (circumference ~375 mm) whose axis leans forward 15 deg
-  // (its top ahead of its base), through neck_axis_y at z = -0.13 (ICT-FaceKit neck,
-  // aligned at the eyes); the garment's collar follows it.
-  double neck_half_width = 0.060;
-  double neck_half_depth = 0.063;
+  // Neck: an elliptic cylinder (circumference ~375 mm, deeper than wide as the ICT
+  // scan's) whose axis leans forward 15 deg (its top ahead of its base), through
+  // neck_axis_y at z = -0.13 (the ICT-FaceKit neck aligned at the eyes); the garment's
+  // collar follows it.
+  double neck_half_width = 0.056;
+  double neck_half_depth = 0.066;
   double neck_axis_y = 0.082;        // axis depth 130 mm below the eyes
   double neck_lean = 0.268;          // tan(15 deg): axis depth gained per metre of drop
 

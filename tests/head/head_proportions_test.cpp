@@ -32,9 +32,9 @@ const std::vector<Tri>& builtin_tris() {
 }
 
 void print(const char* who, const test::HeadProportions& m) {
-  std::printf("%s: g-op %.1f eu-eu %.1f ft-ft %.1f zy-zy %.1f go-go %.1f mm, neck %.1f mm around, "
+  std::printf("%s: v %.1f above the eyes, g-op %.1f eu-eu %.1f ft-ft %.1f zy-zy %.1f go-go %.1f mm, neck %.1f mm around, "
               "inclined %.1f deg, cervicomental %.1f deg\n",
-              who, m.g_op * 1e3, m.eu_eu * 1e3, m.ft_ft * 1e3, m.zy_zy * 1e3, m.go_go * 1e3,
+              who, m.vertex_z * 1e3, m.g_op * 1e3, m.eu_eu * 1e3, m.ft_ft * 1e3, m.zy_zy * 1e3, m.go_go * 1e3,
               m.neck_circumference * 1e3, m.neck_inclination_deg, m.cervicomental_deg);
 }
 
@@ -51,6 +51,8 @@ double worst_dent(const std::vector<Tri>& t) {
 TEST(HeadProportions, BuiltInHeadWithinAdultNorms) {
   const auto m = test::measure_proportions(builtin_tris());
   print("built-in", m);
+  // Head height v-gn 231 +- 8 mm (Farkas) with gn 113.5 mm under the eyes.
+  EXPECT_GE(m.vertex_z, 0.105); EXPECT_LE(m.vertex_z, 0.123);
   EXPECT_GE(m.g_op, 0.188); EXPECT_LE(m.g_op, 0.199);
   EXPECT_NEAR(m.eu_eu, 0.149, 0.003);
   EXPECT_GE(m.ft_ft, 0.108); EXPECT_LE(m.ft_ft, 0.117);

@@ -6,6 +6,7 @@
 // landmarks can be measured the same way):
 //  g-op   head length: the back-most midline point (op, above the nape, z > -0.03) minus
 //         the front-most midline point of the forehead above the eyes (g, 5 < z < 45 mm).
+//  v      vertex: the top of the midline section (its height above the eyes).
 //  eu-eu  head width: twice the largest |x| of the sections 40..100 mm above the eyes.
 //  ft-ft  minimum frontal breadth: the width of the 30 mm section where it crosses the
 //         coronal plane 10 mm behind the eyeball centres (the temporal crest lies ~1 cm
@@ -88,7 +89,7 @@ inline double ray_reach(const std::vector<Seg2>& s, double u0, double v0, double
 }
 
 struct HeadProportions {
-  double g_op = 0, eu_eu = 0, ft_ft = 0, zy_zy = 0, go_go = 0;
+  double vertex_z = 0, g_op = 0, eu_eu = 0, ft_ft = 0, zy_zy = 0, go_go = 0;
   double neck_circumference = 0, neck_inclination_deg = 0, cervicomental_deg = 0;
 };
 
@@ -116,6 +117,7 @@ inline HeadProportions measure_proportions(const std::vector<Tri>& tris) {
   for (const auto& [y, z] : pts) {
     if (z > 0.005 && z < 0.045 && y < 0) g_y = std::min(g_y, y);
     if (z > -0.03) op_y = std::max(op_y, y);
+    m.vertex_z = std::max(m.vertex_z, z);
   }
   m.g_op = op_y - g_y;
 
