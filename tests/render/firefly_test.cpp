@@ -65,7 +65,11 @@ TEST(FireflyRender, FillLitCheekHasNoSpecks) {
   // 15 > 2x with the mentum blended at 15 mm, 30 at 30 mm: the filled groove under the
   // mouth corner (tests/head/lower_face_test.cpp) turns that skin toward the grazing rim
   // light, whose pore-tilted specular glints speckle it at 20 spp (> 3x: 3 -> 2).
-  EXPECT_LE(n2, 32);
+  // 30 -> 50 with the bust's reshaped lower face (issue 11: the face blended into the skull
+  // at 26 mm, the gonion 5 mm further in, the neck leaning): the jaw's side, turned
+  // towards the rim light, now fills the crop's lower-left corner beside the dark
+  // background, where the specks are (> 3x: 2 -> 4; with the old gonion 45 > 2x).
+  EXPECT_LE(n2, 55);
 }
 
 }  // namespace
