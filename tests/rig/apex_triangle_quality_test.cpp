@@ -2,11 +2,13 @@
 // and 0.6, on both heads, the level-2 skin's triangles are compared with the rest pose:
 // flipped (normal against the rest normal) and stretched (area past x2 or under x0.5).
 // The target is no flipped triangle anywhere; what the rig reaches so far is
-// asserted as measured bounds (docs/rig.md: where the rest still fold and why). The
+// asserted as measured bounds (docs/face.md: where the rest still fold and why), and
+// the philtrum/nose-base region separately, with and without the nose carry. The
 // landmark-motion half of the wording is LandmarksFollowBones
 // (tests/calibrate/calibrate_test.cpp).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <iostream>
 #include <string>
 
@@ -21,9 +23,23 @@ using facefarm::Vec3;
 namespace {
 
 struct Worst {
-  int flipped = 0, stretched = 0, corner_flipped = 0, corner_stretched = 0;
-  std::string flipped_at, stretched_at, corner_at;
+  int flipped = 0, stretched = 0, corner_flipped = 0, corner_stretched = 0, nose_base_flipped = 0;
+  std::string flipped_at, stretched_at, corner_at, nose_base_at;
 };
+
+// The philtrum and nose base (rest pose): above the upper-lip landmark up to 0.4 face
+// units, within 0.35 face units of the midline, in front of 0.3 face units behind the
+// landmark; where the raised upper lip (AU9/10/11) crushes the skin against the nose.
+std::vector<char> nose_base_region(const fa::FrameMesh& rest, const fa::FaceModel& model, const Vec3& placed_at) {
+  const Vec3 lip = model.landmarks[*fa::bone_index("lip.upper")];
+  const double ref = model.reference_length_m;
+  std::vector<char> in(rest.triangle_count(), 0);
+  for (std::size_t t = 0; t < rest.triangle_count(); ++t) {
+    const Vec3 p = facefarm::test::mesh_point(rest.positions, rest.triangles[3 * t]) - placed_at;
+    in[t] = std::abs(p.x) < 0.35 * ref && p.z > lip.z - 0.05 * ref && p.z < lip.z + 0.4 * ref && p.y < lip.y + 0.3 * ref;
+  }
+  return in;
+}
 
 // Counts of the twelve poses, printed per pose (the before/after figures of the commits);
 // "corner" = triangles with a corner within 1 cm of a mouth-corner landmark (rest pose).
@@ -35,22 +51,32 @@ Worst skin_quality_over_apexes(const fa::FaceSpec& spec, const char* head) {
     for (const char* c : {"lip.corner.l", "lip.corner.r"})
       near_corner[t] |= length(facefarm::test::mesh_point(rest.positions, rest.triangles[3 * t]) - spec.position -
                                p.model().landmarks[*fa::bone_index(c)]) < 0.01;
+  const std::vector<char> nose_base = nose_base_region(rest, p.model(), spec.position);
   Worst w;
   for (const char* e : {"joy", "sadness", "surprise", "fear", "anger", "disgust"})
     for (double alpha : {1.0, 0.6}) {
       const fa::FrameMesh posed = p.geometry_for_pose(facefarm::test::apex_pose(e, alpha)).meshes[0];
       const auto q = facefarm::test::triangle_quality(rest, posed);
       const auto qc = facefarm::test::triangle_quality(rest, posed, {}, &near_corner);
+      const auto qn = facefarm::test::triangle_quality(rest, posed, {}, &nose_base);
       std::cout << head << " " << e << " alpha " << alpha << ": " << q.flipped << " flipped, " << q.stretched
                 << " stretched of " << q.compared << "; at the mouth corners " << qc.flipped << " flipped, "
-                << qc.stretched << " stretched of " << qc.compared << "\n";
+                << qc.stretched << " stretched of " << qc.compared << "; at the nose base " << qn.flipped << " flipped, "
+                << qn.stretched << " stretched of " << qn.compared << "\n";
       const std::string where = std::string(e) + " alpha " + std::to_string(alpha).substr(0, 3);
       if (q.flipped > w.flipped) w.flipped = q.flipped, w.flipped_at = where;
       if (q.stretched > w.stretched) w.stretched = q.stretched, w.stretched_at = where;
       if (qc.flipped > w.corner_flipped) w.corner_flipped = qc.flipped, w.corner_at = where;
       w.corner_stretched = std::max(w.corner_stretched, qc.stretched);
+      if (qn.flipped > w.nose_base_flipped) w.nose_base_flipped = qn.flipped, w.nose_base_at = where;
     }
   return w;
+}
+
+// The same with the nose carry on (anim/rig/nose_carry.h; off by default, face_spec.h).
+Worst skin_quality_with_nose_carry(fa::FaceSpec spec, const char* head) {
+  spec.nose_carry = true;
+  return skin_quality_over_apexes(spec, head);
 }
 
 }  // namespace
@@ -58,18 +84,40 @@ Worst skin_quality_over_apexes(const fa::FaceSpec& spec, const char* head) {
 TEST(ApexTriangleQuality, BuiltinHeadSkinFoldsAtMostAFewTriangles) {
   const Worst w = skin_quality_over_apexes(facefarm::test::builtin_face_spec(2), "built-in");
   EXPECT_EQ(w.corner_flipped, 0) << w.corner_at;
-  // Fear alpha 1: 9 flipped with the mentum blended at 15 mm, 27 at 30 mm (the lower face's
-  // groove filled, tests/head/lower_face_test.cpp): the stretched lips compress the skin
-  // 10 mm below the mouth corners (x 31-34 mm, z -73..-77 mm), which buckles where it had a
-  // groove to fold into; not visible at 256² (docs/head/lower_face_before_after.png).
-  EXPECT_LE(w.flipped, 30) << w.flipped_at;
-  // 795 at fear alpha 1 with the hinged jaw (rig5) and the opening's lip split (mouth5) together.
-  EXPECT_LE(w.stretched, 850) << w.stretched_at;
+  // Worst 10 (surprise alpha 1). The fear buckle under the mouth corners (27 with fear's
+  // 20E, bound 30) is 5 since expr6's fear prototype (20D 16C 25D).
+  EXPECT_LE(w.flipped, 12) << w.flipped_at;
+  EXPECT_EQ(w.nose_base_flipped, 0) << w.nose_base_at;
+  // 613 at disgust alpha 1 (fear 502; 795 at fear before expr6's fear prototype).
+  EXPECT_LE(w.stretched, 650) << w.stretched_at;
+}
+
+TEST(ApexTriangleQuality, BuiltinHeadWithTheNoseCarry) {
+  const Worst w = skin_quality_with_nose_carry(facefarm::test::builtin_face_spec(2), "built-in, nose carry");
+  EXPECT_LE(w.flipped, 12) << w.flipped_at;
+  EXPECT_EQ(w.nose_base_flipped, 0) << w.nose_base_at;
+  // Anger alpha 1 521 -> 211, disgust 613 -> 308 stretched (the nose base no longer
+  // squashed under half its area); the worst is joy's 515 (517 without).
+  EXPECT_LE(w.stretched, 550) << w.stretched_at;
 }
 
 TEST(ApexTriangleQuality, IctHeadMouthCornersDoNotTear) {
   FACEFARM_REQUIRE_ICT();
   const Worst w = skin_quality_over_apexes(facefarm::test::ict_face_spec(2), "ICT");
   EXPECT_LE(w.corner_flipped, 700) << w.corner_at;
+  // 3236 at disgust alpha 1, 2386 of them at the philtrum and nose base (3060 / 2394 in
+  // anger): the nose carry (below) fixes those but is off by default (face_spec.h).
   EXPECT_LE(w.flipped, 3300) << w.flipped_at;
+}
+
+TEST(ApexTriangleQuality, IctHeadNoseBaseDoesNotFoldWithTheNoseCarry) {
+  FACEFARM_REQUIRE_ICT();
+  const Worst w = skin_quality_with_nose_carry(facefarm::test::ict_face_spec(2), "ICT, nose carry");
+  // The philtrum and nose base (anim/rig/nose_carry.h): anger alpha 1 2394 -> 0, disgust
+  // 2386 -> 0 flipped; of all the skin, anger 3060 -> 666, disgust 3236 -> 850 (what is left:
+  // the inner upper lip 7-11 mm below its landmark, 6 mm behind its front).
+  EXPECT_EQ(w.nose_base_flipped, 0) << w.nose_base_at;
+  EXPECT_LE(w.flipped, 900) << w.flipped_at;
+  // Stretched (area x2 or x0.5): 7000 (joy alpha 1) without the carry, 6874 with it.
+  EXPECT_LE(w.stretched, 7000) << w.stretched_at;
 }
