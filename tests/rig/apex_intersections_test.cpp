@@ -186,3 +186,22 @@ TEST(ApexIntersections, IctGumsRideOnTheLowerTeeth) {
     EXPECT_LT(slide, 0.0003) << e;
   }
 }
+
+// The nose carry (anim/rig/nose_carry.h, off by default) keeps the raised upper lip's skin
+// from crushing into the nose base: skin crossings elsewhere (pairs deeper than 0.1 mm),
+// without -> with it: built-in anger alpha 1 78 pairs 0.72 mm -> 9 / 0.14 mm, disgust 15 /
+// 0.44 -> 7 / 0.15 mm; ICT anger 107 / 0.31 -> 0, disgust 112 / 0.35 -> 0.
+TEST(ApexIntersections, NoseCarryKeepsTheUpperLipOutOfTheNoseBase) {
+  for (const bool ict : {false, true}) {
+    if (ict && !ft::have_ict()) continue;
+    fa::FaceSpec spec = ict ? ft::ict_face_spec(2) : ft::builtin_face_spec(2);
+    spec.nose_carry = true;
+    fa::FacePipeline p(spec, {});
+    for (const char* e : {"anger", "disgust"}) {
+      const ApexIntersections x = measure(p, ft::apex_pose(e, 1.0));
+      const std::string at = std::string(ict ? "ict " : "builtin ") + e;
+      if (ict) EXPECT_EQ(x.skin_elsewhere.pairs, 0) << at << ": " << x.skin_elsewhere.deepest_m * 1e3 << " mm";
+      else EXPECT_LE(x.skin_elsewhere.deepest_m * 1e3, 0.16) << at << ", " << x.skin_elsewhere.pairs << " pairs";
+    }
+  }
+}
