@@ -114,6 +114,8 @@ void parse_render_section(TomlReader& r, RenderSpec& s) {
   s.spp = static_cast<int>(r.integer("spp", s.spp, 1, 1 << 20));
   s.max_depth = static_cast<int>(r.integer("max_depth", s.max_depth, 1, 1024));
   s.rr_start_depth = static_cast<int>(r.integer("rr_start_depth", s.rr_start_depth, 1, 1024));
+  s.skin_camera_walks = static_cast<int>(r.integer("skin_camera_walks", s.skin_camera_walks, 1, 3));
+  if (s.skin_camera_walks == 2) r.fail("skin_camera_walks", "expected 1 or 3 walks");
   s.clamp = r.number("clamp", s.clamp, 0, 1e9);
   s.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<std::int64_t>(s.seed), 0,
                                                 std::numeric_limits<std::int64_t>::max()));

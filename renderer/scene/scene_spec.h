@@ -74,6 +74,7 @@ struct RenderSpec {
   int spp = 64;                    // samples per pixel
   int max_depth = 8;               // scattering vertices per path (1 = direct light only)
   int rr_start_depth = 3;          // Russian roulette from this depth on
+  int skin_camera_walks = 3;       // subsurface walks at a camera-visible skin point (1 or 3)
   double clamp = 0.0;              // 0 = off; else max sample luminance
   std::uint64_t seed = 1;
   int threads = 0;                 // 0 = all cores

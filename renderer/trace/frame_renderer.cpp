@@ -181,6 +181,7 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
   PathSettings settings;
   settings.max_depth = rs.max_depth;
   settings.rr_start_depth = rs.rr_start_depth;
+  settings.skin_camera_walks = rs.skin_camera_walks;
   settings.mis = rs.mis;
   const Integrator integrator(im.embree, im.lights, im.environment, im.materials, settings);
   const float clamp_luminance = static_cast<float>(rs.clamp);

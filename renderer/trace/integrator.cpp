@@ -417,7 +417,7 @@ Rgbf Integrator::trace(Ray ray, PixelSampler& sampler, PrimaryHit* primary, std:
         const float thickness = skin_thickness(scene_, hit.geometry, hit.p, ng, rays, ray.time);
         const SubsurfaceMedium medium = skin_medium(bsdf.albedo, material->mean_free_path_m, thickness);
         const Rgbf entry = beta * ((1.0f - fresnel_dielectric(wo.z, bsdf.skin.eta)) / (1.0f - p_bsdf));
-        const int walks = depth == 0 ? 3 : 1;
+        const int walks = depth == 0 ? settings_.skin_camera_walks : 1;
         const int first_hero = std::min(2, static_cast<int>(u_channel * 3.0f));
         WalkExit exits[3];
         float share[3] = {0, 0, 0};  // each exit's weight in the estimate (luminance)

@@ -46,6 +46,9 @@ struct PathSettings {
   int max_depth = 8;
   int rr_start_depth = 3;
   bool mis = true;
+  // Subsurface walks traced at a camera-visible skin point: 3 (one per hero channel) or 1
+  // (hero chosen at random); deeper skin vertices always take one.
+  int skin_camera_walks = 3;
 };
 
 // What the camera ray hit first, for the AOVs. World space, metres.

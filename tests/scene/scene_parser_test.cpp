@@ -267,3 +267,18 @@ TEST(SceneParser, HairKeysParseAndBadValuesAreLocated) {
 
 }  // namespace
 }  // namespace facefarm
+
+namespace facefarm {
+namespace {
+
+// render.skin_camera_walks: 3 by default (one walk per hero channel), 1 allowed, 2 refused.
+TEST(SceneParser, SkinCameraWalksIsOneOrThree) {
+  EXPECT_EQ(parse_scene("", "e.toml", ".").render.skin_camera_walks, 3);
+  EXPECT_EQ(parse_scene("[render]\nskin_camera_walks = 1\n", "w.toml", ".").render.skin_camera_walks, 1);
+  EXPECT_EQ(error_of("[render]\nskin_camera_walks = 2\n"), "s.toml:2:21: render.skin_camera_walks: expected 1 or 3 walks");
+  const std::string range = error_of("", {"render.skin_camera_walks=4"});
+  EXPECT_NE(range.find("render.skin_camera_walks: expected an integer in [1, 3]"), std::string::npos) << range;
+}
+
+}  // namespace
+}  // namespace facefarm
