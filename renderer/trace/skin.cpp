@@ -214,6 +214,7 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
   // probability kGuidedFraction; the density is that mixture.
   std::array<double, 3> f{1, 1, 1}, pdf{1, 1, 1}, norm;
   for (int c = 0; c < 3; ++c) norm[c] = dwivedi_norm(medium.dwivedi_nu[c]);
+  const double hero_log = norm[hero] / (2.0 * M_PI);  // ln((ν+1)/(ν−1)) of the hero channel
   std::uint64_t counter = 0;
   constexpr double kIsotropic = 1.0 / (4.0 * M_PI);
   bool first = true, guided = false;
@@ -238,14 +239,16 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
     // This step's factors per channel: the flight (scattering at d, or passing d to the
     // boundary) times, after the entry, the direction's density.
     double mean = 0;
+    // The exponentials in single precision (expf: a third of exp's instructions; the
+    // products stay in double, renormalised every step).
     for (int c = 0; c < 3; ++c) {
-      const double st = medium.sigma_t[c], transmittance = std::exp(-st * d);
+      const double st = medium.sigma_t[c], transmittance = std::exp(static_cast<float>(-st * d));
       const double flight = leaves ? transmittance : st * transmittance;
       if (first) {
         f[c] *= leaves ? flight : medium.omega[c] * flight;
         pdf[c] *= flight;
       } else {
-        const double nu = medium.dwivedi_nu[c], sg = st * (1.0 - mu / nu), tg = std::exp(-sg * d);
+        const double nu = medium.dwivedi_nu[c], sg = st * (1.0 - mu / nu), tg = std::exp(static_cast<float>(-sg * d));
         const double flight_guided = leaves ? tg : sg * tg;
         f[c] *= kIsotropic * (leaves ? flight : medium.omega[c] * flight);
         pdf[c] *= (1 - kGuidedFraction) * kIsotropic * flight + kGuidedFraction * dwivedi_pdf(norm[c], nu, mu) * flight_guided;
@@ -260,15 +263,17 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
       exit->steps = step;
       return is_finite(exit->weight);
     }
-    double largest = 0;
+    // Renormalised by the hero's density (one division; the hero's pdf becomes 1).
     const double scale = pdf[hero];
     if (!(scale > 0)) return false;
+    const double inv_scale = 1.0 / scale;
     for (int c = 0; c < 3; ++c) {
-      f[c] /= scale;
-      pdf[c] /= scale;
-      mean += pdf[c] / 3;
+      f[c] *= inv_scale;
+      pdf[c] *= inv_scale;
+      mean += pdf[c];
     }
-    for (int c = 0; c < 3; ++c) largest = std::max(largest, f[c] / mean);
+    mean /= 3;
+    const double largest = std::max({f[0], f[1], f[2]}) / mean;
     // Russian roulette once every channel's weight is small (unbiased).
     if (largest < 0.05) {
       const double survive = largest / 0.05;
@@ -282,9 +287,10 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
     if (guided) {
       // μ from Dwivedi's density by inversion, the azimuth uniform.
       const double nu = medium.dwivedi_nu[hero];
-      const double m = std::clamp(nu - (nu + 1) * std::pow((nu - 1) / (nu + 1), double(ud.x)), -1.0, 1.0);
-      const double sin_m = std::sqrt(std::max(0.0, 1 - m * m)), phi = 2 * M_PI * ud.y;
-      dir = normalize(guide.to_world(Vec3f{float(sin_m * std::cos(phi)), float(sin_m * std::sin(phi)), float(m)}));
+      // ((ν−1)/(ν+1))^u as exp(−u·ln((ν+1)/(ν−1))), the logarithm the walk has in norm.
+      const double m = std::clamp(nu - (nu + 1) * std::exp(static_cast<float>(-ud.x * hero_log)), -1.0, 1.0);
+      const float sin_m = static_cast<float>(std::sqrt(std::max(0.0, 1 - m * m))), phi = 2 * kPi * ud.y;
+      dir = normalize(guide.to_world(Vec3f{sin_m * std::cos(phi), sin_m * std::sin(phi), float(m)}));
     } else {
       dir = square_to_uniform_sphere(ud);
     }
