@@ -222,13 +222,19 @@ struct Noise {
   Rgbf relative;  // per channel: RMS(seed 1 − seed 2)/√2 over the mean
   double seconds = 0;
 };
-Noise block_noise(const std::string& skin_type) {
-  Noise n;
+struct BlockRenders {
+  Noise noise;
+  Rgbf mean;  // per channel, both seeds
+};
+BlockRenders block_renders(const std::string& skin_type, int camera_walks = 3) {
+  BlockRenders out;
+  Noise& n = out.noise;
   Image img[2];
   for (int k = 0; k < 2; ++k) {
     const SceneSpec s = parse_scene(
         "", "block.toml", ".",
         {"render.resolution=[32,32]", "render.spp=16", "render.seed=" + std::to_string(k + 1),
+         "render.skin_camera_walks=" + std::to_string(camera_walks),
          "camera.position=[0.0, -0.06, 0.0]", "camera.look_at=[0.0, 0.0, 0.0]", "camera.focal_length=85.0",
          "materials.skin.type=\"" + skin_type + "\"", "environment.colour=[0.02, 0.02, 0.025]",
          "lights=[{name = \"key\", position = [0.35, -0.45, 0.35], look_at = [0.0, 0.0, 0.0], width = 0.6, "
@@ -245,10 +251,12 @@ Noise block_noise(const std::string& skin_type) {
       for (int x = 0; x < 32; ++x) d2 += sqr(double(img[0].at(x, y, c)) - img[1].at(x, y, c));
     const double mean = 0.5 * (test::channel_mean(img[0], c) + test::channel_mean(img[1], c));
     n.relative[c] = static_cast<float>(std::sqrt(d2 / (32 * 32) / 2) / mean);
+    out.mean[c] = static_cast<float>(mean);
   }
   test::maybe_write_preview(img[0], "block_" + skin_type);
-  return n;
+  return out;
 }
+Noise block_noise(const std::string& skin_type) { return block_renders(skin_type).noise; }
 
 TEST(SkinNoise, WalkGrainStaysNearTheDiffuseNoise) {
   const Noise skin = block_noise("skin"), diffuse = block_noise("diffuse");
@@ -258,6 +266,25 @@ TEST(SkinNoise, WalkGrainStaysNearTheDiffuseNoise) {
               skin.relative.x, skin.relative.y, skin.relative.z, skin.seconds, diffuse.relative.x,
               diffuse.relative.y, diffuse.relative.z, diffuse.seconds, worst);
   EXPECT_LT(worst, 4.5f);
+}
+
+// render.skin_camera_walks: one walk at the camera vertex (hero channel at random, the
+// one-sample balance heuristic over the channels) against three (one per hero). On the
+// row-6 head (docs/tracer_throughput.md) one walk was 1.5-1.6x noisier in every channel
+// for 0.65x the CPU time, which is why three are the default. Here, on the block: the
+// same mean within the noise, and one walk noisier in every channel.
+TEST(SkinNoise, OneCameraWalkIsNoisierInEveryChannel) {
+  const BlockRenders three = block_renders("skin", 3), one = block_renders("skin", 1);
+  std::printf("block, 3 walks: noise %.4f %.4f %.4f mean %.4f %.4f %.4f; 1 walk: noise %.4f %.4f %.4f mean %.4f %.4f %.4f\n",
+              three.noise.relative.x, three.noise.relative.y, three.noise.relative.z, three.mean.x, three.mean.y,
+              three.mean.z, one.noise.relative.x, one.noise.relative.y, one.noise.relative.z, one.mean.x, one.mean.y,
+              one.mean.z);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_GT(one.noise.relative[c], 1.2f * three.noise.relative[c]) << "channel " << c;
+    // The means of 2 x 1024 pixels at 16 spp: the pixel filter correlates neighbours (about
+    // 4 pixels' worth), so the ratio's standard error is about the 1-walk noise / 19; ±3.5 of them.
+    EXPECT_NEAR(one.mean[c] / three.mean[c], 1.0f, 6.0f * one.noise.relative[c] / 32.0f) << "channel " << c;
+  }
 }
 
 }  // namespace
