@@ -91,7 +91,9 @@ def facefarm_renders(material):
         cmd = [FF, "render", ICT, "--frames", "0", "--res", f"{RES}x{RES}", "--spp", str(SPP), "--threads", "2",
                "--out", outdir, "--overwrite", "--no-trajectories", "--set", f"render.seed={seed}"] + sets
         wall, log = timed(cmd)
-        times.append((wall, float(re.search(r"rendered, ([\d.]+)s in total", log).group(1))))
+        # The manifest's render seconds (the log rounds them and prints "2m47s" past a minute).
+        manifest = json.load(open(os.path.join(outdir, "ict", "manifest.json")))
+        times.append((wall, float(manifest["frames"]["0"]["render_seconds"])))
         outs.append(os.path.join(outdir, "ict", "frame.0000.exr"))
     return times, outs
 
