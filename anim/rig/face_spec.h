@@ -52,7 +52,7 @@ struct FaceSpec {
   bool jaw_hinge = true;            // the jaw rotates about the condyles (false: translates)
   // The nose base rises with the upper lip (anim/rig/nose_carry.h): off by default for now
   // because the ICT anger apex is read as angry (.79) only with the philtrum folded (with
-  // the carry: neutral .31, angry .07; docs/face.md); no scene key yet.
+  // the carry: neutral .31, angry .07; docs/face.md); scene key face.nose_carry.
   bool nose_carry = false;
   std::string debug_weights_bone;   // non-empty: colour skin by this bone's weight
   Vec3 position{0, 0, 0};           // metres: where the head's origin sits in the world

@@ -271,6 +271,16 @@ TEST(SceneParser, HairKeysParseAndBadValuesAreLocated) {
 namespace facefarm {
 namespace {
 
+// face.nose_carry: a boolean that reaches the face spec; anything else is a located error.
+TEST(SceneParser, NoseCarryIsABoolean) {
+  const bool fallback = anim::FaceSpec{}.nose_carry;
+  EXPECT_EQ(parse_scene("", "e.toml", ".").face.nose_carry, fallback);
+  EXPECT_EQ(parse_scene(fallback ? "[face]\nnose_carry = false\n" : "[face]\nnose_carry = true\n", "n.toml", ".")
+                .face.nose_carry,
+            !fallback);
+  EXPECT_EQ(error_of("[face]\nnose_carry = 1\n"), "s.toml:2:14: face.nose_carry: expected true or false, got 1");
+}
+
 // render.skin_camera_walks: 3 by default (one walk per hero channel), 1 allowed, 2 refused.
 TEST(SceneParser, SkinCameraWalksIsOneOrThree) {
   EXPECT_EQ(parse_scene("", "e.toml", ".").render.skin_camera_walks, 3);
