@@ -129,10 +129,17 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
       for (float& d : f.depth_m) d = static_cast<float>(d * face.folds);
     I.wrinkles = std::make_shared<const WrinkleField>(paint_wrinkles(I.model, aus, face.folds));
   }
-  // Painted brows and lid margins: once on the rest cage, refined like the surface.
+  // Painted brows and lid margins, once on the rest skin. The brows on the refined
+  // surface itself: painted on the cage and refined, the built-in head's coarse cage
+  // blurred them into a pale smudge over the lids (no vertex at full hair colour).
   if (face.brows > 0 || face.lid_margins > 0) {
-    const SkinTint tint = paint_skin_tint(I.model, {face.brows, face.lid_margins});
-    I.skin_albedo_scale = albedo_scale(I.subdividers[0].refine_scalar(tint.brow), I.subdividers[0].refine_scalar(tint.lid_margin));
+    const SkinTint tint = paint_skin_tint(I.model, {0.0, face.lid_margins});
+    FrameMesh rest_surface;
+    I.subdividers[0].evaluate(I.model.meshes[0].positions, rest_surface);
+    std::vector<Vec3> points(rest_surface.positions.size() / 3);
+    for (std::size_t v = 0; v < points.size(); ++v)
+      points[v] = {rest_surface.positions[3 * v], rest_surface.positions[3 * v + 1], rest_surface.positions[3 * v + 2]};
+    I.skin_albedo_scale = albedo_scale(paint_brows(I.model, points, face.brows), I.subdividers[0].refine_scalar(tint.lid_margin));
   }
   {
     // The skin's colour variation (skin_colour.h): per cage vertex, refined like any other

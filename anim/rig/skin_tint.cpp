@@ -40,17 +40,9 @@ SkinTint paint_skin_tint(const FaceModel& model, const SkinTintOptions& options)
   const CageMesh& skin = model.meshes.at(0);
   const std::size_t n = skin.positions.size();
   SkinTint t{std::vector<float>(n, 0.0f), std::vector<float>(n, 0.0f)};
-  const auto L = [&](const char* name) { return model.landmarks[*bone_index(name)]; };
 
   // Brows: each side from its own landmarks.
-  if (options.brow_density > 0) {
-    const Vec3 in_l = L("brow.inner.l"), out_l = L("brow.outer.l"), in_r = L("brow.inner.r"), out_r = L("brow.outer.r");
-    for (std::size_t v = 0; v < n; ++v) {
-      const Vec3& p = skin.positions[v];
-      const double c = p.x >= 0 ? brow_coverage(p, in_l, out_l) : brow_coverage(p, in_r, out_r);
-      t.brow[v] = static_cast<float>(options.brow_density * c);
-    }
-  }
+  t.brow = paint_brows(model, skin.positions, options.brow_density);
 
   // Lid margins: the builder's named margin rows, or the skin's boundary in front of an eye.
   if (options.lid_margin_density > 0) {
@@ -80,6 +72,19 @@ SkinTint paint_skin_tint(const FaceModel& model, const SkinTintOptions& options)
     }
   }
   return t;
+}
+
+std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& points, double density) {
+  // Each side's band from its own landmarks (mirrored to |x|).
+  std::vector<float> b(points.size(), 0.0f);
+  if (!(density > 0)) return b;
+  const auto L = [&](const char* name) { return model.landmarks[*bone_index(name)]; };
+  const Vec3 in_l = L("brow.inner.l"), out_l = L("brow.outer.l"), in_r = L("brow.inner.r"), out_r = L("brow.outer.r");
+  for (std::size_t v = 0; v < points.size(); ++v) {
+    const Vec3& p = points[v];
+    b[v] = static_cast<float>(density * (p.x >= 0 ? brow_coverage(p, in_l, out_l) : brow_coverage(p, in_r, out_r)));
+  }
+  return b;
 }
 
 std::vector<float> albedo_scale(const std::vector<float>& brow, const std::vector<float>& lid_margin) {

@@ -2,8 +2,8 @@
 // Painted skin tint: a per-vertex multiplier of the skin material's albedo for the parts
 // of a face a viewer reads expressions from: eyebrows (hair colour over the brow, so
 // AU1/AU2/AU4 show) and the dark lid margins (lash line, so the eye opening of AU5/AU7
-// shows). Painted once on the rest cage in the face frame and refined with the surface,
-// so it moves with the skin.
+// shows). Painted once on the rest skin in the face frame (the lid margins on the cage and
+// refined with it, the brows on the refined surface: paint_brows), so it moves with the skin.
 
 #include <vector>
 
@@ -26,6 +26,10 @@ struct SkinTint {
 // to 6 mm beyond the outer one); lid margins are the builder's eye.*.margin.* vertex sets,
 // or else the skin touching the globe in front of an eye (within 1.2 mm of its radius).
 SkinTint paint_skin_tint(const FaceModel& model, const SkinTintOptions& options);
+
+// Brow hair coverage 0..1 at any points of the rest skin (face frame, metres), e.g. the
+// refined surface's vertices, so the brows' edges are as sharp as the mesh that shows them.
+std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& points, double density);
 
 // Linear-RGB albedo multipliers (3 per vertex) from the two densities (any vertex set):
 // dark brown hair over the default skin colour for brows, near-black for the lash line.

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "anim/model/bones.h"
 #include "anim/model/emotions.h"
@@ -86,6 +87,33 @@ TEST(SkinTint, AlbedoScaleIsOneOffTheBrowsAndHairColourOnThem) {
   spec.skin_variation = 0;  // the colour map (skin_colour.h) shares the same per-vertex scale
   fa::FacePipeline off(spec, {});
   EXPECT_TRUE(off.geometry_for_pose({}).meshes[0].albedo_scale.empty());
+}
+
+// The brows are painted on the refined surface, not on the cage and then refined: on the
+// built-in head's coarse cage, refining the painted cage values blurred the band into a
+// pale smudge over the upper lids (issue 8: the rest brows read as a shadow, and the
+// lowered brows of anger as nothing). Measured on the refined rest skin (colour variation
+// and lid margins off): of the vertices with any hair, the share at full hair colour.
+TEST(SkinTint, BuiltinHeadBrowsHaveASharpBandOnTheRefinedSurface) {
+  fa::FaceSpec spec = facefarm::test::builtin_face_spec(1);
+  spec.lid_margins = 0;
+  spec.skin_variation = 0;
+  fa::FacePipeline p(spec, {});
+  const auto g = p.geometry_for_pose({});
+  const auto& s = g.meshes[0].albedo_scale;
+  ASSERT_EQ(s.size(), 3 * g.meshes[0].vertex_count());
+  const double hair_red = 0.09 / 0.62;
+  int any = 0, full = 0;
+  for (std::size_t v = 0; v < s.size() / 3; ++v) {
+    const double coverage = (1.0 - s[3 * v]) / (1.0 - hair_red);
+    any += coverage > 0.05;
+    full += coverage > 0.9;
+  }
+  std::printf("brow vertices: %d with hair, %d at full colour\n", any, full);
+  ASSERT_GT(any, 0);
+  // Before: 264 vertices with hair, none at full colour; after: 128, 78 (61 %).
+  EXPECT_GE(full, 40);
+  EXPECT_GT(static_cast<double>(full) / any, 0.4);
 }
 
 // A fold's activation is its AU's: 1 at the AU's full intensity, the letter's fraction
