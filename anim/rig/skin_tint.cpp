@@ -24,12 +24,14 @@ double brow_coverage(const Vec3& p, Vec3 inner, Vec3 outer) {
   const double t0 = -0.004 / span, t1 = 1.0 + 0.006 / span;
   if (t <= t0 || t >= t1) return 0.0;
   const double tc = std::clamp(t, 0.0, 1.0);
-  // Centre line through both landmarks with a 1.5 mm arch; taller at the head.
+  // Centre line through both landmarks with a 1.5 mm arch; taller at the head. Painted on
+  // the refined surface the band shows at its full size: 9 mm at the head (11 mm made the
+  // ICT brows heavy blocks, and its smile at alpha 0.6 read neutral), soft-edged like hair.
   const double zc = inner.z + tc * (outer.z - inner.z) + 0.0015 * std::sin(std::numbers::pi * tc);
   const double yc = inner.y + tc * (outer.y - inner.y);
-  const double half = 0.0055 + tc * (0.0025 - 0.0055);
+  const double half = 0.0045 + tc * (0.0020 - 0.0045);
   const double along = smoothstep(t0, t0 + 0.004 / span, t) * (1.0 - smoothstep(t1 - 0.003 / span, t1, t));
-  const double across = 1.0 - smoothstep(half - 0.0015, half + 0.0005, std::fabs(p.z - zc));
+  const double across = 1.0 - smoothstep(half - 0.0025, half + 0.0010, std::fabs(p.z - zc));
   const double depth = 1.0 - smoothstep(0.006, 0.010, std::fabs(p.y - yc));
   return along * across * depth;
 }

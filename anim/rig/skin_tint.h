@@ -21,9 +21,9 @@ struct SkinTint {
   std::vector<float> brow;        // brow hair coverage
   std::vector<float> lid_margin;  // lash-line darkness
 };
-//  Brows follow the brow.inner/brow.outer landmarks
-// (a band 11 mm tall at the head, 5 mm at the tail, from 4 mm medial of the inner landmark
-// to 6 mm beyond the outer one); lid margins are the builder's eye.*.margin.* vertex sets,
+// Brows follow the brow.inner/brow.outer landmarks (a band 9 mm tall at the head, 4 mm
+// at the tail, each edge fading over 3.5 mm, from 4 mm medial of the inner landmark to
+// 6 mm beyond the outer one); lid margins are the builder's eye.*.margin.* vertex sets,
 // or else the skin touching the globe in front of an eye (within 1.2 mm of its radius).
 SkinTint paint_skin_tint(const FaceModel& model, const SkinTintOptions& options);
 

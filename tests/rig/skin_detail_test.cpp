@@ -111,9 +111,10 @@ TEST(SkinTint, BuiltinHeadBrowsHaveASharpBandOnTheRefinedSurface) {
   }
   std::printf("brow vertices: %d with hair, %d at full colour\n", any, full);
   ASSERT_GT(any, 0);
-  // Before: 264 vertices with hair, none at full colour; after: 128, 78 (61 %).
-  EXPECT_GE(full, 40);
-  EXPECT_GT(static_cast<double>(full) / any, 0.4);
+  // Before: 264 vertices with hair, none at full colour; after: 114, 34 (30 %; the band
+  // 9 mm tall at the head with a 3.5 mm soft edge).
+  EXPECT_GE(full, 20);
+  EXPECT_GT(static_cast<double>(full) / any, 0.2);
 }
 
 // A fold's activation is its AU's: 1 at the AU's full intensity, the letter's fraction
