@@ -24,12 +24,14 @@ double brow_coverage(const Vec3& p, Vec3 inner, Vec3 outer) {
   const double t0 = -0.004 / span, t1 = 1.0 + 0.006 / span;
   if (t <= t0 || t >= t1) return 0.0;
   const double tc = std::clamp(t, 0.0, 1.0);
-  // Centre line through both landmarks with a 1.5 mm arch; taller at the head.
+  // Centre line through both landmarks with a 1.5 mm arch; taller at the head. Painted on
+  // the refined surface the band shows at its full size: 9 mm at the head (11 mm made the
+  // ICT brows heavy blocks, and its smile at alpha 0.6 read neutral), soft-edged like hair.
   const double zc = inner.z + tc * (outer.z - inner.z) + 0.0015 * std::sin(std::numbers::pi * tc);
   const double yc = inner.y + tc * (outer.y - inner.y);
-  const double half = 0.0055 + tc * (0.0025 - 0.0055);
+  const double half = 0.0045 + tc * (0.0020 - 0.0045);
   const double along = smoothstep(t0, t0 + 0.004 / span, t) * (1.0 - smoothstep(t1 - 0.003 / span, t1, t));
-  const double across = 1.0 - smoothstep(half - 0.0015, half + 0.0005, std::fabs(p.z - zc));
+  const double across = 1.0 - smoothstep(half - 0.0025, half + 0.0010, std::fabs(p.z - zc));
   const double depth = 1.0 - smoothstep(0.006, 0.010, std::fabs(p.y - yc));
   return along * across * depth;
 }
@@ -40,17 +42,9 @@ SkinTint paint_skin_tint(const FaceModel& model, const SkinTintOptions& options)
   const CageMesh& skin = model.meshes.at(0);
   const std::size_t n = skin.positions.size();
   SkinTint t{std::vector<float>(n, 0.0f), std::vector<float>(n, 0.0f)};
-  const auto L = [&](const char* name) { return model.landmarks[*bone_index(name)]; };
 
   // Brows: each side from its own landmarks.
-  if (options.brow_density > 0) {
-    const Vec3 in_l = L("brow.inner.l"), out_l = L("brow.outer.l"), in_r = L("brow.inner.r"), out_r = L("brow.outer.r");
-    for (std::size_t v = 0; v < n; ++v) {
-      const Vec3& p = skin.positions[v];
-      const double c = p.x >= 0 ? brow_coverage(p, in_l, out_l) : brow_coverage(p, in_r, out_r);
-      t.brow[v] = static_cast<float>(options.brow_density * c);
-    }
-  }
+  t.brow = paint_brows(model, skin.positions, options.brow_density);
 
   // Lid margins: the builder's named margin rows, or the skin's boundary in front of an eye.
   if (options.lid_margin_density > 0) {
@@ -80,6 +74,19 @@ SkinTint paint_skin_tint(const FaceModel& model, const SkinTintOptions& options)
     }
   }
   return t;
+}
+
+std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& points, double density) {
+  // Each side's band from its own landmarks (mirrored to |x|).
+  std::vector<float> b(points.size(), 0.0f);
+  if (!(density > 0)) return b;
+  const auto L = [&](const char* name) { return model.landmarks[*bone_index(name)]; };
+  const Vec3 in_l = L("brow.inner.l"), out_l = L("brow.outer.l"), in_r = L("brow.inner.r"), out_r = L("brow.outer.r");
+  for (std::size_t v = 0; v < points.size(); ++v) {
+    const Vec3& p = points[v];
+    b[v] = static_cast<float>(density * (p.x >= 0 ? brow_coverage(p, in_l, out_l) : brow_coverage(p, in_r, out_r)));
+  }
+  return b;
 }
 
 std::vector<float> albedo_scale(const std::vector<float>& brow, const std::vector<float>& lid_margin) {
