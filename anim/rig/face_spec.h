@@ -50,10 +50,10 @@ struct FaceSpec {
   IdentitySpec identity;
   int subdivision_level = 2;        // 0..4; preview 1, final 2-3
   bool jaw_hinge = true;            // the jaw rotates about the condyles (false: translates)
-  // The nose base rises with the upper lip (anim/rig/nose_carry.h): off by default for now
-  // because the ICT anger apex is read as angry (.79) only with the philtrum folded (with
-  // the carry: neutral .31, angry .07; docs/face.md); scene key face.nose_carry.
-  bool nose_carry = false;
+  // The nose base rises with the upper lip (anim/rig/nose_carry.h), as in the scans: without
+  // it a raised upper lip folds the philtrum (ICT anger/disgust 2394/2386 flipped triangles
+  // there). Scene key face.nose_carry; false restores the old skinning.
+  bool nose_carry = true;
   std::string debug_weights_bone;   // non-empty: colour skin by this bone's weight
   Vec3 position{0, 0, 0};           // metres: where the head's origin sits in the world
   // Brows and lash line at full density by default: at 0.7 / 0.6 the brows were barely

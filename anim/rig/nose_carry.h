@@ -14,7 +14,7 @@
 // 1 for 5 mm above the landmark and then fall 13 mm over the next 10: steeper than 1, so
 // raising only what rose too little still folded the philtrum.) A corrective driven by
 // the lip's motion, not a bone: it does nothing until the upper lip rises 0.06 face
-// units. Off by default (FaceSpec::nose_carry: the ICT anger verdict needs the fold).
+// units. On by default (FaceSpec::nose_carry, scene key face.nose_carry).
 #include <array>
 #include <vector>
 

@@ -187,7 +187,7 @@ TEST(ApexIntersections, IctGumsRideOnTheLowerTeeth) {
   }
 }
 
-// The nose carry (anim/rig/nose_carry.h, off by default) keeps the raised upper lip's skin
+// The nose carry (anim/rig/nose_carry.h, on by default; set here as the test is about it) keeps the raised upper lip's skin
 // from crushing into the nose base: skin crossings elsewhere (pairs deeper than 0.1 mm),
 // without -> with it: built-in anger alpha 1 78 pairs 0.72 mm -> 9 / 0.14 mm, disgust 15 /
 // 0.44 -> 7 / 0.15 mm; ICT anger 107 / 0.31 -> 0, disgust 112 / 0.35 -> 0.

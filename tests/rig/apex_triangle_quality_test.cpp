@@ -73,9 +73,9 @@ Worst skin_quality_over_apexes(const fa::FaceSpec& spec, const char* head) {
   return w;
 }
 
-// The same with the nose carry on (anim/rig/nose_carry.h; off by default, face_spec.h).
-Worst skin_quality_with_nose_carry(fa::FaceSpec spec, const char* head) {
-  spec.nose_carry = true;
+// The same without the nose carry (anim/rig/nose_carry.h; on by default, face_spec.h).
+Worst skin_quality_without_nose_carry(fa::FaceSpec spec, const char* head) {
+  spec.nose_carry = false;
   return skin_quality_over_apexes(spec, head);
 }
 
@@ -88,31 +88,23 @@ TEST(ApexTriangleQuality, BuiltinHeadSkinFoldsAtMostAFewTriangles) {
   // 20E, bound 30) is 5 since expr6's fear prototype (20D 16C 25D).
   EXPECT_LE(w.flipped, 12) << w.flipped_at;
   EXPECT_EQ(w.nose_base_flipped, 0) << w.nose_base_at;
-  // 613 at disgust alpha 1 (fear 502; 795 at fear before expr6's fear prototype).
-  EXPECT_LE(w.stretched, 650) << w.stretched_at;
+  // With the nose carry anger alpha 1 521 -> 211, disgust 613 -> 308 stretched (the nose
+  // base no longer squashed under half its area); the worst is joy's 515 (517 without).
+  EXPECT_LE(w.stretched, 550) << w.stretched_at;
 }
 
-TEST(ApexTriangleQuality, BuiltinHeadWithTheNoseCarry) {
-  const Worst w = skin_quality_with_nose_carry(facefarm::test::builtin_face_spec(2), "built-in, nose carry");
+TEST(ApexTriangleQuality, BuiltinHeadWithoutTheNoseCarry) {
+  const Worst w = skin_quality_without_nose_carry(facefarm::test::builtin_face_spec(2), "built-in, no nose carry");
   EXPECT_LE(w.flipped, 12) << w.flipped_at;
   EXPECT_EQ(w.nose_base_flipped, 0) << w.nose_base_at;
-  // Anger alpha 1 521 -> 211, disgust 613 -> 308 stretched (the nose base no longer
-  // squashed under half its area); the worst is joy's 515 (517 without).
-  EXPECT_LE(w.stretched, 550) << w.stretched_at;
+  // 613 at disgust alpha 1 (fear 502; 795 at fear before expr6's fear prototype).
+  EXPECT_LE(w.stretched, 650) << w.stretched_at;
 }
 
 TEST(ApexTriangleQuality, IctHeadMouthCornersDoNotTear) {
   FACEFARM_REQUIRE_ICT();
   const Worst w = skin_quality_over_apexes(facefarm::test::ict_face_spec(2), "ICT");
   EXPECT_LE(w.corner_flipped, 700) << w.corner_at;
-  // 3236 at disgust alpha 1, 2386 of them at the philtrum and nose base (3060 / 2394 in
-  // anger): the nose carry (below) fixes those but is off by default (face_spec.h).
-  EXPECT_LE(w.flipped, 3300) << w.flipped_at;
-}
-
-TEST(ApexTriangleQuality, IctHeadNoseBaseDoesNotFoldWithTheNoseCarry) {
-  FACEFARM_REQUIRE_ICT();
-  const Worst w = skin_quality_with_nose_carry(facefarm::test::ict_face_spec(2), "ICT, nose carry");
   // The philtrum and nose base (anim/rig/nose_carry.h): anger alpha 1 2394 -> 0, disgust
   // 2386 -> 0 flipped; of all the skin, anger 3060 -> 666, disgust 3236 -> 850 (what is left:
   // the inner upper lip 7-11 mm below its landmark, 6 mm behind its front).
@@ -120,4 +112,13 @@ TEST(ApexTriangleQuality, IctHeadNoseBaseDoesNotFoldWithTheNoseCarry) {
   EXPECT_LE(w.flipped, 900) << w.flipped_at;
   // Stretched (area x2 or x0.5): 7000 (joy alpha 1) without the carry, 6874 with it.
   EXPECT_LE(w.stretched, 7000) << w.stretched_at;
+}
+
+// Without the carry the raised upper lip folds the ICT philtrum (the defect it fixes).
+TEST(ApexTriangleQuality, IctHeadPhiltrumFoldsWithoutTheNoseCarry) {
+  FACEFARM_REQUIRE_ICT();
+  const Worst w = skin_quality_without_nose_carry(facefarm::test::ict_face_spec(2), "ICT, no nose carry");
+  // 2394 (anger alpha 1), 2386 (disgust) at the nose base; 3236 of all the skin (disgust).
+  EXPECT_GT(w.nose_base_flipped, 1000) << w.nose_base_at;
+  EXPECT_LE(w.flipped, 3300) << w.flipped_at;
 }
