@@ -1,5 +1,7 @@
 #include "anim/head/head_parts.h"
 
+#include "anim/head/ear.h"
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -337,88 +339,6 @@ void add_garment(const HeadShape& s, FaceModel* model) {
   model->meshes.push_back(std::move(g));
 }
 
-void add_ears(const HeadShape& s, FaceModel* model) {
-  CageMesh ears;
-  ears.name = "ears";
-  ears.motion = CageMesh::Motion::Rigid;
-  // The auricle (left ear), built in its own plane: u back along the ear, w up, x out of
-  // it (lateral). A thin lens whose rim (the helix) is thicker than its middle, cupped so
-  // its lateral face is a bowl (the concha), narrower at the lobule. Thin enough (2–4 mm)
-  // for the skin's random walk to let red light through under a back light.
-  const double a = 0.0170, b = 0.031;          // half width, half length (ear 62 × 34 mm)
-  const double h_mid = 0.0010, h_rim = 0.0019;  // half thickness in the middle and at the rim
-  struct Ring { double rho, side; };
-  const std::vector<Ring> rings = {{0, 1},     {0.3, 1},     {0.55, 1},    {0.75, 1},  {0.88, 1},
-                                   {0.96, 1},  {1.0, 0.55},  {1.0, -0.55}, {0.96, -1}, {0.88, -1},
-                                   {0.75, -1}, {0.55, -1},   {0.3, -1},    {0, -1}};
-  const int segments = 32;
-  auto sqr = [](double x) { return x * x; };
-  auto local = [&](double rho, double side, double t) {
-    const double sn = std::sin(t), cs = std::cos(t);
-    // Outline: broad at the top (the helix), narrower at the lobule.
-    const double narrow = sn < 0 ? 1 + 0.4 * sn : 1 + 0.08 * sn;
-    const double uu = rho * cs * narrow, ww = rho * sn;  // normalised in-plane coordinates
-    const double h = rho < 1.0 ? h_mid + (h_rim - h_mid) * rho * rho * rho : h_rim;
-    // The whole plate bends: a rim rolled out laterally (helix, with the scapha's groove
-    // inside it), and a bowl (concha) in front of the middle, below the centre.
-    const double helix = 0.0022 * std::exp(-sqr((rho - 0.93) / 0.08));
-    const double concha = 0.0030 * std::exp(-(sqr(uu + 0.3) + sqr(ww + 0.1)) / sqr(0.38));
-    return Vec3{side * h + helix - concha, a + a * uu, b * ww};
-  };
-  // Placement: the front edge (u = -a) is the hinge, sunk 1.5 mm into the side of the head
-  // in front of the mastoid; the ear flares out 28° about the vertical and leans back 15°.
-  const double hinge_y = 0.069, hinge_z = -0.010;
-  double lo = 0.03, hi = 0.12;  // the head's side along +x at the hinge (bisection on the field)
-  for (int i = 0; i < 60; ++i) {
-    const double mid = 0.5 * (lo + hi);
-    (head_field(s, {mid, hinge_y + 0.006, hinge_z}) < 0 ? lo : hi) = mid;
-  }
-  const Vec3 hinge{lo - 0.0015, hinge_y, hinge_z};
-  const double flare = 28 * kPi / 180, lean = 15 * kPi / 180;
-  auto place = [&](Vec3 q) {
-    q = Vec3{q.x * std::cos(flare) + q.y * std::sin(flare), -q.x * std::sin(flare) + q.y * std::cos(flare), q.z};
-    q = Vec3{q.x, q.y * std::cos(lean) + q.z * std::sin(lean), -q.y * std::sin(lean) + q.z * std::cos(lean)};
-    return hinge + q;
-  };
-  std::vector<int> start;
-  for (const Ring& r : rings) {
-    start.push_back(static_cast<int>(ears.positions.size()));
-    if (r.rho <= 0) {
-      ears.positions.push_back(place(local(0, r.side, 0)));
-      continue;
-    }
-    for (int k = 0; k < segments; ++k) ears.positions.push_back(place(local(r.rho, r.side, 2 * kPi * k / segments)));
-  }
-  const int nr = static_cast<int>(rings.size());
-  auto vid = [&](int r, int k) { return rings[r].rho <= 0 ? start[r] : start[r] + ((k % segments) + segments) % segments; };
-  for (int r = 0; r + 1 < nr; ++r)
-    for (int k = 0; k < segments; ++k) {
-      if (rings[r].rho <= 0) add_face(ears, {vid(r, k), vid(r + 1, k), vid(r + 1, k + 1)}, SurfacePart::Skin);
-      else if (rings[r + 1].rho <= 0) add_face(ears, {vid(r, k), vid(r + 1, k), vid(r, k + 1)}, SurfacePart::Skin);
-      else add_face(ears, {vid(r, k), vid(r + 1, k), vid(r + 1, k + 1), vid(r, k + 1)}, SurfacePart::Skin);
-    }
-  // Wind outward: the signed volume of the closed lens must be positive.
-  double volume = 0;
-  for (std::size_t f = 0, o = 0; f < ears.face_sizes.size(); o += ears.face_sizes[f], ++f)
-    for (int i = 1; i + 1 < ears.face_sizes[f]; ++i) {
-      const Vec3& p0 = ears.positions[ears.face_indices[o]];
-      volume += dot(p0, cross(ears.positions[ears.face_indices[o + i]], ears.positions[ears.face_indices[o + i + 1]]));
-    }
-  if (volume < 0) {
-    for (std::size_t f = 0, o = 0; f < ears.face_sizes.size(); o += ears.face_sizes[f], ++f)
-      std::reverse(ears.face_indices.begin() + o, ears.face_indices.begin() + o + ears.face_sizes[f]);
-  }
-  // The right ear: the mirror image, faces reversed to stay outward.
-  const int n = static_cast<int>(ears.positions.size());
-  const std::size_t faces = ears.face_sizes.size();
-  for (int v = 0; v < n; ++v) ears.positions.push_back(mirror(ears.positions[v]));
-  for (std::size_t f = 0, o = 0; f < faces; o += ears.face_sizes[f], ++f) {
-    ears.face_sizes.push_back(ears.face_sizes[f]);
-    for (int i = ears.face_sizes[f] - 1; i >= 0; --i) ears.face_indices.push_back(ears.face_indices[o + i] + n);
-    ears.face_parts.push_back(SurfacePart::Skin);
-  }
-  symmetrize(ears);
-  model->meshes.push_back(std::move(ears));
-}
+void add_ears(const HeadShape& s, FaceModel* model) { model->meshes.push_back(build_ears(s)); }
 
 }  // namespace facefarm::anim

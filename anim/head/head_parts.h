@@ -30,9 +30,7 @@ void add_eyes_and_teeth(const HeadShape& shape, FaceModel* model);
 // width (biacromial ~390 mm at the norm).
 void add_garment(const HeadShape& shape, FaceModel* model);
 
-// Appends "ears" (Rigid, part Skin): both auricles as thin closed lenses (2–4 mm thick,
-// 62 mm long), their front edges sunk into the sides of the head, flared 28° and leaning
-// back 15°; thin enough to glow red under a back light (the skin's random walk).
+// Appends "ears" (Rigid, part Skin): both auricles (anim/head/ear.h).
 void add_ears(const HeadShape& shape, FaceModel* model);
 
 }  // namespace facefarm::anim

@@ -10,6 +10,7 @@
 
 #include "anim/head/head_builder.h"
 #include "anim/head/head_limit.h"
+#include "tests/head/triangle_checks.h"
 #include "anim/model/bones.h"
 #include "anim/rig/skin_colour.h"
 
@@ -27,21 +28,7 @@ const CageMesh& mesh_named(const std::string& name) {
   throw std::runtime_error("no mesh " + name);
 }
 
-// Segment [p, q] against triangle (a, b, c), strictly inside both (Möller-Trumbore).
-bool segment_hits_triangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 d = q - p, e1 = b - a, e2 = c - a;
-  const Vec3 h = cross(d, e2);
-  const double det = dot(e1, h);
-  if (std::abs(det) < 1e-18) return false;
-  const Vec3 s = p - a;
-  const double u = dot(s, h) / det;
-  if (u <= 1e-9 || u >= 1 - 1e-9) return false;
-  const Vec3 qv = cross(s, e1);
-  const double v = dot(d, qv) / det;
-  if (v <= 1e-9 || u + v >= 1 - 1e-9) return false;
-  const double t = dot(e2, qv) / det;
-  return t > 1e-9 && t < 1 - 1e-9;
-}
+using test::segment_hits_triangle;
 
 TEST(Bust, GarmentHasNoSelfIntersections) {
   const RefinedMesh r = refine_to_limit(mesh_named("garment"), 1);
