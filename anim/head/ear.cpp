@@ -39,7 +39,7 @@ double band(double t_deg, double a, double b, double fade) {
 // the helix's top, 26 down to the lobule's bottom (length 62), 22 back + 12 forward to
 // the tragus' root (width 34). Periodic Catmull-Rom through eight directions.
 double outline_mm(double t) {
-  static const double r[8] = {22, 30, 36, 24, 12, 15, 26, 21};
+  static const double r[8] = {22, 28, 36, 21, 12, 15, 26, 21};
   const double s = std::fmod(std::fmod(t / (45 * kDeg), 8.0) + 8.0, 8.0);
   const int i = static_cast<int>(s);
   const double f = s - i;
@@ -61,7 +61,7 @@ constexpr double kConchaDepth = 13.0;  // floor below the ear plane, mm
 Relief relief(double rho, double t) {
   const double td = t / kDeg, R = outline_mm(t);
   // Concha: a bowl to ~half the outline (cymba above the crus, cavum below it).
-  const double rc = std::clamp(0.45 * R, 5.5, 14.0);
+  const double rc = std::clamp(0.45 * R, 5.5, 11.5);
   double base = -kConchaDepth * (1 - smoothstep(0.25 * rc, rc, rho));
   // Crus of the helix: a ridge from the front rim into the concha, dividing it.
   base += band(td, 150, 170, 10) * 9.0 * smoothstep(0.15 * rc, 0.85 * rc, rho);
@@ -82,7 +82,9 @@ Relief relief(double rho, double t) {
   const double cartilage = (anti + crura + helix + tragus + antitragus) * (1 - lobule);
   // The back of the ear follows the folds partly (eminences), the rim thickens.
   const double medial = 0.4 * (anti + crura) + 0.7 * tragus + 0.6 * antitragus - 0.4 * helix;
-  const double thickness = 2.0 + 3.5 * lobule;
+  // Behind the concha the ear is tissue on the head, not a thin shell: a thin wall there
+  // only transmits light, dark and speckled in the bowl.
+  const double thickness = 2.0 + 3.5 * lobule + 6.0 * (1 - smoothstep(rc - 1.0, rc + 2.5, rho));
   return {base, cartilage, medial, thickness};
 }
 
@@ -113,14 +115,15 @@ EarFrame left_ear_frame(const HeadShape& s) {
   f.up = up0 * std::cos(lean) + back0 * std::sin(lean);
   f.back = back0 * std::cos(lean) - up0 * std::sin(lean);
   // The concha's centre over the ear canal, behind the jaw's condyle; the concha floor
-  // on the side of the head, found along +x by bisecting the head's field.
+  // 1.5 mm under the side of the head (found along +x by bisecting the head's field), so
+  // the head's own skin is the floor there: two surfaces in one place rendered speckled.
   const double y = 0.079, z = -0.016;
   double lo = 0.03, hi = 0.12;
   for (int i = 0; i < 60; ++i) {
     const double mid = 0.5 * (lo + hi);
     (head_field(s, {mid, y, z}) < 0 ? lo : hi) = mid;
   }
-  f.origin = Vec3{lo, y, z} + f.lateral * (kConchaDepth * 1e-3);
+  f.origin = Vec3{lo - 0.0015, y, z} + f.lateral * (kConchaDepth * 1e-3);
   return f;
 }
 

@@ -134,6 +134,42 @@ TEST(Ear, SectionBackThroughTheConchaShowsConchaAntihelixScaphaAndHelix) {
   EXPECT_LT(x.thickness[scapha], 4.5) << "cartilage thin enough to glow under a back light";
 }
 
+// Ridges along a section: heights that rise at least `step` mm above the groove before
+// them and fall at least `step` mm after (hysteresis), from the concha outwards.
+std::vector<double> ridges(const Section& x, double step) {
+  std::vector<double> peaks;
+  double low = 1e9, high = -1e9, at = 0;
+  bool rising = true;
+  for (std::size_t i = 0; i < x.s.size(); ++i) {
+    const double h = x.height[i];
+    if (std::isnan(h)) continue;
+    if (rising) {
+      low = std::min(low, h);
+      if (h > high) { high = h; at = x.s[i]; }
+      if (high - low >= step && high - h >= step) { peaks.push_back(at); rising = false; low = h; }
+    } else {
+      low = std::min(low, h);
+      if (h - low >= step) { rising = true; high = h; at = x.s[i]; }
+    }
+  }
+  if (rising && high - low >= step) peaks.push_back(at);  // the helix at the rim's end
+  return peaks;
+}
+
+// Up through the cymba: the inferior and superior crura of the antihelix with the
+// triangular fossa between them, then the helix; going back: antihelix, helix.
+TEST(Ear, SectionsUpAndBackCrossTheRidgesOfTheAuricle) {
+  const EarFrame f = left_ear_frame(shape());
+  const auto up = ridges(section(f.up, 0, 40), 0.8), back = ridges(section(f.back, 0, 30), 0.8);
+  std::printf("ridges up at");
+  for (double s : up) std::printf(" %.1f", s);
+  std::printf(" mm; back at");
+  for (double s : back) std::printf(" %.1f", s);
+  std::printf(" mm\n");
+  EXPECT_EQ(up.size(), 3u) << "inferior crus, superior crus, helix";
+  EXPECT_EQ(back.size(), 2u) << "antihelix, helix";
+}
+
 // Side view (the y-z plane): the longest extent of the ear's visible part and its
 // direction, the width across it, and the helix's standing off the head along +x.
 TEST(Ear, LengthWidthInclinationAndProtrusionAreAdultNorms) {
@@ -174,8 +210,8 @@ TEST(Ear, LengthWidthInclinationAndProtrusionAreAdultNorms) {
               length * 1e3, (whi - wlo) * 1e3, incline, protrusion * 1e3, top * 1e3, bottom * 1e3);
   EXPECT_GT(length, 0.057);
   EXPECT_LT(length, 0.067);
-  EXPECT_GT(whi - wlo, 0.030);
-  EXPECT_LT(whi - wlo, 0.040);
+  EXPECT_GT(whi - wlo, 0.032);
+  EXPECT_LT(whi - wlo, 0.038);
   EXPECT_GT(incline, 12.0);
   EXPECT_LT(incline, 25.0);
   EXPECT_GT(protrusion, 0.015);
@@ -244,7 +280,7 @@ TEST(Ear, LimitSurfaceHasNoSelfIntersections) {
 }
 
 // Inside the head only where the ear is attached: its front edge (the tragus' and the
-// helix's roots) and the concha's floor; the back of the ear stands off the mastoid.
+// helix's roots) and the concha's cranial side; the back of the ear stands off the mastoid.
 TEST(Ear, EntersTheHeadOnlyAtItsAttachment) {
   const EarFrame f = left_ear_frame(shape());
   int stray = 0, back_points = 0;
@@ -252,9 +288,12 @@ TEST(Ear, EntersTheHeadOnlyAtItsAttachment) {
   for (const Vec3& p : left_ear().p) {
     if (p.x <= 0) continue;
     const Vec3 d = p - f.origin;
-    const double u = dot(d, f.back), w = dot(d, f.up);
+    const double u = dot(d, f.back), h = dot(d, f.lateral);
     const double field = head_field(shape(), p);
-    if (field < -0.0005 && u > -0.004 && std::hypot(u, w) > 0.010) ++stray;
+    // Attached: the front edge (u < -4 mm) and the concha's cranial side, deep under the
+    // ear plane (h < -5 mm); free: everything at the plane's level (helix, scapha,
+    // antihelix, lobule, tragus' top).
+    if (field < -0.0005 && u > -0.004 && h > -0.005) ++stray;
     if (u > 0.012) {
       ++back_points;
       back_clearance = std::min(back_clearance, field);
