@@ -98,6 +98,18 @@ void heights(double rho, double t, double* lateral, double* medial) {
   *medial = q.base + q.medial - q.thickness * std::sqrt(1 + slope * slope);
 }
 
+// Height (mm along `lateral` from `foot`) where that line leaves the head's skin, or
+// -1e9 when the line misses the head within 40 mm below the ear plane.
+double skin_height_mm(const HeadShape& s, const Vec3& foot, const Vec3& lateral) {
+  double lo = -40, hi = 25;
+  if (head_field(s, foot + lateral * (lo * 1e-3)) >= 0) return -1e9;
+  for (int i = 0; i < 50; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    (head_field(s, foot + lateral * (mid * 1e-3)) < 0 ? lo : hi) = mid;
+  }
+  return lo;
+}
+
 void add_face(CageMesh& m, std::initializer_list<int> vs) {
   m.face_sizes.push_back(static_cast<int>(vs.size()));
   m.face_indices.insert(m.face_indices.end(), vs);
@@ -146,9 +158,16 @@ CageMesh build_ears(const HeadShape& s) {
     const double rho = r * outline_mm(t);
     double hl, hm;
     heights(rho, t, &hl, &hm);
-    const double h = side > 0 ? hl : side < 0 ? hm : 0.5 * (hl + hm);
     const double u = rho * std::cos(t), w = rho * std::sin(t);
-    return f.origin + (f.back * u + f.up * w + f.lateral * h) * 1e-3;
+    const Vec3 foot = f.origin + (f.back * u + f.up * w) * 1e-3;
+    // Where the ear runs into the head (front edge, concha) it stops just under the
+    // skin: the skin's random walk sees only its own mesh, so ear buried deeper would
+    // swallow the light that enters the concha's walls (dark, speckled bowl).
+    const double skin = skin_height_mm(s, foot, f.lateral);
+    hl = std::max(hl, skin - 1.5);
+    hm = std::min(std::max(hm, skin - 1.0), hl - 0.8);
+    const double h = side > 0 ? hl : side < 0 ? hm : 0.5 * (hl + hm);
+    return foot + f.lateral * (h * 1e-3);
   };
   std::vector<int> start;
   for (const Ring& ring : rings) {
