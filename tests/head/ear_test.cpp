@@ -43,18 +43,19 @@ struct Tris {
   std::vector<Vec3> p;
   std::vector<std::array<int, 3>> t;
 };
+Tris left_ear_of(const CageMesh& ears_mesh) {
+  Tris out;
+  const RefinedMesh r = refine_to_limit(ears_mesh, 2);
+  out.p = r.positions;
+  for (std::size_t q = 0; q + 3 < r.quads.size(); q += 4) {
+    if (r.positions[r.quads[q]].x <= 0) continue;
+    out.t.push_back({r.quads[q], r.quads[q + 1], r.quads[q + 2]});
+    out.t.push_back({r.quads[q], r.quads[q + 2], r.quads[q + 3]});
+  }
+  return out;
+}
 const Tris& left_ear() {
-  static const Tris tris = [] {
-    Tris out;
-    const RefinedMesh r = refine_to_limit(ears(), 2);
-    out.p = r.positions;
-    for (std::size_t q = 0; q + 3 < r.quads.size(); q += 4) {
-      if (r.positions[r.quads[q]].x <= 0) continue;
-      out.t.push_back({r.quads[q], r.quads[q + 1], r.quads[q + 2]});
-      out.t.push_back({r.quads[q], r.quads[q + 2], r.quads[q + 3]});
-    }
-    return out;
-  }();
+  static const Tris tris = left_ear_of(ears());
   return tris;
 }
 
@@ -281,30 +282,65 @@ TEST(Ear, LimitSurfaceHasNoSelfIntersections) {
 
 // Inside the head only where the ear is attached: its front edge (the tragus' and the
 // helix's roots) and the concha's cranial side; the back of the ear stands off the mastoid.
-TEST(Ear, EntersTheHeadOnlyAtItsAttachment) {
-  const EarFrame f = left_ear_frame(shape());
+struct Attachment {
   int stray = 0, back_points = 0;
-  double back_clearance = 1;
-  for (const Vec3& p : left_ear().p) {
+  double back_clearance = 1;  // metres, the least head_field over the ear's back half
+  double deepest_stray = 0;   // metres, the most negative head_field of a stray point
+};
+Attachment attachment(const HeadShape& s, const Tris& ear) {
+  const EarFrame f = left_ear_frame(s);
+  Attachment a;
+  for (const Vec3& p : ear.p) {
     if (p.x <= 0) continue;
     const Vec3 d = p - f.origin;
     const double u = dot(d, f.back), h = dot(d, f.lateral);
-    const double field = head_field(shape(), p);
+    const double field = head_field(s, p);
     // Attached: the front edge (u < -4 mm) and the concha's cranial side, deep under the
     // ear plane (h < -5 mm); free: everything at the plane's level (helix, scapha,
     // antihelix, lobule, tragus' top).
-    if (field < -0.0005 && u > -0.004 && h > -0.005) ++stray;
+    if (field < -0.0005 && u > -0.004 && h > -0.005) {
+      ++a.stray;
+      a.deepest_stray = std::min(a.deepest_stray, field);
+    }
     if (u > 0.012) {
-      ++back_points;
-      back_clearance = std::min(back_clearance, field);
+      ++a.back_points;
+      a.back_clearance = std::min(a.back_clearance, field);
     }
   }
+  return a;
+}
+
+TEST(Ear, EntersTheHeadOnlyAtItsAttachment) {
+  const Attachment a = attachment(shape(), left_ear());
   std::printf("ear: %d limit points inside the head away from the attachment; back of the ear "
               "(%d points) at least %.1f mm off the head\n",
-              stray, back_points, back_clearance * 1e3);
-  EXPECT_EQ(stray, 0);
-  ASSERT_GT(back_points, 500);
-  EXPECT_GT(back_clearance, 0.003);
+              a.stray, a.back_points, a.back_clearance * 1e3);
+  EXPECT_EQ(a.stray, 0);
+  ASSERT_GT(a.back_points, 500);
+  EXPECT_GT(a.back_clearance, 0.003);
+}
+
+// A narrower or wider head (face_width scales the cranium's half width): the ear finds
+// the side of the head from the field, moves with it, and stays attached the same way.
+TEST(Ear, FollowsTheSideOfTheHeadForOtherIdentities) {
+  const double x0 = left_ear_frame(shape()).origin.x;
+  for (double width : {0.8, 1.25}) {
+    IdentitySpec id;
+    id.face_width = width;
+    const HeadShape s = make_head_shape(id);
+    const double dx = left_ear_frame(s).origin.x - x0;
+    const double dw = s.head_half_width - shape().head_half_width;
+    const Attachment a = attachment(s, left_ear_of(build_ears(s)));
+    std::printf("face_width %.2f: head half width %+.1f mm, ear %+.1f mm; stray %d (deepest %.2f mm), "
+                "back clearance %.1f mm\n",
+                width, dw * 1e3, dx * 1e3, a.stray, a.deepest_stray * 1e3, a.back_clearance * 1e3);
+    EXPECT_GT(dx * dw, 0) << "the ear moves out with a wider head, in with a narrower one";
+    EXPECT_GT(std::abs(dx), 0.3 * std::abs(dw));
+    // A wider face brings the cheek to the lobule's front: it may touch (lobule attached),
+    // never pass through.
+    EXPECT_GT(a.deepest_stray, -0.001);
+    EXPECT_GT(a.back_clearance, 0.003);
+  }
 }
 
 }  // namespace
