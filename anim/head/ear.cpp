@@ -4,7 +4,7 @@
 // axis, so both surfaces stay graphs over the ear plane and the shell cannot fold.
 // Sizes follow Farkas (1994, adult male: length 62 mm, width 35 mm) and the ICT-FaceKit
 // scan (concha ~15 mm deep below the antihelix, helix ~20 mm off the mastoid);
-// docs/face.md, "The ears", has the numbers and how they were taken.
+// docs/face.md, "The built-in head's ears", has the numbers and how they were taken.
 #include "anim/head/ear.h"
 
 #include <algorithm>
