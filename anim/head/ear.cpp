@@ -22,6 +22,11 @@ double smoothstep(double a, double b, double x) {
   const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
   return t * t * (3 - 2 * t);
 }
+// max(a, b) with the corner rounded over ~k (same units): a hard max at the cage's
+// vertices where the ear dips under the skin showed as steps along the front edge.
+double smooth_max(double a, double b, double k) {
+  return 0.5 * (a + b + std::sqrt((a - b) * (a - b) + k * k));
+}
 double gauss(double x, double centre, double sigma) {
   const double d = (x - centre) / sigma;
   return std::exp(-0.5 * d * d);
@@ -64,11 +69,11 @@ Relief relief(double rho, double t) {
   const double rc = std::clamp(0.45 * R, 5.5, 11.5);
   double base = -kConchaDepth * (1 - smoothstep(0.25 * rc, rc, rho));
   // Crus of the helix: a ridge from the front rim into the concha, dividing it.
-  base += band(td, 150, 170, 10) * 9.0 * smoothstep(0.15 * rc, 0.85 * rc, rho);
+  base += band(td, 150, 170, 20) * 9.0 * smoothstep(-0.2 * rc, 1.1 * rc, rho);
   // Intertragic notch: the concha's lower front wall stays low.
-  base -= band(td, 225, 250, 12) * 3.0 * gauss(rho, rc + 1.0, 2.0);
+  base -= band(td, 225, 250, 18) * 3.0 * gauss(rho, rc + 1.0, 2.0);
   // Front edge: the tragus' root and the helix's root sink into the head (attachment).
-  base -= band(td, 140, 232, 14) * 17.0 * smoothstep(0.55 * R, R, rho);
+  base -= band(td, 140, 232, 26) * 17.0 * smoothstep(0.55 * R, R, rho);
   // Lobule: fleshy, slightly convex, no cartilage.
   const double lobule = band(td, 235, 315, 22) * smoothstep(rc + 2.0, rc + 7.0, rho);
   base += 1.2 * lobule * smoothstep(0.5 * R, 0.85 * R, rho);
@@ -77,7 +82,7 @@ Relief relief(double rho, double t) {
   const double anti = band(td, -70, 78, 25) * 3.0 * gauss(rho, rc + 3.0, 1.3);
   const double crura = band(td, 78, 135, 15) * (2.2 * gauss(rho, rc + 2.5, 1.3) + 1.8 * gauss(rho, rc + 10.0, 1.4));
   const double helix = band(td, -45, 160, 30) * 2.8 * gauss(rho, R - 2.4, 1.2);
-  const double tragus = band(td, 172, 215, 12) * 5.0 * gauss(rho, rc + 1.5, 1.8);
+  const double tragus = band(td, 172, 215, 20) * 5.0 * gauss(rho, rc + 1.5, 1.8);
   const double antitragus = band(td, 262, 300, 12) * 3.5 * gauss(rho, rc + 2.0, 1.8);
   const double cartilage = (anti + crura + helix + tragus + antitragus) * (1 - lobule);
   // The back of the ear follows the folds partly (eminences), the rim thickens.
@@ -153,7 +158,7 @@ CageMesh build_ears(const HeadShape& s) {
   for (double r : {0.975, 0.945, 0.91, 0.875, 0.84, 0.8, 0.76, 0.715, 0.67, 0.62, 0.57, 0.52, 0.46, 0.4, 0.33,
                    0.26, 0.19, 0.12, 0.06, 0.0})
     rings.push_back({r, +1});
-  const int segments = 56;
+  const int segments = 96;
   auto point = [&](double r, int side, double t) {
     const double rho = r * outline_mm(t);
     double hl, hm;
@@ -164,8 +169,8 @@ CageMesh build_ears(const HeadShape& s) {
     // skin: the skin's random walk sees only its own mesh, so ear buried deeper would
     // swallow the light that enters the concha's walls (dark, speckled bowl).
     const double skin = skin_height_mm(s, foot, f.lateral);
-    hl = std::max(hl, skin - 1.5);
-    hm = std::min(std::max(hm, skin - 1.0), hl - 0.8);
+    hl = smooth_max(hl, skin - 1.5, 1.5);
+    hm = std::min(smooth_max(hm, skin - 1.0, 1.5), hl - 0.8);
     const double h = side > 0 ? hl : side < 0 ? hm : 0.5 * (hl + hm);
     return foot + f.lateral * (h * 1e-3);
   };

@@ -320,6 +320,43 @@ TEST(Ear, EntersTheHeadOnlyAtItsAttachment) {
   EXPECT_GT(a.back_clearance, 0.003);
 }
 
+// The front edge (tragus, helix root) where the auricle runs into the head, seen from
+// the side: along lines parallel to that edge (6-11 mm in front of the concha's centre,
+// 0.1 mm steps along the ear's long axis), the height of the ear off the head's skin
+// must bend no more than the tragus and the crus of the helix do. Measured as the
+// largest second derivative (1/mm) where the ear stands > 0.5 mm off the skin. With 56
+// cage directions, 10-14° fades and a hard clamp under the skin it was 17.8 (the stepped
+// strip in docs/head/ear_before_after.png); see docs/face.md.
+TEST(Ear, FrontEdgeRunsSmoothlyIntoTheHead) {
+  const EarFrame f = left_ear_frame(shape());
+  // How far (mm) the ear's lateral surface stands off the head's skin at (u back, w up)
+  // in the ear plane, both along the ear's normal.
+  auto stand_off = [&](double u, double w) {
+    const Vec3 foot = f.origin + f.back * (u * 1e-3) + f.up * (w * 1e-3);
+    const auto ts = crossings(left_ear(), foot + f.lateral * 0.04, -f.lateral);
+    if (ts.empty()) return 0.0;
+    double lo = -40, hi = 25;
+    for (int i = 0; i < 50; ++i) {
+      const double mid = 0.5 * (lo + hi);
+      (head_field(shape(), foot + f.lateral * (mid * 1e-3)) < 0 ? lo : hi) = mid;
+    }
+    return std::max(40.0 - ts[0] * 1e3 - lo, 0.0);
+  };
+  const double step = 0.1;
+  double worst = 0;
+  for (double u : {-6.0, -7.0, -8.0, -9.0, -10.0, -11.0}) {
+    std::vector<double> h;
+    for (double w = -14; w <= 12; w += step) h.push_back(stand_off(u, w));
+    double line = 0;
+    for (std::size_t i = 1; i + 1 < h.size(); ++i)
+      if (std::min({h[i - 1], h[i], h[i + 1]}) > 0.5)
+        line = std::max(line, std::abs(h[i + 1] - 2 * h[i] + h[i - 1]) / (step * step));
+    std::printf("front edge %.0f mm in front of the concha: |d2h/dw2| up to %.1f /mm\n", -u, line);
+    worst = std::max(worst, line);
+  }
+  EXPECT_LT(worst, 12.0);
+}
+
 // A narrower or wider head (face_width scales the cranium's half width): the ear finds
 // the side of the head from the field, moves with it, and stays attached the same way.
 TEST(Ear, FollowsTheSideOfTheHeadForOtherIdentities) {

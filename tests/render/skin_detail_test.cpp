@@ -166,8 +166,9 @@ TEST(SkinDetailRender, PipelineCarriesTheRestPositionsIntoDeformedFrames) {
 // Ears: the built-in head's auricle, back-lit (a softbox behind the head, nothing in
 // front), glows red: the light that reaches the camera through it has lost its green
 // and blue in the skin's volume. Measured over the ear's middle (8×8 of 48×48 pixels):
-// red/green 7.57 with the auricle of anim/head/ear.h, 5.3 with the flat leaf before it,
-// 1.56 with the earlier ear (a plate of the head's field, 11 mm thick, lit only round its rim).
+// red/green 7.97 with the auricle of anim/head/ear.h (7.57 before its front edge was
+// smoothed), 5.3 with the flat leaf before it, 1.56 with the earlier ear (a plate of the
+// head's field, 11 mm thick, lit only round its rim).
 TEST(EarRender, BackLitEarGlowsRed) {
   const SceneSpec s = parse_scene(
       "", "ear.toml", ".",
