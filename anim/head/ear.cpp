@@ -123,9 +123,10 @@ void add_face(CageMesh& m, std::initializer_list<int> vs) {
 }  // namespace
 
 EarFrame left_ear_frame(const HeadShape& s) {
-  // Flare 12° (the back of the ear out from the head), lean 20° (the long axis back
+  // Flare 8° (the back of the ear out from the head; 12° stood the helix 25.4 mm off the
+  // look7-skull cranium, over the norm), lean 20° (the long axis back
   // from vertical: ~18° in a side view).
-  const double flare = 12 * kDeg, lean = 20 * kDeg;
+  const double flare = 8 * kDeg, lean = 20 * kDeg;
   const Vec3 back0{std::sin(flare), std::cos(flare), 0}, up0{0, 0, 1};
   EarFrame f;
   f.lateral = {std::cos(flare), -std::sin(flare), 0};

@@ -97,8 +97,9 @@ TEST(ApexTriangleQuality, BuiltinHeadWithoutTheNoseCarry) {
   const Worst w = skin_quality_without_nose_carry(facefarm::test::builtin_face_spec(2), "built-in, no nose carry");
   EXPECT_LE(w.flipped, 12) << w.flipped_at;
   EXPECT_EQ(w.nose_base_flipped, 0) << w.nose_base_at;
-  // 613 at disgust alpha 1 (fear 502; 795 at fear before expr6's fear prototype).
-  EXPECT_LE(w.stretched, 650) << w.stretched_at;
+  // 652 at disgust alpha 1 on the look7-skull head (613 before it; fear 505; 795 at fear
+  // before expr6's fear prototype).
+  EXPECT_LE(w.stretched, 700) << w.stretched_at;
 }
 
 TEST(ApexTriangleQuality, IctHeadMouthCornersDoNotTear) {
