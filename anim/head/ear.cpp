@@ -67,9 +67,12 @@ Relief relief(double rho, double t) {
   const double td = t / kDeg, R = outline_mm(t);
   // Concha: a bowl to ~half the outline (cymba above the crus, cavum below it).
   const double rc = std::clamp(0.45 * R, 5.5, 11.5);
-  double base = -kConchaDepth * (1 - smoothstep(0.25 * rc, rc, rho));
-  // Crus of the helix: a ridge from the front rim into the concha, dividing it.
-  base += band(td, 150, 170, 20) * 9.0 * smoothstep(-0.2 * rc, 1.1 * rc, rho);
+  const double bowl = 1 - smoothstep(0.25 * rc, rc, rho);
+  double base = -kConchaDepth * bowl;
+  // Crus of the helix: a ridge from the front rim into the concha, dividing it. It fills
+  // the bowl and stands at most 1.5 mm over the ear plane outside it: a 9 mm rise kept
+  // out to the rim stood as a horn off the front edge (seen from the front).
+  base += band(td, 150, 170, 20) * std::min(9.0 * smoothstep(-0.2 * rc, 1.1 * rc, rho), kConchaDepth * bowl + 1.5);
   // Intertragic notch: the concha's lower front wall stays low.
   base -= band(td, 225, 250, 18) * 3.0 * gauss(rho, rc + 1.0, 2.0);
   // Front edge: the tragus' root and the helix's root sink into the head (attachment).
@@ -82,7 +85,7 @@ Relief relief(double rho, double t) {
   const double anti = band(td, -70, 78, 25) * 3.0 * gauss(rho, rc + 3.0, 1.3);
   const double crura = band(td, 78, 135, 15) * (2.2 * gauss(rho, rc + 2.5, 1.3) + 1.8 * gauss(rho, rc + 10.0, 1.4));
   const double helix = band(td, -45, 160, 30) * 2.8 * gauss(rho, R - 2.4, 1.2);
-  const double tragus = band(td, 172, 215, 20) * 5.0 * gauss(rho, rc + 1.5, 1.8);
+  const double tragus = band(td, 172, 215, 20) * 3.0 * gauss(rho, rc + 1.5, 2.8);
   const double antitragus = band(td, 262, 300, 12) * 3.5 * gauss(rho, rc + 2.0, 1.8);
   const double cartilage = (anti + crura + helix + tragus + antitragus) * (1 - lobule);
   // The back of the ear follows the folds partly (eminences), the rim thickens.

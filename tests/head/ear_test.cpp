@@ -357,6 +357,31 @@ TEST(Ear, FrontEdgeRunsSmoothlyIntoTheHead) {
   EXPECT_LT(worst, 12.0);
 }
 
+// Nothing in front of the concha stands much further out than the helix behind it: the
+// crus of the helix once kept its 9 mm rise out to the front rim and stood there as a horn
+// seen from the front (docs/face.md). Heights (mm) of the lateral surface over the ear
+// plane, on a 1 mm grid of the plane.
+TEST(Ear, NothingInFrontOfTheConchaStandsFarBeyondTheHelix) {
+  const EarFrame f = left_ear_frame(shape());
+  auto height = [&](double u, double w) {
+    const Vec3 foot = f.origin + f.back * (u * 1e-3) + f.up * (w * 1e-3);
+    const auto ts = crossings(left_ear(), foot + f.lateral * 0.04, -f.lateral);
+    return ts.empty() ? -1e9 : 40.0 - ts[0] * 1e3;
+  };
+  double front = -1e9, back = -1e9, fu = 0, fw = 0;
+  for (double u = -14; u <= 24; u += 1.0)
+    for (double w = -28; w <= 38; w += 1.0) {
+      const double h = height(u, w);
+      if (u < -3 && h > front) front = h, fu = u, fw = w;
+      if (u > 8) back = std::max(back, h);
+    }
+  std::printf("highest point in front of the concha %.1f mm (%.0f mm back, %.0f mm up), behind it (helix) %.1f mm "
+              "over the ear plane\n",
+              front, fu, fw, back);
+  // The tragus may stand a little proud of the helix (4.3 vs 2.7 mm); the horn stood 13.3.
+  EXPECT_LT(front, back + 2.0);
+}
+
 // A narrower or wider head (face_width scales the cranium's half width): the ear finds
 // the side of the head from the field, moves with it, and stays attached the same way.
 TEST(Ear, FollowsTheSideOfTheHeadForOtherIdentities) {
