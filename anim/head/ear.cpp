@@ -7,6 +7,8 @@
 // docs/face.md, "The built-in head's ears", has the numbers and how they were taken.
 #include "anim/head/ear.h"
 
+#include "anim/core/geometry.h"
+
 #include <algorithm>
 #include <cmath>
 #include <vector>
@@ -18,10 +20,6 @@ namespace {
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180;
 
-double smoothstep(double a, double b, double x) {
-  const double t = std::clamp((x - a) / (b - a), 0.0, 1.0);
-  return t * t * (3 - 2 * t);
-}
 // max(a, b) with the corner rounded over ~k (same units): a hard max at the cage's
 // vertices where the ear dips under the skin showed as steps along the front edge.
 double smooth_max(double a, double b, double k) {

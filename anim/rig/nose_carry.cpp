@@ -1,5 +1,7 @@
 #include "anim/rig/nose_carry.h"
 
+#include "anim/core/geometry.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -29,11 +31,6 @@ constexpr double kFullDepth = 0.12, kFadeDepth = 0.22;
 // alone (the single AU10 of the table, 5.9 mm, gets a third: with the profile from 1 mm
 // up its face RMS against the scan rose 0.51 -> 0.59, as its scan barely lifts the alae).
 constexpr double kStartRise = 0.06, kFullRise = 0.15;
-
-double smoothstep(double t) {
-  t = std::clamp(t, 0.0, 1.0);
-  return t * t * (3 - 2 * t);
-}
 
 // Subnasale and nose tip heights above the lip landmark (metres): on the midline profile
 // (skin vertices within 2 mm of x = 0), the frontmost point per 1 mm of height; the tip
@@ -88,13 +85,15 @@ NoseCarry paint_nose_carry(const FaceModel& model, const Rig& rig) {
     // smooth fade above it: the vertical slope of the rise stays under 1, so no fold.
     const double along = h <= c.subnasale_height
                              ? 1 - (1 - kNoseBaseShare) * h / c.subnasale_height
-                             : kNoseBaseShare * (1 - smoothstep((h - c.subnasale_height) / fade));
+                             : kNoseBaseShare * (1 - smoothstep(0.0, 1.0, (h - c.subnasale_height) / fade));
     // How much of the skinned rise the profile replaces: all of it in front near the
     // midline, none past the nasolabial region or in the alar grooves, ramped in over the
     // lowest 30 % of the philtrum so the lip landmark's row keeps its bones' motion.
-    const double across = 1 - smoothstep((std::abs(p.x - lip.x) - kFullWidth * ref) / ((kFadeWidth - kFullWidth) * ref));
-    const double deep = 1 - smoothstep((p.y - lip.y - kFullDepth * ref) / ((kFadeDepth - kFullDepth) * ref));
-    const double blend = across * deep * smoothstep(h / (0.3 * c.subnasale_height));
+    const double across =
+        1 - smoothstep(0.0, 1.0, (std::abs(p.x - lip.x) - kFullWidth * ref) / ((kFadeWidth - kFullWidth) * ref));
+    const double deep =
+        1 - smoothstep(0.0, 1.0, (p.y - lip.y - kFullDepth * ref) / ((kFadeDepth - kFullDepth) * ref));
+    const double blend = across * deep * smoothstep(0.0, 1.0, h / (0.3 * c.subnasale_height));
     if (blend <= 1e-3) continue;
     c.vertex.push_back(static_cast<int>(v));
     c.share.push_back(static_cast<float>(along));
@@ -118,7 +117,7 @@ void apply_nose_carry(const NoseCarry& c, const std::vector<Vec3>& rest, std::ve
     const double target = c.share[i] * lip_rise;
     const double own = skin[v].z - rest[v].z;
     // Phased in with the lip's rise (continuous in time), before the bones' own field folds.
-    const double b = c.blend[i] * smoothstep((lip_rise - c.start_rise) / (c.full_rise - c.start_rise));
+    const double b = c.blend[i] * smoothstep(0.0, 1.0, (lip_rise - c.start_rise) / (c.full_rise - c.start_rise));
     skin[v].z += b * (target - own);
   }
 }

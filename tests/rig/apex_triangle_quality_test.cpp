@@ -81,25 +81,29 @@ Worst skin_quality_without_nose_carry(fa::FaceSpec spec, const char* head) {
 
 }  // namespace
 
-TEST(ApexTriangleQuality, BuiltinHeadSkinFoldsAtMostAFewTriangles) {
-  const Worst w = skin_quality_over_apexes(facefarm::test::builtin_face_spec(2), "built-in");
-  EXPECT_EQ(w.corner_flipped, 0) << w.corner_at;
+// What the built-in head's apexes keep with or without the nose carry: a few flipped
+// triangles at most, none at the nose base, and a bound on the stretched ones.
+static void expect_builtin_head_quality(const Worst& w, int stretched_bound) {
   // Worst 10 (surprise alpha 1). The fear buckle under the mouth corners (27 with fear's
   // 20E, bound 30) is 5 since expr6's fear prototype (20D 16C 25D).
   EXPECT_LE(w.flipped, 12) << w.flipped_at;
   EXPECT_EQ(w.nose_base_flipped, 0) << w.nose_base_at;
+  EXPECT_LE(w.stretched, stretched_bound) << w.stretched_at;
+}
+
+TEST(ApexTriangleQuality, BuiltinHeadSkinFoldsAtMostAFewTriangles) {
+  const Worst w = skin_quality_over_apexes(facefarm::test::builtin_face_spec(2), "built-in");
+  EXPECT_EQ(w.corner_flipped, 0) << w.corner_at;
   // With the nose carry anger alpha 1 521 -> 211, disgust 613 -> 308 stretched (the nose
   // base no longer squashed under half its area); the worst is joy's 515 (517 without).
-  EXPECT_LE(w.stretched, 550) << w.stretched_at;
+  expect_builtin_head_quality(w, 550);
 }
 
 TEST(ApexTriangleQuality, BuiltinHeadWithoutTheNoseCarry) {
-  const Worst w = skin_quality_without_nose_carry(facefarm::test::builtin_face_spec(2), "built-in, no nose carry");
-  EXPECT_LE(w.flipped, 12) << w.flipped_at;
-  EXPECT_EQ(w.nose_base_flipped, 0) << w.nose_base_at;
-  // 652 at disgust alpha 1 on the look7-skull head (613 before it; fear 505; 795 at fear
-  // before expr6's fear prototype).
-  EXPECT_LE(w.stretched, 700) << w.stretched_at;
+  // 652 stretched at disgust alpha 1 on the look7-skull head (613 before it; fear 505;
+  // 795 at fear before expr6's fear prototype).
+  expect_builtin_head_quality(
+      skin_quality_without_nose_carry(facefarm::test::builtin_face_spec(2), "built-in, no nose carry"), 700);
 }
 
 TEST(ApexTriangleQuality, IctHeadMouthCornersDoNotTear) {
