@@ -133,7 +133,7 @@ void write_overlay_plot(const ShotJob& job) {
     warn("overlay plot skipped: " + python + " or " + script + " not found");
     return;
   }
-  argv = {exe->string(), script};
+  argv = python_script_argv(*exe, script);
   std::vector<std::string> labels;
   for (const auto& s : job.shots) {
     const fs::path csv = shot_dir(s) / "trajectory.csv";

@@ -124,6 +124,23 @@ int run_process(const std::vector<std::string>& argv, const std::filesystem::pat
   return wait_exit_code(spawn(argv, -1, -1, log));
 }
 
+std::vector<std::string> python_script_argv(const std::filesystem::path& python, const std::string& script,
+                                            const std::vector<std::string>& args) {
+  // prctl(PR_SET_PDEATHSIG = 1, SIGTERM); argv[1] is our pid, to catch a parent that died
+  // before the request; runpy then runs the script as __main__ with its own argv.
+  static const char* const kPreamble =
+      "import ctypes, os, runpy, signal, sys\n"
+      "signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))\n"
+      "ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM, 0, 0, 0)\n"
+      "if os.getppid() != int(sys.argv[1]):\n"
+      "    sys.exit(143)\n"
+      "sys.argv = sys.argv[2:]\n"
+      "runpy.run_path(sys.argv[0], run_name='__main__')\n";
+  std::vector<std::string> argv = {python.string(), "-c", kPreamble, std::to_string(::getpid()), script};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return argv;
+}
+
 std::string tail_of_file(const std::filesystem::path& file, int max_lines) {
   std::ifstream in(file);
   std::deque<std::string> lines;

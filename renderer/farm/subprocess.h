@@ -43,6 +43,14 @@ class PipedProcess {
 // Returns the exit code (128 + signal if killed); throws if it cannot be started.
 int run_process(const std::vector<std::string>& argv, const std::filesystem::path& log = {});
 
+// The argument vector that runs `script args...` with the interpreter `python` so that the
+// script ends when facefarm does: a SIGKILLed farm task must not leave a plot writing into
+// its shot afterwards. A short preamble asks the kernel for SIGTERM when the parent dies
+// (and checks the parent is still there), and turns SIGTERM into SystemExit, so the
+// script's own finally blocks remove its temporaries.
+std::vector<std::string> python_script_argv(const std::filesystem::path& python, const std::string& script,
+                                            const std::vector<std::string>& args = {});
+
 // The last `max_lines` lines of a text file (for quoting a child's error output).
 std::string tail_of_file(const std::filesystem::path& file, int max_lines = 6);
 

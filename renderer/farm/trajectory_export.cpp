@@ -1,6 +1,7 @@
 #include "renderer/farm/trajectory_export.h"
 
 #include "renderer/farm/frame_range.h"
+#include "renderer/farm/subprocess.h"
 #include "anim/core/atomic_file.h"
 
 #include <cmath>
@@ -107,16 +108,6 @@ void write_segment_table_csv(const anim::Timeline& tl, const TrajectorySelection
   write_file_atomically(file, [&](std::ostream& o) { write_segment_table_csv(tl, sel, o); });
 }
 
-namespace {
-
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
-}
-
-}  // namespace
-
 std::string run_python_script(const std::string& name, const std::vector<std::string>& args) {
   // Scripts live with the sources; an absolute name is used as it is.
   std::string dir = std::string(FACEFARM_SOURCE_DIR) + "/scripts";
@@ -127,10 +118,10 @@ std::string run_python_script(const std::string& name, const std::vector<std::st
   // which may not be the first python3 on PATH (pyenv, venvs).
   std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
   if (const char* env = std::getenv("FACEFARM_PYTHON")) python = env;
-  std::string cmd = shell_quote(python) + " " + shell_quote(script);
-  for (const auto& a : args) cmd += " " + shell_quote(a);
-  cmd += " > /dev/null 2>&1";
-  if (std::system(cmd.c_str()) != 0)
+  const auto exe = find_program(python);
+  if (!exe) return python + " not found";
+  // No shell: names with spaces or quotes pass as they are; the output is discarded.
+  if (run_process(python_script_argv(*exe, script, args), "/dev/null") != 0)
     return "`" + python + " " + script + "` failed (is python3-matplotlib installed?)";
   return "";
 }

@@ -8,6 +8,8 @@
 #include <gtest/gtest.h>
 
 #include <chrono>
+#include <cstdlib>
+#include <fstream>
 #include <random>
 #include <regex>
 #include <thread>
@@ -98,6 +100,45 @@ TEST(KillSideFiles, InsideTrajectoryCsvAndPlotWritingNothingLooksFinishedAndARer
   EXPECT_EQ(slurp(shot / "trajectory.csv"), csv);
   EXPECT_EQ(slurp(shot / "trajectory_segments.csv"), segments);
   EXPECT_TRUE(frame_is_complete(shot / "trajectory.png"));
+  fs::remove_all(dir);
+}
+
+// A plot script still running when facefarm is SIGKILLed must not live on and write into
+// the shot afterwards (under load an orphaned plot used to land its temporary in the
+// next run's folder): it ends within a moment, through its own clean-up. The stand-in
+// script marks its start, then sleeps for 8 s unless something stops it.
+TEST(KillSideFiles, APlotScriptEndsWithAKilledFacefarmAndCleansUp) {
+  const fs::path dir = scratch_dir("plot_orphan"), out = dir / "out";
+  const fs::path script = dir / "slow_plot.py";
+  {
+    std::ofstream s(script);
+    s << "import os, sys, time\n"
+         "d = os.path.dirname(os.path.abspath(__file__))\n"
+         "open(os.path.join(d, 'started'), 'w').close()\n"
+         "try:\n"
+         "    for _ in range(160):\n"
+         "        time.sleep(0.05)\n"
+         "    open(os.path.join(d, 'finished'), 'w').close()\n"
+         "finally:\n"
+         "    open(os.path.join(d, 'cleaned'), 'w').close()\n";
+  }
+  ASSERT_EQ(setenv("FACEFARM_PLOT_SCRIPT", script.c_str(), 1), 0);
+  const pid_t pid = spawn_facefarm(dir, {"render", kScene, "--out", out.string(), "--frames", "0-1"});
+  unsetenv("FACEFARM_PLOT_SCRIPT");
+  const auto start = std::chrono::steady_clock::now();
+  while (!fs::exists(dir / "started") && elapsed_ms(start) < 120000)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  ASSERT_TRUE(fs::exists(dir / "started")) << slurp(dir / "stderr");
+  kill(pid, SIGKILL);
+  wait_facefarm(dir, pid);
+  const auto killed = std::chrono::steady_clock::now();
+  while (!fs::exists(dir / "cleaned") && elapsed_ms(killed) < 4000)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_TRUE(fs::exists(dir / "cleaned")) << "the plot script outlived facefarm by 4 s";
+  EXPECT_FALSE(fs::exists(dir / "finished")) << "the orphaned plot script ran to its end";
+  // Let a surviving script (the failure) finish before the folder goes.
+  while (!fs::exists(dir / "cleaned") && elapsed_ms(killed) < 10000)
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
   fs::remove_all(dir);
 }
 
