@@ -10,7 +10,7 @@ Usage: blender_compare.py BUILD_DIR SCRATCH_DIR [--quick] [--res N] [--spp N] [-
 (--reference: also records Cycles' mean in tests/bench/cycles_reference.toml, which the test
 CyclesComparison.FacefarmMeanMatchesTheRecordedCyclesMean renders against without Blender.)
 """
-import json, os, re, resource, subprocess, sys, time, tomllib
+import json, math, os, re, resource, subprocess, sys, time, tomllib
 
 SRC = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 build, scratch = sys.argv[1], sys.argv[2]
@@ -65,10 +65,41 @@ def stats(a, b):
 
 # The skin of the second comparison: facefarm's default skin (albedo, mean free paths,
 # roughness, IOR) on the skin and lips; in Cycles the Principled BSDF with random-walk
-# subsurface of the same albedo and per-channel radius and a specular of the same IOR. The
+# subsurface of the same albedo and mean free paths (the radius Cycles turns into them,
+# cycles_subsurface_radius) and a specular of the same IOR. The
 # eyes, mouth and teeth stay grey diffuse (skin on a 1 mm cornea shell is no test).
 SKIN = dict(albedo=[0.62, 0.43, 0.34], mean_free_path_mm=[1.2, 0.5, 0.25], roughness=0.45, ior=1.4)
 SKIN_PARTS = ("skin", "lips")
+
+
+def cycles_subsurface_radius(albedo, mean_free_path, ior):
+    """The Principled BSDF "Subsurface Radius" that gives Cycles 3.4's random walk
+    (subsurface_method RANDOM_WALK) the mean free path `mean_free_path` (per channel, any
+    length unit): Cycles reads the radius as a diffusion length and sets the walk's
+    mean free path to radius · √(3 (1 − α')), α' the albedo the classical dipole (Jensen's
+    F_dr of the subsurface IOR) needs for surface albedo `albedo` (kernel/closure/bssrdf.h,
+    bssrdf_setup_radius; σt = 1 / that in subsurface_random_walk_remap). Given facefarm's
+    mean free paths as radii, Cycles walked a medium with 0.17 / 0.33 / 0.45 times them."""
+    inv_eta = 1 / ior
+    f_dr = inv_eta * (-1.440 * inv_eta + 0.710) + 0.668 + 0.0636 * ior
+    four_thirds_a = 4 / 3 * (1 + f_dr) / (1 - f_dr)
+
+    def dipole_rd(a):
+        s = (3 * (1 - a)) ** 0.5
+        return 0.5 * a * (1 + math.exp(-four_thirds_a * s)) * math.exp(-s)
+
+    radius = []
+    for rd, mfp in zip(albedo, mean_free_path):
+        lo, hi = 0.0, 1.0  # Cycles' 12-step bisection, the same α' to its float precision
+        for _ in range(12):
+            mid = 0.5 * (lo + hi)
+            lo, hi = (mid, hi) if dipole_rd(mid) < rd else (lo, mid)
+        radius.append(mfp / (3 * (1 - mid)) ** 0.5)
+    return radius
+
+
+# Cycles' radius for facefarm's medium, metres.
+CYCLES_RADIUS_M = [r * 1e-3 for r in cycles_subsurface_radius(SKIN["albedo"], SKIN["mean_free_path_mm"], SKIN["ior"])]
 SKIN_SETS = ["materials.bench_skin={type=\"skin\",albedo=%s,mean_free_path=%s,roughness=%g,ior=%g}"
              % (SKIN["albedo"], SKIN["mean_free_path_mm"], SKIN["roughness"], SKIN["ior"])]
 SKIN_SETS += [f"parts.{p}=\"bench_skin\"" for p in SKIN_PARTS]
@@ -121,7 +152,7 @@ def material_of(kind):
         colour = (*{SKIN["albedo"]}, 1)
         bsdf.inputs["Base Color"].default_value = colour; bsdf.inputs["Subsurface Color"].default_value = colour
         bsdf.inputs["Subsurface"].default_value = 1.0  # a multiplier of the radius in 3.x
-        bsdf.inputs["Subsurface Radius"].default_value = [r * 1e-3 for r in {SKIN["mean_free_path_mm"]}]  # metres
+        bsdf.inputs["Subsurface Radius"].default_value = {CYCLES_RADIUS_M}  # metres: facefarm's mean free paths
         bsdf.inputs["Subsurface IOR"].default_value = {SKIN["ior"]}
         bsdf.inputs["Roughness"].default_value = {SKIN["roughness"]}
         bsdf.inputs["Specular"].default_value = (({SKIN["ior"]} - 1) / ({SKIN["ior"]} + 1)) ** 2 / 0.08  # F0 of the IOR

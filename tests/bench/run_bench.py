@@ -296,7 +296,7 @@ if want(6):
             row(6, "facefarm vs Blender Cycles", "failed: " + p.stderr.strip().splitlines()[-1][:200], "≥ 2×", None, "tests/bench/blender_compare.py")
         else:
             j = json.loads(p.stdout.strip().splitlines()[-1])
-            row(6, "facefarm vs Blender 3.4 Cycles: ICT head level 2, one area light, equal samples (size and spp in the figure; 512×512, 64 spp without --quick): every part diffuse 0.6; then facefarm's skin on the skin vs Cycles' Principled random-walk subsurface (same albedo, per-channel radius, IOR)",
+            row(6, "facefarm vs Blender 3.4 Cycles: ICT head level 2, one area light, equal samples (size and spp in the figure; 512×512, 64 spp without --quick): every part diffuse 0.6; then facefarm's skin on the skin vs Cycles' Principled random-walk subsurface (same albedo, IOR and per-channel mean free path: Cycles' radius is converted, see blender_compare.py)",
                 j["figure"], "≥ 2× faster at equal noise (render and whole process); skin SSS vs random walk ≥ 2×",
                 j["met"], "tests/bench/blender_compare.py (writes and runs the Blender script; the facefarm side is scenes/ict.toml + tests/bench/cycles_compare.sets, whose diffuse mean the test CyclesComparison checks against Cycles' without Blender)")
 
