@@ -38,6 +38,12 @@ if(FACEFARM_BUILD_BENCHMARKS)
   endforeach()
 endif()
 
+# Row 6's Cycles side of the skin: the Subsurface Radius that gives Cycles 3.4 facefarm's
+# mean free paths (tests/bench/cycles_medium.py; no Blender needed).
+add_test(NAME bench.CyclesRadiusGivesFacefarmsMeanFreePath
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/bench/cycles_medium_test.py)
+set_tests_properties(bench.CyclesRadiusGivesFacefarmsMeanFreePath PROPERTIES LABELS render TIMEOUT 60)
+
 # Slurm end to end: the script starts a private single-node Slurm (own munge key and
 # socket, ports, config and state under one temporary folder), submits a job array with
 # `facefarm submit`, checks every frame was rendered once and the dependent job ran,

@@ -10,9 +10,11 @@ Usage: blender_compare.py BUILD_DIR SCRATCH_DIR [--quick] [--res N] [--spp N] [-
 (--reference: also records Cycles' mean in tests/bench/cycles_reference.toml, which the test
 CyclesComparison.FacefarmMeanMatchesTheRecordedCyclesMean renders against without Blender.)
 """
-import json, math, os, re, resource, subprocess, sys, time, tomllib
+import json, os, re, resource, subprocess, sys, time, tomllib
 
 SRC = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cycles_medium import cycles_subsurface_radius  # noqa: E402 (the Cycles side of the skin medium)
 build, scratch = sys.argv[1], sys.argv[2]
 quick = "--quick" in sys.argv
 FF = os.path.join(build, "renderer", "facefarm")
@@ -72,33 +74,8 @@ SKIN = dict(albedo=[0.62, 0.43, 0.34], mean_free_path_mm=[1.2, 0.5, 0.25], rough
 SKIN_PARTS = ("skin", "lips")
 
 
-def cycles_subsurface_radius(albedo, mean_free_path, ior):
-    """The Principled BSDF "Subsurface Radius" that gives Cycles 3.4's random walk
-    (subsurface_method RANDOM_WALK) the mean free path `mean_free_path` (per channel, any
-    length unit): Cycles reads the radius as a diffusion length and sets the walk's
-    mean free path to radius · √(3 (1 − α')), α' the albedo the classical dipole (Jensen's
-    F_dr of the subsurface IOR) needs for surface albedo `albedo` (kernel/closure/bssrdf.h,
-    bssrdf_setup_radius; σt = 1 / that in subsurface_random_walk_remap). Given facefarm's
-    mean free paths as radii, Cycles walked a medium with 0.17 / 0.33 / 0.45 times them."""
-    inv_eta = 1 / ior
-    f_dr = inv_eta * (-1.440 * inv_eta + 0.710) + 0.668 + 0.0636 * ior
-    four_thirds_a = 4 / 3 * (1 + f_dr) / (1 - f_dr)
-
-    def dipole_rd(a):
-        s = (3 * (1 - a)) ** 0.5
-        return 0.5 * a * (1 + math.exp(-four_thirds_a * s)) * math.exp(-s)
-
-    radius = []
-    for rd, mfp in zip(albedo, mean_free_path):
-        lo, hi = 0.0, 1.0  # Cycles' 12-step bisection, the same α' to its float precision
-        for _ in range(12):
-            mid = 0.5 * (lo + hi)
-            lo, hi = (mid, hi) if dipole_rd(mid) < rd else (lo, mid)
-        radius.append(mfp / (3 * (1 - mid)) ** 0.5)
-    return radius
-
-
-# Cycles' radius for facefarm's medium, metres.
+# Cycles' radius for facefarm's medium, metres (Cycles 3.4 reads the radius as a diffusion
+# length: facefarm's mean free paths as radii gave it 0.17 / 0.33 / 0.45 of them).
 CYCLES_RADIUS_M = [r * 1e-3 for r in cycles_subsurface_radius(SKIN["albedo"], SKIN["mean_free_path_mm"], SKIN["ior"])]
 SKIN_SETS = ["materials.bench_skin={type=\"skin\",albedo=%s,mean_free_path=%s,roughness=%g,ior=%g}"
              % (SKIN["albedo"], SKIN["mean_free_path_mm"], SKIN["roughness"], SKIN["ior"])]
