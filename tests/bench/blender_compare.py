@@ -13,6 +13,8 @@ CyclesComparison.FacefarmMeanMatchesTheRecordedCyclesMean renders against withou
 import json, os, re, resource, subprocess, sys, time, tomllib
 
 SRC = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from cycles_medium import cycles_subsurface_radius  # noqa: E402 (the Cycles side of the skin medium)
 build, scratch = sys.argv[1], sys.argv[2]
 quick = "--quick" in sys.argv
 FF = os.path.join(build, "renderer", "facefarm")
@@ -65,10 +67,16 @@ def stats(a, b):
 
 # The skin of the second comparison: facefarm's default skin (albedo, mean free paths,
 # roughness, IOR) on the skin and lips; in Cycles the Principled BSDF with random-walk
-# subsurface of the same albedo and per-channel radius and a specular of the same IOR. The
+# subsurface of the same albedo and mean free paths (the radius Cycles turns into them,
+# cycles_subsurface_radius) and a specular of the same IOR. The
 # eyes, mouth and teeth stay grey diffuse (skin on a 1 mm cornea shell is no test).
 SKIN = dict(albedo=[0.62, 0.43, 0.34], mean_free_path_mm=[1.2, 0.5, 0.25], roughness=0.45, ior=1.4)
 SKIN_PARTS = ("skin", "lips")
+
+
+# Cycles' radius for facefarm's medium, metres (Cycles 3.4 reads the radius as a diffusion
+# length: facefarm's mean free paths as radii gave it 0.17 / 0.33 / 0.45 of them).
+CYCLES_RADIUS_M = [r * 1e-3 for r in cycles_subsurface_radius(SKIN["albedo"], SKIN["mean_free_path_mm"], SKIN["ior"])]
 SKIN_SETS = ["materials.bench_skin={type=\"skin\",albedo=%s,mean_free_path=%s,roughness=%g,ior=%g}"
              % (SKIN["albedo"], SKIN["mean_free_path_mm"], SKIN["roughness"], SKIN["ior"])]
 SKIN_SETS += [f"parts.{p}=\"bench_skin\"" for p in SKIN_PARTS]
@@ -121,7 +129,7 @@ def material_of(kind):
         colour = (*{SKIN["albedo"]}, 1)
         bsdf.inputs["Base Color"].default_value = colour; bsdf.inputs["Subsurface Color"].default_value = colour
         bsdf.inputs["Subsurface"].default_value = 1.0  # a multiplier of the radius in 3.x
-        bsdf.inputs["Subsurface Radius"].default_value = [r * 1e-3 for r in {SKIN["mean_free_path_mm"]}]  # metres
+        bsdf.inputs["Subsurface Radius"].default_value = {CYCLES_RADIUS_M}  # metres: facefarm's mean free paths
         bsdf.inputs["Subsurface IOR"].default_value = {SKIN["ior"]}
         bsdf.inputs["Roughness"].default_value = {SKIN["roughness"]}
         bsdf.inputs["Specular"].default_value = (({SKIN["ior"]} - 1) / ({SKIN["ior"]} + 1)) ** 2 / 0.08  # F0 of the IOR
