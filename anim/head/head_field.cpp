@@ -69,7 +69,12 @@ HeadShape make_head_shape(const IdentitySpec& id) {
   s.en_x = s.eye_x - 0.0155;
   s.ex_x = s.eye_x + 0.0135;
   s.face_width = id.face_width;
-  s.head_half_width *= 0.5 + 0.5 * id.face_width;
+  // The cranium scales by half of a narrower face, but holds a wider one: at 0.5 + 0.5 fw
+  // a broad face (1.1, jaw 1.25) stood 5 mm past the cranium on each side, a box under
+  // an egg. The neck follows the face and jaw widths so the jaw's angle does not stand
+  // out from it (the collar follows the neck).
+  s.head_half_width *= std::max(0.5 + 0.5 * id.face_width, id.face_width);
+  s.neck_half_width *= 0.6 + 0.4 * id.face_width * id.jaw_width;
   s.face_height = id.face_height;
   s.jaw_width = id.jaw_width;
   s.brow_ridge = id.brow_ridge;
@@ -129,12 +134,15 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   // mandible and chin, blended generously among themselves, then more tightly into
   // the skull and neck so the jaw line and the chin-neck angle stay defined.
   double face = sd_ellipsoid(p, {0, 0.042, zl(-0.032)}, {0.058 * fw, 0.062, 0.066 * fh});
-  const double malar = sd_ellipsoid(p, {0.046 * fw, 0.008, -0.020}, {0.021 * fw, 0.017, 0.014});
+  const double malar = sd_ellipsoid(p, {0.044 * fw, 0.012, -0.020}, {0.019 * fw, 0.017, 0.014});
   face = smin(face, malar, 0.022);
-  const double arch = sd_capsule(p, {0.052 * fw, 0.012, -0.013}, {0.060 * fw, 0.052, -0.011}, 0.0075);
+  const double arch = sd_capsule(p, {0.050 * fw, 0.020, -0.013}, {0.060 * fw, 0.052, -0.011}, 0.0075);
   face = smin(face, arch, 0.02);
   const double cheek_pad = sd_ellipsoid(p, {0.031 * fw, 0.004, zl(-0.033)}, {0.020 * fw, 0.015, 0.019 * fh});
   face = smin(face, cheek_pad, 0.016);
+  // Masseter and parotid over the ramus, between the cheekbone and the ear.
+  const double masseter = sd_ellipsoid(p, {0.050 * fw, 0.039, zl(-0.036)}, {0.015 * fw, 0.018, 0.028 * fh});
+  face = smin(face, masseter, 0.016);
   const double premaxilla = sd_ellipsoid(p, {0, -0.0115, zl(-0.060)}, {0.030 * fw, 0.018, 0.022 * fh});
   face = smin(face, premaxilla, 0.015);
   const double buccal = sd_ellipsoid(p, {0.040 * fw, 0.030, zl(-0.050)}, {0.020 * fw, 0.032, 0.027 * fh});
@@ -149,7 +157,8 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   const Vec3 chin_side{0.0, -0.006, s.gnathion_z + 0.011};
   const double mandible = sd_capsule(p, gonion, chin_side, 0.0095);
   face = smin(face, mandible, 0.03);
-  const double ramus = sd_capsule(p, gonion, {0.050 * jw * fw, 0.062, zl(-0.035)}, 0.0095);
+  // The condyle sits under the cranium: a wide jaw widens the ramus' top by half as much.
+  const double ramus = sd_capsule(p, gonion, {0.050 * (0.5 + 0.5 * jw) * fw, 0.062, zl(-0.035)}, 0.0095);
   face = smin(face, ramus, 0.03);
   // The mandible's lower border: everything above the plane through the menton and the
   // gonion, edge rounded; the chin pad then rounds the front.
@@ -170,10 +179,16 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   d = smax(d, -socket, 0.011);
   const double lids = length(p - eye) - (s.eye_radius + 0.0019);
   d = smin(d, lids, 0.004);
+  // The infraorbital fat fills the hollow under the lower lid, so the lid meets the
+  // cheek in a gentle slope: the socket's carve left a lit shelf under each eye over a
+  // step 4.3 mm deep in 5 mm (read with the shadowed socket above as a mask; the ICT
+  // scan's steepest 5 mm there is 1.5 mm; tests/head/face_sides_test.cpp).
+  const double infraorbital = sd_ellipsoid(p, eye + Vec3{0.001, -0.0055, -0.0155}, {0.0150, 0.0090, 0.0070});
+  d = smin(d, infraorbital, 0.006);
   // Brow ridge over the orbits, meeting at the glabella.
   const double br = s.brow_ridge;
   const double brow_r = 0.0058 * (0.6 + 0.4 * br);
-  const double brow_y = 0.0015 + 0.003 * (1.0 - br);
+  const double brow_y = 0.0025 + 0.003 * (1.0 - br);
   double brow = sd_capsule(p, {0.0, -0.0205 + brow_y, 0.020}, {0.022, -0.0185 + brow_y, 0.0215}, brow_r);
   brow = std::min(brow, sd_capsule(p, {0.022, -0.0185 + brow_y, 0.0215}, {0.044, -0.010 + brow_y, 0.0195}, brow_r));
   brow = std::min(brow, sd_capsule(p, {0.044, -0.010 + brow_y, 0.0195}, {0.055, 0.006, 0.011}, brow_r * 0.8));

@@ -10,6 +10,7 @@
 #include "anim/head/head_builder.h"
 #include "anim/rig/face_pipeline.h"
 #include "tests/head/head_sections.h"
+#include "tests/head/ict_head.h"
 #include "tests/rig/rig_test_util.h"
 
 namespace facefarm::anim {
@@ -63,28 +64,13 @@ TEST(HeadProportions, BuiltInHeadWithinAdultNorms) {
   EXPECT_GE(m.cervicomental_deg, 105.0); EXPECT_LE(m.cervicomental_deg, 125.0);
 }
 
-// The ICT head aligned at the eyes: eyeball centres' midpoint to the origin, scaled so
-// the inter-pupillary distance is the built-in's 63 mm.
-std::vector<Tri> ict_tris() {
-  FacePipeline p(facefarm::test::ict_face_spec(0), {});
-  const FaceModel& model = p.model();
-  const Vec3 mid = (model.eye_centre_l + model.eye_centre_r) * 0.5;
-  const double scale = 0.063 / length(model.eye_centre_l - model.eye_centre_r);
-  std::vector<Tri> all;
-  for (const auto& c : model.meshes) {
-    if (c.name != "skin") continue;
-    const auto t = test::limit_triangles(c, 2, mid * -1.0, scale);
-    all.insert(all.end(), t.begin(), t.end());
-  }
-  return all;
-}
 
 // The reference the built-in is held to, measured the same way (ICT at IPD 63 mm:
 // g-op 193.5, eu-eu 155.7, ft-ft 120.1, zy-zy 143.9, go-go 100.5 mm, neck 397 mm around,
 // cervicomental 129 deg; its scan leans the neck 26 deg, the head a little chin-down).
 TEST(HeadProportions, IctHeadMeasuresAsARealHead) {
   FACEFARM_REQUIRE_ICT();
-  const auto t = ict_tris();
+  const auto t = test::ict_skin_triangles();
   ASSERT_GT(t.size(), 1000u);
   const auto m = test::measure_proportions(t);
   print("ICT", m);

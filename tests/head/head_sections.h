@@ -161,16 +161,24 @@ inline HeadProportions measure_proportions(const std::vector<Tri>& tris) {
 // openings), 1-degree
 // samples; returns the largest second difference r(t - 4) - 2 r(t) + r(t + 4) in metres
 // (> 0 where the outline dents inwards between two bulges, a step or a groove).
-inline double temple_cheek_dent(const std::vector<Tri>& tris, double z) {
+inline double temple_cheek_dent(const std::vector<Tri>& tris, double z, int deg0 = 50, int deg1 = 100) {
   const auto s = section(tris, 2, z);
   std::vector<double> r;
-  for (int deg = 50; deg <= 100; ++deg) {
+  for (int deg = deg0; deg <= deg1; ++deg) {
     const double t = deg * M_PI / 180;
     r.push_back(ray_reach(s, 0.0, 0.050, std::sin(t), -std::cos(t)));
   }
   double worst = 0;
   for (std::size_t i = 4; i + 4 < r.size(); ++i) worst = std::max(worst, r[i - 4] - 2 * r[i] + r[i + 4]);
   return worst;
+}
+
+// Half the width of the head seen from the front at height z: the largest |x| of the
+// horizontal section (metres; 0 when the plane misses the head).
+inline double half_width_at(const std::vector<Tri>& tris, double z) {
+  double w = 0;
+  for (const auto& g : section(tris, 2, z)) w = std::max({w, std::abs(g.u0), std::abs(g.u1)});
+  return w;
 }
 
 }  // namespace facefarm::anim::test
