@@ -246,7 +246,7 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     // Supratarsal crease ~8 mm above the margin, 3.2 mm off the globe: at 1.6 mm the skin
     // from it up to the brow faced down, a shadowed band over each eye.
     const Vec3 crease_dir = normalize(up0 - eye_l + Vec3{0, -0.0012, 0.0048 + 0.0042 * mid});
-    fix_pair(g.row_lid_up2 + 1, j, eye_l + crease_dir * (s.eye_radius + 0.0032 + 0.0004 * (1 - mid)));
+    fix_pair(g.row_lid_up2 + 1, j, eye_l + crease_dir * (s.eye_radius + 0.0016 + 0.0004 * (1 - mid)));
   }
   const double theta_ch = g.theta[g.col_ch];
   const double lf = s.lip_fullness;

@@ -182,13 +182,13 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   // The infraorbital fat fills the hollow under the lower lid, so the lid meets the
   // cheek in a gentle slope: the socket's carve left a lit shelf under each eye over a
   // step 4.3 mm deep in 5 mm (read with the shadowed socket above as a mask; the ICT
-  // scan's steepest 5 mm there is 1.5 mm; tests/head/face_sides_test.cpp).
-  const double infraorbital = sd_ellipsoid(p, eye + Vec3{0.001, -0.0055, -0.0155}, {0.0150, 0.0090, 0.0070});
+  // scan's steepest 5 mm there is 1.5 mm, this head's now 2.9 mm; face_sides_test.cpp).
+  const double infraorbital = sd_ellipsoid(p, eye + Vec3{0.001, -0.005, -0.0165}, {0.0150, 0.0090, 0.0065});
   d = smin(d, infraorbital, 0.006);
   // Brow ridge over the orbits, meeting at the glabella.
   const double br = s.brow_ridge;
   const double brow_r = 0.0058 * (0.6 + 0.4 * br);
-  const double brow_y = 0.0025 + 0.003 * (1.0 - br);
+  const double brow_y = 0.0015 + 0.003 * (1.0 - br);
   double brow = sd_capsule(p, {0.0, -0.0205 + brow_y, 0.020}, {0.022, -0.0185 + brow_y, 0.0215}, brow_r);
   brow = std::min(brow, sd_capsule(p, {0.022, -0.0185 + brow_y, 0.0215}, {0.044, -0.010 + brow_y, 0.0195}, brow_r));
   brow = std::min(brow, sd_capsule(p, {0.044, -0.010 + brow_y, 0.0195}, {0.055, 0.006, 0.011}, brow_r * 0.8));
