@@ -5,6 +5,8 @@
 #include <limits>
 
 #include "anim/core/geometry.h"
+#include "anim/head/hair_strand.h"
+#include "anim/head/scalp_groom.h"
 #include "anim/model/bones.h"
 #include "anim/rig/face_model.h"
 #include "anim/rig/lid_slide.h"
@@ -13,45 +15,14 @@ namespace facefarm::anim {
 
 namespace {
 
+using hair::frame_at;
+using hair::Jitter;
+using hair::SurfaceFrame;
+using hair::strand_on_triangle;
+using hair::vertex;
+
 constexpr double kPi = 3.14159265358979323846;
 const Vec3 kUp{0, 0, 1}, kForward{0, -1, 0};  // face frame: +Z up, -Y out of the face
-
-// Placement jitter: splitmix64, so the groom is the same on every platform.
-struct Jitter {
-  std::uint64_t state;
-  double next() {
-    std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
-    return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1p-53;
-  }
-  double in(double lo, double hi) { return lo + (hi - lo) * next(); }
-};
-
-Vec3 vertex(const FrameMesh& m, std::uint32_t i) {
-  return {m.positions[3 * i], m.positions[3 * i + 1], m.positions[3 * i + 2]};
-}
-Vec3 vertex_normal(const FrameMesh& m, std::uint32_t i) {
-  return {m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]};
-}
-
-// A point on one triangle of a mesh and the local frame there: normal (interpolated
-// vertex normals) and the tangent the triangle's edges carry.
-struct SurfaceFrame {
-  Vec3 p, t, b, n;
-};
-SurfaceFrame frame_at(const FrameMesh& m, std::uint32_t tri, double w1, double w2, double ea, double eb) {
-  const std::uint32_t i0 = m.triangles[3 * tri], i1 = m.triangles[3 * tri + 1], i2 = m.triangles[3 * tri + 2];
-  const Vec3 p0 = vertex(m, i0), p1 = vertex(m, i1), p2 = vertex(m, i2);
-  const double w0 = 1 - w1 - w2;
-  SurfaceFrame f;
-  f.p = p0 * w0 + p1 * w1 + p2 * w2;
-  f.n = normalize(vertex_normal(m, i0) * w0 + vertex_normal(m, i1) * w1 + vertex_normal(m, i2) * w2);
-  const Vec3 along = (p1 - p0) * ea + (p2 - p0) * eb;
-  f.t = normalize(along - f.n * dot(along, f.n));
-  f.b = cross(f.n, f.t);
-  return f;
-}
 
 // Nearest-point queries on the skin triangles near a region (centre, radius).
 class SkinLocator {
@@ -93,22 +64,10 @@ class SkinLocator {
 HairGroom::Strand make_strand(const FrameMesh& skin, const SkinLocator& locator, const Vec3& target,
                               const Vec3& direction, const Vec3 offsets[3], double root_radius, double tip_scale,
                               SurfacePart part) {
-  HairGroom::Strand s;
-  s.part = part;
-  locator.nearest(target, &s.triangle, &s.w1, &s.w2);
-  const std::uint32_t i0 = skin.triangles[3 * s.triangle], i1 = skin.triangles[3 * s.triangle + 1],
-                      i2 = skin.triangles[3 * s.triangle + 2];
-  const Vec3 e1 = vertex(skin, i1) - vertex(skin, i0), e2 = vertex(skin, i2) - vertex(skin, i0);
-  // The tangent in the edge basis: least squares of a·e1 + b·e2 = direction.
-  const double g11 = dot(e1, e1), g12 = dot(e1, e2), g22 = dot(e2, e2);
-  const double r1 = dot(direction, e1), r2 = dot(direction, e2);
-  const double det = g11 * g22 - g12 * g12;
-  s.edge_a = det != 0 ? (r1 * g22 - r2 * g12) / det : 1;
-  s.edge_b = det != 0 ? (r2 * g11 - r1 * g12) / det : 0;
-  const SurfaceFrame f = frame_at(skin, s.triangle, s.w1, s.w2, s.edge_a, s.edge_b);
-  for (int k = 0; k < 3; ++k) s.local[k] = {dot(offsets[k], f.t), dot(offsets[k], f.b), dot(offsets[k], f.n)};
-  for (int k = 0; k < 4; ++k) s.radius[k] = static_cast<float>(root_radius * (1 - (1 - tip_scale) * k / 3.0));
-  return s;
+  std::uint32_t tri = 0;
+  double w1 = 0, w2 = 0;
+  locator.nearest(target, &tri, &w1, &w2);
+  return strand_on_triangle(skin, tri, w1, w2, direction, offsets, root_radius, tip_scale, part);
 }
 
 // A hair leaving the skin at elevation `lift` (radians) along `along` (in the tangent
@@ -301,7 +260,47 @@ void grow_lashes(const FrameMesh& skin, const std::vector<Vec3>& margin, const V
 
 }  // namespace
 
-HairGroom::HairGroom(const FaceModel& model, const FrameMesh& rest_skin, const Vec3& origin, const GroomSpec& spec) {
+namespace hair {
+
+SurfaceFrame frame_at(const FrameMesh& m, std::uint32_t tri, double w1, double w2, double ea, double eb) {
+  const std::uint32_t i0 = m.triangles[3 * tri], i1 = m.triangles[3 * tri + 1], i2 = m.triangles[3 * tri + 2];
+  const Vec3 p0 = vertex(m, i0), p1 = vertex(m, i1), p2 = vertex(m, i2);
+  const double w0 = 1 - w1 - w2;
+  SurfaceFrame f;
+  f.p = p0 * w0 + p1 * w1 + p2 * w2;
+  f.n = normalize(vertex_normal(m, i0) * w0 + vertex_normal(m, i1) * w1 + vertex_normal(m, i2) * w2);
+  const Vec3 along = (p1 - p0) * ea + (p2 - p0) * eb;
+  f.t = normalize(along - f.n * dot(along, f.n));
+  f.b = cross(f.n, f.t);
+  return f;
+}
+
+HairGroom::Strand strand_on_triangle(const FrameMesh& skin, std::uint32_t tri, double w1, double w2,
+                                     const Vec3& direction, const Vec3 offsets[3], double root_radius,
+                                     double tip_scale, SurfacePart part) {
+  HairGroom::Strand s;
+  s.part = part;
+  s.triangle = tri;
+  s.w1 = w1;
+  s.w2 = w2;
+  const std::uint32_t i0 = skin.triangles[3 * tri], i1 = skin.triangles[3 * tri + 1], i2 = skin.triangles[3 * tri + 2];
+  const Vec3 e1 = vertex(skin, i1) - vertex(skin, i0), e2 = vertex(skin, i2) - vertex(skin, i0);
+  // The tangent in the edge basis: least squares of a·e1 + b·e2 = direction.
+  const double g11 = dot(e1, e1), g12 = dot(e1, e2), g22 = dot(e2, e2);
+  const double r1 = dot(direction, e1), r2 = dot(direction, e2);
+  const double det = g11 * g22 - g12 * g12;
+  s.edge_a = det != 0 ? (r1 * g22 - r2 * g12) / det : 1;
+  s.edge_b = det != 0 ? (r2 * g11 - r1 * g12) / det : 0;
+  const SurfaceFrame f = frame_at(skin, tri, w1, w2, s.edge_a, s.edge_b);
+  for (int k = 0; k < 3; ++k) s.local[k] = {dot(offsets[k], f.t), dot(offsets[k], f.b), dot(offsets[k], f.n)};
+  for (int k = 0; k < 4; ++k) s.radius[k] = static_cast<float>(root_radius * (1 - (1 - tip_scale) * k / 3.0));
+  return s;
+}
+
+}  // namespace hair
+
+HairGroom::HairGroom(const FaceModel& model, const FrameMesh& rest_skin, const Vec3& origin, const GroomSpec& spec,
+                     const std::vector<FrameMesh>& rest_meshes) {
   Jitter jitter{spec.seed * 0x2545f4914f6cdd1dull + 7};
   auto landmark = [&](const char* name) { return model.landmarks[static_cast<std::size_t>(*bone_index(name))] + origin; };
   if (spec.brows) {
@@ -317,7 +316,16 @@ HairGroom::HairGroom(const FaceModel& model, const FrameMesh& rest_skin, const V
       grow_lashes(rest_skin, margins.lower, eye, false, margins.on_globe, spec, jitter, &strands_);
     }
   }
+  // The scalp last, from its own jitter stream: brows and lashes stay as without it.
+  if (spec.scalp) {
+    hairline_ = std::make_shared<const Hairline>(derive_hairline(model, rest_skin, rest_meshes, origin));
+    const std::size_t before = strands_.size();
+    grow_scalp(rest_skin, *hairline_, spec, &strands_);
+    scalp_count_ = strands_.size() - before;
+  }
 }
+
+HairGroom::~HairGroom() = default;
 
 LidMargins lid_margins(const FaceModel& model, const FrameMesh& rest_skin, const Vec3& origin, bool left_eye) {
   const std::string side = left_eye ? "l" : "r";
@@ -338,13 +346,15 @@ Vec3 HairGroom::root(const FrameMesh& skin, std::size_t i) const {
 }
 
 std::vector<CurveSet> HairGroom::strands(const FrameMesh& skin) const {
-  std::vector<CurveSet> sets(2);
+  std::vector<CurveSet> sets(3);
   sets[0].name = "eyebrows";
   sets[0].part = SurfacePart::Eyebrow;
   sets[1].name = "eyelashes";
   sets[1].part = SurfacePart::Eyelash;
+  sets[2].name = "scalp hair";
+  sets[2].part = SurfacePart::ScalpHair;
   for (const Strand& s : strands_) {
-    CurveSet& set = sets[s.part == SurfacePart::Eyebrow ? 0 : 1];
+    CurveSet& set = sets[s.part == SurfacePart::Eyebrow ? 0 : s.part == SurfacePart::Eyelash ? 1 : 2];
     const SurfaceFrame f = frame_at(skin, s.triangle, s.w1, s.w2, s.edge_a, s.edge_b);
     for (int k = 0; k < 4; ++k) {
       const Vec3 p = k == 0 ? f.p : f.p + f.t * s.local[k - 1].x + f.b * s.local[k - 1].y + f.n * s.local[k - 1].z;

@@ -1,5 +1,5 @@
 #pragma once
-// Eyebrows and eyelashes grown on the skin. Roots are placed once per shot on the
+// Eyebrows, eyelashes and (hair.scalp) short scalp hair grown on the skin. Roots are placed once per shot on the
 // neutral pose's subdivided skin (a triangle and barycentric weights), from the face's
 // landmarks (brows: brow.inner → brow.outer) and lid margins (the built-in head's
 // eye.*.margin.* vertex sets; imported heads: the skin ring nearest the eyeball in front
@@ -9,6 +9,7 @@
 // follow AU1/2/4, lashes the lids). Units: metres, world space (the face frame placed at
 // FaceSpec::position). No renderer code here: the output is CurveSets.
 #include <cstdint>
+#include <memory>
 #include <vector>
 
 #include "anim/core/vec3.h"
@@ -17,6 +18,7 @@
 namespace facefarm::anim {
 
 struct FaceModel;
+struct Hairline;
 
 // The scene's [hair] section.
 struct GroomSpec {
@@ -28,6 +30,10 @@ struct GroomSpec {
   int lash_count = 160;                 // upper lid, per eye (the lower lid gets 40 %)
   double lash_length_mm = 9.0;          // longest upper lash (lower: 55 %)
   double lash_thickness_mm = 0.12;      // root diameter (tips taper to 30 %)
+  bool scalp = false;                   // short scalp hair (anim/head/scalp_groom.h)
+  double scalp_density_per_cm2 = 80;    // strands per cm² (each stands for ~2 hairs)
+  double scalp_length_mm = 25;          // on top; the sides and nape 30 % of it (≥ 4 mm)
+  double scalp_thickness_mm = 0.1;      // root diameter (tips taper to 50 %)
   std::uint64_t seed = 1;               // placement jitter
 };
 
@@ -45,15 +51,21 @@ class HairGroom {
  public:
   // rest_skin: the skin mesh (FrameGeometry::meshes[0]) of the neutral pose, world
   // space; every later skin passed to strands() must have its topology. `origin` is
-  // FaceSpec::position (the model's face frame → world).
-  HairGroom(const FaceModel& model, const FrameMesh& rest_skin, const Vec3& origin, const GroomSpec& spec);
+  // FaceSpec::position (the model's face frame → world). `rest_meshes`: every mesh of the
+  // neutral pose (the scalp's hairline looks for the ears there too).
+  HairGroom(const FaceModel& model, const FrameMesh& rest_skin, const Vec3& origin, const GroomSpec& spec,
+            const std::vector<FrameMesh>& rest_meshes = {});
+  ~HairGroom();
 
   // The strands on a deformed skin of the rest skin's topology: one CurveSet per kind.
   std::vector<CurveSet> strands(const FrameMesh& skin) const;
-  // Root of strand i (in strands()' order, brows then lashes) on `skin`, world metres.
+  // Root of strand i (in strands()' order: brows, lashes, scalp) on `skin`, world metres.
   Vec3 root(const FrameMesh& skin, std::size_t i) const;
   std::size_t strand_count() const { return strands_.size(); }
   std::size_t brow_count() const { return brow_count_; }
+  std::size_t scalp_count() const { return scalp_count_; }
+  // The scalp's hairline (hair.scalp); null when the groom grows no scalp hair.
+  const Hairline* hairline() const { return hairline_.get(); }
 
   struct Strand {
     std::uint32_t triangle = 0;
@@ -66,7 +78,8 @@ class HairGroom {
 
  private:
   std::vector<Strand> strands_;
-  std::size_t brow_count_ = 0;
+  std::size_t brow_count_ = 0, scalp_count_ = 0;
+  std::shared_ptr<const Hairline> hairline_;
 };
 
 }  // namespace facefarm::anim

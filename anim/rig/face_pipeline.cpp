@@ -6,6 +6,7 @@
 #include "anim/model/bones.h"
 #include "anim/rig/face_model.h"
 #include "anim/head/hair_groom.h"
+#include "anim/head/scalp_groom.h"
 #include "anim/rig/folds.h"
 #include "anim/rig/jaw_follow.h"
 #include "anim/rig/lid_slide.h"
@@ -178,7 +179,13 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
   // Hair roots are placed on the neutral pose's skin, so every frame grows the same strands.
   if (face.hair.enabled) {
     const FrameGeometry rest = geometry_for_pose(BonePose{});
-    I.groom = std::make_unique<HairGroom>(I.model, rest.meshes[0], face.position, face.hair);
+    I.groom = std::make_unique<HairGroom>(I.model, rest.meshes[0], face.position, face.hair, rest.meshes);
+    // Scalp hair darkens the skin it grows from (hair-coloured gaps between strands).
+    if (const Hairline* line = I.groom->hairline()) {
+      const std::vector<float> tint = scalp_albedo_scale(rest.meshes[0], *line);
+      if (I.skin_albedo_scale.empty()) I.skin_albedo_scale.assign(tint.size(), 1.0f);
+      for (std::size_t i = 0; i < tint.size() && i < I.skin_albedo_scale.size(); ++i) I.skin_albedo_scale[i] *= tint[i];
+    }
   }
 }
 

@@ -7,7 +7,7 @@ namespace facefarm::anim {
 namespace {
 constexpr std::array<std::string_view, static_cast<int>(SurfacePart::Count)> kPartNames = {
     "skin", "lips", "sclera", "iris", "pupil", "cornea", "mouth", "teeth", "other", "garment",
-    "eyebrow", "eyelash"};
+    "eyebrow", "eyelash", "scalp_hair"};
 }
 
 std::string_view surface_part_name(SurfacePart part) {

@@ -26,6 +26,7 @@ enum class SurfacePart : std::uint8_t {
   Garment,  // the built-in bust's top, which hides where the neck ends
   Eyebrow,   // hair strands (CurveSet), not triangles
   Eyelash,
+  ScalpHair,  // short scalp hair strands (hair.scalp)
   Count
 };
 
@@ -67,7 +68,7 @@ struct FrameMesh {
 // Hair strands of one frame: cubic Bézier curves, one segment of 4 control points per
 // strand (root first, on the skin), each point x y z (metres, world) and radius (metres).
 struct CurveSet {
-  std::string name;                 // "eyebrows", "eyelashes"
+  std::string name;                 // "eyebrows", "eyelashes", "scalp hair"
   SurfacePart part = SurfacePart::Eyebrow;
   std::vector<float> points;        // 16 floats per strand
   bool deforming = true;

@@ -2,8 +2,9 @@
 
 namespace facefarm {
 
-// [hair]: eyebrows and eyelashes grown on the skin (anim/head/hair_groom.h). Their
-// materials are [materials.eyebrow] and [materials.eyelash] (type = "hair").
+// [hair]: eyebrows, eyelashes and (scalp = true) short scalp hair grown on the skin
+// (anim/head/hair_groom.h, scalp_groom.h). Their materials are [materials.eyebrow],
+// [materials.eyelash] and [materials.scalp_hair] (type = "hair").
 void parse_hair_section(TomlReader& r, anim::GroomSpec& h) {
   h.enabled = r.boolean("enabled", h.enabled);
   h.brows = r.boolean("brows", h.brows);
@@ -14,6 +15,10 @@ void parse_hair_section(TomlReader& r, anim::GroomSpec& h) {
   h.lash_count = static_cast<int>(r.integer("lash_count", h.lash_count, 0, 400));
   h.lash_length_mm = r.number("lash_length", h.lash_length_mm, 1, 30, "mm");
   h.lash_thickness_mm = r.number("lash_thickness", h.lash_thickness_mm, 0.01, 0.3, "mm");
+  h.scalp = r.boolean("scalp", h.scalp);
+  h.scalp_density_per_cm2 = r.number("scalp_density", h.scalp_density_per_cm2, 1, 400, "strands per cm²");
+  h.scalp_length_mm = r.number("scalp_length", h.scalp_length_mm, 3, 60, "mm");
+  h.scalp_thickness_mm = r.number("scalp_thickness", h.scalp_thickness_mm, 0.02, 0.5, "mm");
   h.seed = static_cast<std::uint64_t>(r.integer("seed", static_cast<std::int64_t>(h.seed), 0, 1ll << 52));
   r.finish();
 }

@@ -256,6 +256,10 @@ std::map<std::string, MaterialSpec> default_materials() {
   add("eyelash", "hair", {0.5, 0.5, 0.5}, 0.25);
   m["eyelash"].eumelanin = 8.0;
   m["eyelash"].ior = 1.55;
+  add("scalp_hair", "hair", {0.5, 0.5, 0.5}, 0.3);  // medium-dark brown
+  m["scalp_hair"].eumelanin = 2.5;
+  m["scalp_hair"].pheomelanin = 0.5;
+  m["scalp_hair"].ior = 1.55;
   return m;
 }
 

@@ -185,7 +185,7 @@ INSTANTIATE_TEST_SUITE_P(
         Malformed{"part_unknown_material", "[parts]\nskin = \"velvet\"\n",
                   "s.toml:2:8: parts.skin: no material named \"velvet\" in [materials]"},
         Malformed{"unknown_part", "[parts]\nhair = \"skin\"\n",
-                  "s.toml:2:8: parts.hair: unknown surface part; expected skin, lips, sclera, iris, pupil, cornea, mouth, teeth, other, garment, eyebrow or eyelash"},
+                  "s.toml:2:8: parts.hair: unknown surface part; expected skin, lips, sclera, iris, pupil, cornea, mouth, teeth, other, garment, eyebrow, eyelash or scalp_hair"},
         Malformed{"face_mesh_missing", "[face]\nsource = \"obj\"\nmesh = \"nope.obj\"\n",
                   "s.toml:3:8: face.mesh: expected an existing file, \"" FACEFARM_TEST_DATA "/nope.obj\" not found"},
         Malformed{"face_mesh_required", "[face]\nsource = \"obj\"\n",
@@ -263,6 +263,37 @@ TEST(SceneParser, HairKeysParseAndBadValuesAreLocated) {
   EXPECT_NE(unknown.find("hair.brow_colour"), std::string::npos) << unknown;
   const std::string melanin = error_of("[materials.eyebrow]\neumelanin = 99\n");
   EXPECT_NE(melanin.find("materials.eyebrow.eumelanin"), std::string::npos) << melanin;
+}
+
+// hair.scalp and its keys: off by default; density, length, thickness and the scalp
+// hair's melanin parse; out-of-range values are one located line naming the key.
+TEST(SceneParser, ScalpHairKeysParseAndBadValuesAreLocated) {
+  const facefarm::SceneSpec off = facefarm::parse_scene("[hair]\nenabled = true\n", "h.toml", ".");
+  EXPECT_FALSE(off.face.hair.scalp);
+  EXPECT_EQ(off.materials.at("scalp_hair").type, "hair");
+  const facefarm::SceneSpec s = facefarm::parse_scene(
+      "[hair]\nenabled = true\nscalp = true\nscalp_density = 55\nscalp_length = 12\nscalp_thickness = 0.15\n"
+      "[materials.scalp_hair]\neumelanin = 0.3\npheomelanin = 0.9\n",
+      "h.toml", ".");
+  EXPECT_TRUE(s.face.hair.scalp);
+  EXPECT_DOUBLE_EQ(s.face.hair.scalp_density_per_cm2, 55);
+  EXPECT_DOUBLE_EQ(s.face.hair.scalp_length_mm, 12);
+  EXPECT_DOUBLE_EQ(s.face.hair.scalp_thickness_mm, 0.15);
+  EXPECT_DOUBLE_EQ(s.materials.at("scalp_hair").eumelanin, 0.3);
+  EXPECT_DOUBLE_EQ(s.materials.at("scalp_hair").pheomelanin, 0.9);
+  struct Bad {
+    const char* text;
+    const char* where;  // file:line:column and the key
+  } bad[] = {{"[hair]\nscalp = 1\n", "s.toml:2:9: hair.scalp"},
+             {"[hair]\nscalp_density = 0\n", "s.toml:2:17: hair.scalp_density"},
+             {"[hair]\nscalp_length = 100\n", "s.toml:2:16: hair.scalp_length"},
+             {"[hair]\nscalp_thickness = -1\n", "s.toml:2:19: hair.scalp_thickness"},
+             {"[materials.scalp_hair]\neumelanin = -2\n", "s.toml:2:13: materials.scalp_hair.eumelanin"}};
+  for (const Bad& b : bad) {
+    const std::string msg = error_of(b.text);
+    EXPECT_EQ(msg.rfind(b.where, 0), 0u) << msg;
+    EXPECT_EQ(msg.find('\n'), std::string::npos) << msg;
+  }
 }
 
 }  // namespace

@@ -1,0 +1,245 @@
+// Short scalp hair (hair.scalp, anim/head/scalp_groom): roots on the deformed skin in
+// every frame, none below the hairline (forehead, face and ears bare), no control point
+// inside the skin, the density the key asks for, and nothing changed when it is off.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <limits>
+
+#include "anim/core/geometry.h"
+#include "anim/head/hair_groom.h"
+#include "anim/head/scalp_groom.h"
+#include "anim/model/bones.h"
+#include "anim/rig/face_model.h"
+#include "anim/rig/face_pipeline.h"
+#include "tests/rig/rig_test_util.h"
+
+namespace fa = facefarm::anim;
+using facefarm::Vec3;
+
+namespace {
+
+fa::FaceSpec scalped(fa::FaceSpec spec) {
+  spec.hair.enabled = true;
+  spec.hair.scalp = true;
+  return spec;
+}
+
+Vec3 point(const std::vector<float>& p, std::size_t i) { return {p[i], p[i + 1], p[i + 2]}; }
+
+const fa::CurveSet& scalp_set(const fa::FrameGeometry& g) {
+  for (const fa::CurveSet& c : g.curves)
+    if (c.part == fa::SurfacePart::ScalpHair) return c;
+  ADD_FAILURE() << "no scalp hair";
+  return g.curves.at(0);
+}
+
+// Signed distance from p to the skin (brute force over skin triangles within 2 cm): the
+// nearest point's offset along that triangle's outward face normal.
+double signed_distance_to_skin(const fa::FrameMesh& skin, const Vec3& p) {
+  double best = std::numeric_limits<double>::infinity(), sign = 1;
+  for (std::size_t t = 0; t < skin.triangle_count(); ++t) {
+    if (skin.parts[t] != fa::SurfacePart::Skin) continue;
+    const Vec3 a = point(skin.positions, 3 * skin.triangles[3 * t]), b = point(skin.positions, 3 * skin.triangles[3 * t + 1]),
+               c = point(skin.positions, 3 * skin.triangles[3 * t + 2]);
+    if (length(a - p) > 0.02) continue;
+    const Vec3 w = facefarm::closest_point_barycentric(p, a, b, c);
+    const Vec3 q = a * w.x + b * w.y + c * w.z;
+    const double d = length(p - q);
+    if (d < best) best = d, sign = dot(p - q, cross(b - a, c - a)) >= 0 ? 1 : -1;
+  }
+  return sign * best;
+}
+
+// Poses that move the scalp's neighbours: brows up and down (the forehead under the
+// front hairline), the jaw open (the sideburns).
+std::vector<fa::BonePose> posed_sequence() {
+  std::vector<fa::BonePose> poses;
+  for (double k : {0.0, 1.0, -0.6}) {
+    fa::BonePose pose;
+    for (const char* b : {"brow.inner.l", "brow.inner.r", "brow.outer.l", "brow.outer.r"})
+      pose.offset[*fa::bone_index(b)] = {0.0, -0.02 * k, 0.12 * k};
+    pose.offset[*fa::bone_index("jaw")] = {0, 0, -0.2 * std::fabs(k)};
+    poses.push_back(pose);
+  }
+  return poses;
+}
+
+// Every 40th root within 0.1 mm of the deformed skin, every control point at least its
+// radius outside it, in every pose.
+void expect_on_and_outside_the_skin(fa::FacePipeline& face, const char* head) {
+  for (const fa::BonePose& pose : posed_sequence()) {
+    const fa::FrameGeometry g = face.geometry_for_pose(pose);
+    const fa::CurveSet& set = scalp_set(g);
+    ASSERT_GT(set.strand_count(), 10000u);
+    double worst_root = 0, worst_clearance = std::numeric_limits<double>::infinity();
+    for (std::size_t s = 0; s < set.strand_count(); s += 40) {
+      worst_root = std::max(worst_root, std::fabs(signed_distance_to_skin(g.meshes[0], point(set.points, 16 * s))));
+      for (int k = 1; k < 4; ++k) {
+        const double clearance = signed_distance_to_skin(g.meshes[0], point(set.points, 16 * s + 4 * k)) -
+                                 set.points[16 * s + 4 * k + 3];
+        worst_clearance = std::min(worst_clearance, clearance);
+      }
+    }
+    std::printf("%s: worst root %.4f mm off the skin, least control-point clearance %.3f mm over its radius\n", head,
+                worst_root * 1e3, worst_clearance * 1e3);
+    EXPECT_LT(worst_root, 1e-4) << head;
+    EXPECT_GE(worst_clearance, 0.0) << head;
+  }
+}
+
+// No root on the face, the forehead below the hairline or the ears, by measures taken
+// from the head itself: the brows' landmarks, the eyes, and the auricle as the skin
+// standing out beyond the skull's side.
+void expect_bare_face_and_ears(fa::FacePipeline& face, const char* head) {
+  const fa::FrameGeometry g = face.geometry_for_pose({});
+  const fa::CurveSet& set = scalp_set(g);
+  const fa::FaceModel& m = face.model();
+  auto lm = [&](const char* n) { return m.landmarks[static_cast<std::size_t>(*fa::bone_index(n))]; };
+  const Vec3 brows[] = {lm("brow.inner.l"), lm("brow.inner.r"), lm("brow.outer.l"), lm("brow.outer.r")};
+  const double brow_z = 0.5 * (brows[0].z + brows[1].z), eye_y = 0.5 * (m.eye_centre_l.y + m.eye_centre_r.y);
+  // Auricle: skin vertices behind the eyes between the mouth and a little over the brows
+  // more lateral than any skin 25 mm above the brows (the skull's side over the ear).
+  const fa::FrameMesh& skin = g.meshes[0];
+  double skull_half_width = 0;
+  for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+    const Vec3 p = point(skin.positions, 3 * v);
+    if (p.z > brow_z + 0.025 && p.z < brow_z + 0.035) skull_half_width = std::max(skull_half_width, std::fabs(p.x));
+  }
+  // The built-in head's auricles are their own mesh ("ears"): all of it.
+  std::vector<Vec3> auricle;
+  for (const fa::FrameMesh& mesh : g.meshes)
+    if (mesh.name == "ears")
+      for (std::size_t v = 0; v < mesh.vertex_count(); ++v) auricle.push_back(point(mesh.positions, 3 * v));
+  const bool named_ears = !auricle.empty();
+  for (std::size_t v = 0; v < skin.vertex_count() && !named_ears; ++v) {
+    const Vec3 p = point(skin.positions, 3 * v);
+    if (p.y > eye_y + 0.035 && p.z > lm("lip.corner.l").z && p.z < brow_z + 0.01 && std::fabs(p.x) > skull_half_width + 0.004)
+      auricle.push_back(p);
+  }
+  ASSERT_GT(auricle.size(), 20u) << head;
+  double nearest_brow = 1, nearest_ear = 1, lowest_front = 1;
+  std::size_t on_face = 0;
+  for (std::size_t s = 0; s < set.strand_count(); ++s) {
+    const Vec3 r = point(set.points, 16 * s);
+    for (const Vec3& b : brows) nearest_brow = std::min(nearest_brow, length(r - b));
+    if (s % 4 == 0)
+      for (const Vec3& a : auricle) nearest_ear = std::min(nearest_ear, length(r - a));
+    // The face: in front of the ears' front and below 3 cm over the brows.
+    if (r.y < eye_y + 0.03 && r.z < brow_z + 0.03 && on_face++ < 5)
+      std::printf("  on the face: root at (%.1f, %.1f, %.1f) mm\n", r.x * 1e3, r.y * 1e3, r.z * 1e3);
+    if (std::fabs(r.x) < 0.02 && r.y < eye_y + 0.03) lowest_front = std::min(lowest_front, r.z - brow_z);
+  }
+  std::printf("%s: %zu scalp strands; nearest brow landmark %.1f mm, nearest auricle skin %.1f mm (%zu points), "
+              "front hairline %.1f mm over the brows, %zu roots on the face\n",
+              head, set.strand_count(), nearest_brow * 1e3, nearest_ear * 1e3, auricle.size(), lowest_front * 1e3, on_face);
+  EXPECT_GT(nearest_brow, 0.015) << head;
+  EXPECT_GT(nearest_ear, 0.004) << head;
+  EXPECT_EQ(on_face, 0u) << head;
+  EXPECT_GT(lowest_front, 0.04) << head;
+  EXPECT_LT(lowest_front, 0.07) << head;  // a forehead, not a tonsure
+}
+
+TEST(ScalpHair, RootsOnTheDeformedSkinAndStrandsOutsideItBuiltinHead) {
+  fa::FacePipeline face(scalped(facefarm::test::builtin_face_spec(1)), {});
+  expect_on_and_outside_the_skin(face, "built-in");
+}
+
+TEST(ScalpHair, RootsOnTheDeformedSkinAndStrandsOutsideItIctHead) {
+  FACEFARM_REQUIRE_ICT();
+  fa::FacePipeline face(scalped(facefarm::test::ict_face_spec(1)), {});
+  expect_on_and_outside_the_skin(face, "ICT");
+}
+
+TEST(ScalpHair, NoRootOnTheFaceForeheadOrEarsBuiltinHead) {
+  fa::FacePipeline face(scalped(facefarm::test::builtin_face_spec(1)), {});
+  expect_bare_face_and_ears(face, "built-in");
+}
+
+TEST(ScalpHair, NoRootOnTheFaceForeheadOrEarsIctHead) {
+  FACEFARM_REQUIRE_ICT();
+  fa::FacePipeline face(scalped(facefarm::test::ict_face_spec(1)), {});
+  expect_bare_face_and_ears(face, "ICT");
+}
+
+// Roots per cm² in 12 mm discs on the crown, the back and the side over an ear, against
+// the skin area inside each ball (by sub-triangles): within 10 % of the key.
+TEST(ScalpHair, DensityIsTheRequestedOne) {
+  for (double density : {40.0, 120.0}) {
+    fa::FaceSpec spec = scalped(facefarm::test::builtin_face_spec(1));
+    spec.hair.scalp_density_per_cm2 = density;
+    fa::FacePipeline face(spec, {});
+    const fa::FrameGeometry g = face.geometry_for_pose({});
+    const fa::CurveSet& set = scalp_set(g);
+    const fa::FrameMesh& skin = g.meshes[0];
+    Vec3 crown{0, 0, -1}, back{0, -1, 0}, side{-1, 0, 0};
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v)
+      if (skin.positions[3 * v + 2] > crown.z) crown = point(skin.positions, 3 * v);
+    for (std::size_t v = 0; v < skin.vertex_count(); ++v) {
+      const Vec3 p = point(skin.positions, 3 * v);
+      if (std::fabs(p.x) < 0.003 && p.z > crown.z - 0.09 && p.z < crown.z - 0.07 && p.y > back.y) back = p;
+      if (std::fabs(p.y - crown.y) < 0.003 && p.z > crown.z - 0.06 && p.z < crown.z - 0.05 && p.x > side.x) side = p;
+    }
+    for (const Vec3& c : {crown, back, side}) {
+      const double r = 0.012;
+      double area_cm2 = 0;
+      for (std::size_t t = 0; t < skin.triangle_count(); ++t) {
+        const Vec3 a = point(skin.positions, 3 * skin.triangles[3 * t]), b = point(skin.positions, 3 * skin.triangles[3 * t + 1]),
+                   d = point(skin.positions, 3 * skin.triangles[3 * t + 2]);
+        if (length(a - c) > r + 0.02) continue;
+        // The triangle's area inside the ball, by its 64 sub-triangles' centres.
+        const int n = 8;
+        const double sub = 0.5 * length(cross(b - a, d - a)) * 1e4 / (n * n);
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; i + j < n; ++j) {
+            const Vec3 up = a + (b - a) * ((i + 1.0 / 3) / n) + (d - a) * ((j + 1.0 / 3) / n);
+            area_cm2 += sub * (length(up - c) < r);
+            if (i + j + 1 < n) {
+              const Vec3 down = a + (b - a) * ((i + 2.0 / 3) / n) + (d - a) * ((j + 2.0 / 3) / n);
+              area_cm2 += sub * (length(down - c) < r);
+            }
+          }
+      }
+      std::size_t roots = 0;
+      for (std::size_t s = 0; s < set.strand_count(); ++s) roots += length(point(set.points, 16 * s) - c) < r;
+      const double measured = roots / area_cm2;
+      std::printf("density %.0f: %zu roots on %.2f cm² at (%.0f, %.0f, %.0f) mm: %.1f per cm²\n", density, roots, area_cm2,
+                  c.x * 1e3, c.y * 1e3, c.z * 1e3, measured);
+      EXPECT_NEAR(measured, density, 0.1 * density);
+    }
+  }
+}
+
+// Off (the default) grows no scalp hair and leaves every other strand and the skin's
+// albedo exactly as they were, whatever the scalp keys say.
+TEST(ScalpHair, OffChangesNothing) {
+  const fa::FaceSpec brows_only = [] {
+    fa::FaceSpec s = facefarm::test::builtin_face_spec(1);
+    s.hair.enabled = true;
+    return s;
+  }();
+  fa::FaceSpec keyed = brows_only;
+  keyed.hair.scalp_density_per_cm2 = 200;
+  keyed.hair.scalp_length_mm = 40;
+  keyed.hair.scalp_thickness_mm = 0.3;
+  fa::FacePipeline a(brows_only, {}), b(keyed, {});
+  const fa::FrameGeometry ga = a.geometry_for_pose({}), gb = b.geometry_for_pose({});
+  ASSERT_EQ(ga.curves.size(), 2u);
+  ASSERT_EQ(gb.curves.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(ga.curves[i].points, gb.curves[i].points);
+  EXPECT_EQ(ga.meshes[0].albedo_scale, gb.meshes[0].albedo_scale);
+  // On: the brows and lashes are the same strands, the scalp a third set and darker skin.
+  fa::FacePipeline c(scalped(brows_only), {});
+  const fa::FrameGeometry gc = c.geometry_for_pose({});
+  ASSERT_EQ(gc.curves.size(), 3u);
+  for (std::size_t i = 0; i < 2; ++i) EXPECT_EQ(ga.curves[i].points, gc.curves[i].points);
+  ASSERT_EQ(gc.meshes[0].albedo_scale.size(), ga.meshes[0].albedo_scale.size());
+  std::size_t darker = 0;
+  for (std::size_t i = 0; i < ga.meshes[0].albedo_scale.size(); ++i)
+    darker += gc.meshes[0].albedo_scale[i] < 0.5f * ga.meshes[0].albedo_scale[i];
+  EXPECT_GT(darker, ga.meshes[0].albedo_scale.size() / 10);  // the scalp is a good part of the skin
+}
+
+}  // namespace
