@@ -19,6 +19,8 @@ using hair::vertex;
 using hair::vertex_normal;
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kEarClearance = 0.005;  // bare skin round the auricle, metres
+constexpr double kSideburnWidth = 0.008;  // hair in front of the ear's clearance, metres
 
 bool is_skin(const FrameMesh& m, std::uint32_t t) { return m.parts[t] == SurfacePart::Skin; }
 
@@ -132,7 +134,7 @@ double Hairline::height_at(double a) const {
   // close in front of the ear.
   if (a <= ear_front_azimuth)
     return front_z + recession +
-           (sideburn_z - front_z - recession) * std::pow(smoothstep(corner_azimuth, ear_front_azimuth, a), 1.6);
+           (sideburn_z - front_z - recession) * std::pow(smoothstep(corner_azimuth, ear_front_azimuth, a), 1.8);
   if (a <= ear_back_azimuth) return sideburn_z;
   return sideburn_z + (nape_z - sideburn_z) * smoothstep(ear_back_azimuth, kPi, a);
 }
@@ -140,11 +142,12 @@ double Hairline::height_at(double a) const {
 double Hairline::coverage(const Vec3& p) const {
   double c = smoothstep(0.0, 0.003, p.z - height_at(azimuth_of(p)));
   if (c <= 0) return 0;
-  // The auricle and 7 mm round it stay bare (an ellipse in the side view).
+  // The auricle's box and 5 mm round it stay bare (a rounded rectangle in the side
+  // view: the 4-norm, so the box's corners are covered too).
   const Vec3& e = p.x > centre.x ? ear[0] : ear[1];
   if (std::fabs(p.x - centre.x) > 0.3 * std::fabs(e.x - centre.x)) {
-    const double dy = (p.y - e.y) / (ear_half_y + 0.007), dz = (p.z - e.z) / (ear_half_z + 0.007);
-    c *= smoothstep(1.0, 1.15, std::sqrt(dy * dy + dz * dz));
+    const double dy = (p.y - e.y) / (ear_half_y + kEarClearance), dz = (p.z - e.z) / (ear_half_z + kEarClearance);
+    c *= smoothstep(1.0, 1.06, std::sqrt(std::sqrt(dy * dy * dy * dy + dz * dz * dz * dz)));
   }
   // The brows and 18 mm round them stay bare, whatever the head's proportions.
   for (const Vec3& b : brows) c *= smoothstep(0.018, 0.022, length(p - b));
@@ -183,8 +186,9 @@ Hairline derive_hairline(const FaceModel& model, const FrameMesh& skin, const st
   const double half_width = 0.5 * std::fabs(left.centre.x - right.centre.x);
   const double outer_azimuth = 0.5 * (h.azimuth_of(h.brows[2]) + h.azimuth_of(h.brows[3]));
   h.corner_azimuth = outer_azimuth + 0.2;
-  h.ear_front_azimuth = std::atan2(half_width, h.ear_half_y + 0.004);
-  h.ear_back_azimuth = kPi - std::atan2(half_width, h.ear_half_y + 0.004);
+  // The sideburn: a strip in front of the ear's bare margin down to mid-ear height.
+  h.ear_front_azimuth = std::atan2(half_width, h.ear_half_y + kEarClearance + kSideburnWidth);
+  h.ear_back_azimuth = kPi - std::atan2(half_width, h.ear_half_y + kEarClearance);
   return h;
 }
 
