@@ -45,16 +45,22 @@ std::vector<Vec3> skin_vertices(const FrameMesh& m) {
     if (on_skin[v]) out.push_back(vertex(m, v));
   return out;
 }
-Auricle find_auricle(const std::vector<Vec3>& skin, double side, double eye_y, double low_z, double high_z) {
+// `mesh_of[i]`: which mesh points[i] came from (0 = the head's skin). A separate auricle
+// mesh (the built-in head's) is measured alone: the skull's side beside it is no ear.
+Auricle find_auricle(const std::vector<Vec3>& points, const std::vector<int>& mesh_of, double side, double eye_y,
+                     double low_z, double high_z) {
   Vec3 rim;
+  int rim_mesh = 0;
   double best_x = -std::numeric_limits<double>::infinity();
-  for (const Vec3& p : skin) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec3& p = points[i];
     if (p.z < low_z || p.z > high_z || p.y < eye_y + 0.035) continue;
-    if (side * p.x > best_x) best_x = side * p.x, rim = p;
+    if (side * p.x > best_x) best_x = side * p.x, rim = p, rim_mesh = mesh_of[i];
   }
   double y0 = rim.y, y1 = rim.y, z0 = rim.z, z1 = rim.z;
-  for (const Vec3& p : skin) {
-    if (side * p.x < best_x - 0.012 || length(p - rim) > 0.045) continue;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Vec3& p = points[i];
+    if (mesh_of[i] != rim_mesh || side * p.x < best_x - 0.012 || length(p - rim) > 0.045) continue;
     y0 = std::min(y0, p.y), y1 = std::max(y1, p.y), z0 = std::min(z0, p.z), z1 = std::max(z1, p.z);
   }
   return {{rim.x, 0.5 * (y0 + y1), 0.5 * (z0 + z1)}, 0.5 * (y1 - y0), 0.5 * (z1 - z0)};
@@ -166,21 +172,23 @@ Hairline derive_hairline(const FaceModel& model, const FrameMesh& skin, const st
   std::vector<Vec3> points = skin_vertices(skin);
   h.top_z = -std::numeric_limits<double>::infinity();
   for (const Vec3& p : points) h.top_z = std::max(h.top_z, p.z);
-  for (const FrameMesh& m : rest_meshes)
-    if (&m != &skin) {
-      const std::vector<Vec3> more = skin_vertices(m);
+  std::vector<int> mesh_of(points.size(), 0);
+  for (std::size_t k = 0; k < rest_meshes.size(); ++k)
+    if (&rest_meshes[k] != &skin) {
+      const std::vector<Vec3> more = skin_vertices(rest_meshes[k]);
       points.insert(points.end(), more.begin(), more.end());
+      mesh_of.resize(points.size(), static_cast<int>(k) + 1);
     }
   const double eye_y = 0.5 * (model.eye_centre_l.y + model.eye_centre_r.y) + origin.y;
   const double outer_z = 0.5 * (h.brows[2].z + h.brows[3].z);
-  const Auricle left = find_auricle(points, 1, eye_y, mouth_z, outer_z + 0.015);
-  const Auricle right = find_auricle(points, -1, eye_y, mouth_z, outer_z + 0.015);
+  const Auricle left = find_auricle(points, mesh_of, 1, eye_y, mouth_z, outer_z + 0.015);
+  const Auricle right = find_auricle(points, mesh_of, -1, eye_y, mouth_z, outer_z + 0.015);
   h.ear[0] = left.centre, h.ear[1] = right.centre;
   h.ear_half_y = 0.5 * (left.half_y + right.half_y);
   h.ear_half_z = 0.5 * (left.half_z + right.half_z);
   h.centre = (left.centre + right.centre) * 0.5;
-  // Rule of thirds: brow to hairline ≈ 0.6 of brow to upper lip above the brows' heads.
-  h.front_z = brow_z + 0.6 * (brow_z - lip_z);
+  // Rule of thirds: brow to hairline ≈ half of brow to upper lip, over the brows' heads.
+  h.front_z = brow_z + 0.5 * (brow_z - lip_z);
   h.sideburn_z = h.centre.z;
   h.nape_z = h.centre.z - h.ear_half_z - 0.006;
   const double half_width = 0.5 * std::fabs(left.centre.x - right.centre.x);

@@ -2,7 +2,7 @@
 // Short scalp hair (hair.scalp): a close men's crop grown on the rest skin above a
 // hairline derived from the head itself, not placed by hand per head. The hairline
 // follows the forehead a forehead-height above the brows (the rule of thirds: brow to
-// hairline ≈ 0.6 of brow to upper lip), recedes a little at the temples, comes down in
+// hairline ≈ half of brow to upper lip), recedes a little at the temples, comes down in
 // front of the ears to a short sideburn, arches over each ear (the auricle found in the
 // skin as the most lateral skin behind the eyes) and drops to the nape below the lobes.
 // Strands are rooted like brows (triangle + barycentrics, control points in the root's

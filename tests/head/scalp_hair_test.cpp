@@ -138,8 +138,8 @@ void expect_bare_face_and_ears(fa::FacePipeline& face, const char* head) {
   EXPECT_GT(nearest_brow, 0.015) << head;
   EXPECT_GT(nearest_ear, 0.004) << head;
   EXPECT_EQ(on_face, 0u) << head;
-  EXPECT_GT(lowest_front, 0.04) << head;
-  EXPECT_LT(lowest_front, 0.07) << head;  // a forehead, not a tonsure
+  EXPECT_GT(lowest_front, 0.035) << head;
+  EXPECT_LT(lowest_front, 0.06) << head;  // a forehead, not a tonsure
 }
 
 TEST(ScalpHair, RootsOnTheDeformedSkinAndStrandsOutsideItBuiltinHead) {

@@ -53,6 +53,41 @@ TEST(HairRender, BitIdenticalForOneAndTwoThreadsAndStrandsShow) {
   EXPECT_TRUE(same(without, r_off.render(0)));
 }
 
+// Scalp hair off (the default) renders bit for bit as a scene without the scalp keys,
+// whatever they say; on, the hairline seen from the front changes and darkens.
+Image hairline_view(const std::vector<std::string>& extra) {
+  std::vector<std::string> keys = {"render.resolution=[36,24]", "render.spp=4", "face.subdivision_level=1",
+                                   "camera.position=[0,-0.30,0.08]", "camera.look_at=[0,0,0.08]", "hair.enabled=true"};
+  keys.insert(keys.end(), extra.begin(), extra.end());
+  const SceneSpec s = parse_scene("", "scalp.toml", ".", keys);
+  anim::FacePipeline face(s.face, s.animation);
+  FrameRenderer r(s);
+  r.set_geometry(face.geometry_at(0));
+  return r.render(0);
+}
+
+double mean_luminance(const Image& im) {
+  double sum = 0;
+  for (int y = 0; y < im.height; ++y)
+    for (int x = 0; x < im.width; ++x) {
+      const float* p = &im.data[(static_cast<std::size_t>(y) * im.width + x) * im.channels.size()];
+      sum += 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+    }
+  return sum / (im.width * im.height);
+}
+
+TEST(HairRender, ScalpOffIsBitIdenticalAndOnDarkensTheHairline) {
+  const Image plain = hairline_view({});
+  const Image keyed_off = hairline_view({"hair.scalp=false", "hair.scalp_density=200", "hair.scalp_length=40",
+                                         "hair.scalp_thickness=0.3", "materials.scalp_hair.eumelanin=0.2"});
+  EXPECT_TRUE(same(plain, keyed_off));
+  const Image on = hairline_view({"hair.scalp=true"});
+  EXPECT_FALSE(same(plain, on));
+  const double off_l = mean_luminance(plain), on_l = mean_luminance(on);
+  std::printf("hairline view mean luminance: scalp off %.4f, on %.4f\n", off_l, on_l);
+  EXPECT_LT(on_l, 0.8 * off_l);
+}
+
 // A frontal close-up of the left eye, brows off: lashes on or off. 0.6 mm per pixel
 // at the lid; row 18 is at the camera's height, z = 6 mm, just above the upper margin.
 Image eye_closeup(bool lashes) {
