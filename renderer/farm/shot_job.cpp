@@ -124,8 +124,7 @@ GridImages grid_cells(const ShotJob& job, const SheetLayout& layout, bool sheet,
 // One plot of the chosen bones of every shot (sweep points) over time, via the script.
 void write_overlay_plot(const ShotJob& job) {
   std::vector<std::string> argv;
-  std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  if (const char* env = std::getenv("FACEFARM_PYTHON")) python = env;
+  const std::string python = python_interpreter();
   const auto exe = find_program(python);
   std::string script = std::string(FACEFARM_SOURCE_DIR) + "/scripts/plot_trajectories.py";
   if (const char* env = std::getenv("FACEFARM_PLOT_SCRIPT")) script = env;

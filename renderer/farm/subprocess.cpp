@@ -124,6 +124,11 @@ int run_process(const std::vector<std::string>& argv, const std::filesystem::pat
   return wait_exit_code(spawn(argv, -1, -1, log));
 }
 
+std::string python_interpreter() {
+  if (const char* env = std::getenv("FACEFARM_PYTHON")) return env;
+  return std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+}
+
 std::vector<std::string> python_script_argv(const std::filesystem::path& python, const std::string& script,
                                             const std::vector<std::string>& args) {
   // prctl(PR_SET_PDEATHSIG = 1, SIGTERM); argv[1] is our pid, to catch a parent that died

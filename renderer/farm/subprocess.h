@@ -43,6 +43,11 @@ class PipedProcess {
 // Returns the exit code (128 + signal if killed); throws if it cannot be started.
 int run_process(const std::vector<std::string>& argv, const std::filesystem::path& log = {});
 
+// The Python interpreter for facefarm's scripts: Debian's /usr/bin/python3 (matplotlib comes
+// from python3-matplotlib, which another python3 first on PATH — pyenv, a venv — lacks),
+// else python3 on PATH; FACEFARM_PYTHON overrides.
+std::string python_interpreter();
+
 // The argument vector that runs `script args...` with the interpreter `python` so that the
 // script ends when facefarm does: a SIGKILLed farm task must not leave a plot writing into
 // its shot afterwards. A short preamble asks the kernel for SIGTERM when the parent dies

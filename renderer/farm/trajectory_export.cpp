@@ -114,10 +114,7 @@ std::string run_python_script(const std::string& name, const std::vector<std::st
   if (const char* env = std::getenv("FACEFARM_PLOT_SCRIPT_DIR")) dir = env;
   const std::string script = std::filesystem::path(name).is_absolute() ? name : dir + "/" + name;
   if (!std::filesystem::exists(script)) return script + " not found";
-  // matplotlib comes from Debian (python3-matplotlib), i.e. with /usr/bin/python3,
-  // which may not be the first python3 on PATH (pyenv, venvs).
-  std::string python = std::filesystem::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  if (const char* env = std::getenv("FACEFARM_PYTHON")) python = env;
+  const std::string python = python_interpreter();
   const auto exe = find_program(python);
   if (!exe) return python + " not found";
   // No shell: names with spaces or quotes pass as they are; the output is discarded.
