@@ -19,6 +19,7 @@
 #include "renderer/farm/from_manifest.h"
 #include "renderer/farm/interrupt.h"
 #include "renderer/farm/manifest.h"
+#include "renderer/farm/status.h"
 #include "renderer/farm/trajectory_export.h"
 #include "renderer/farm/worker_identity.h"
 #include "renderer/io/exr_writer.h"
@@ -82,6 +83,37 @@ void export_trajectories_if_wanted(const SceneSpec& scene, const RenderJobOption
     return;
   const auto result = export_job_trajectories(face.timeline(), dir, scene.output.shot);
   if (!result.warning.empty()) std::fprintf(stderr, "facefarm: warning: %s\n", result.warning.c_str());
+}
+
+// Resume keeps finished frames as they are. Frames the shot's manifest records as
+// rendered from another resolved scene (the shot re-run with other settings) or by
+// another facefarm version would then mix silently into the sequence: one line names them.
+void warn_about_frames_kept_from_another_run(const std::filesystem::path& dir, const SceneSpec& scene,
+                                             std::vector<int> kept) {
+  if (kept.empty() || !std::filesystem::exists(manifest_path(dir))) return;
+  std::sort(kept.begin(), kept.end());
+  Manifest previous;
+  try {
+    previous = read_manifest(manifest_path(dir));
+  } catch (const std::exception&) {
+    return;  // update_manifest replaces an unreadable manifest with its own warning
+  }
+  std::vector<int> other_scene;
+  for (int f : kept) {
+    const auto it = previous.frames.find(f);
+    if (it != previous.frames.end() && !it->second.scene_hash.empty() && it->second.scene_hash != scene.source_hash)
+      other_scene.push_back(f);
+  }
+  const bool other_version = previous.facefarm_version != FACEFARM_VERSION;
+  if (other_scene.empty() && !other_version) return;
+  const std::string what =
+      !other_scene.empty()
+          ? fmt::format("frames {} were rendered from another scene (this run's scene hash is {})",
+                        format_frame_list(other_scene), scene.source_hash)
+          : fmt::format("frames {} are kept from a run of facefarm {} (this is {})", format_frame_list(kept),
+                        previous.facefarm_version, FACEFARM_VERSION);
+  std::fprintf(stderr, "facefarm: warning: %s: %s and are kept as they are; --overwrite renders them again\n",
+               dir.string().c_str(), what.c_str());
 }
 
 // A shot folder that is a symbolic link must stay inside the output root: a link planted
@@ -230,15 +262,18 @@ int run_render_job(const SceneSpec& scene, const RenderJobOptions& options) {
   const InterruptGuard interrupt_guard;  // SIGINT/SIGTERM: abandon the frame, unwind
   const auto job_start = std::filesystem::file_time_type::clock::now();
 
-  std::vector<int> todo;
+  std::vector<int> todo, kept;
   ProgressReporter progress(static_cast<int>(frames.size()));
   for (int f : frames) {
-    if (!options.overwrite && std::filesystem::exists(frame_path(scene, f)))
+    if (!options.overwrite && std::filesystem::exists(frame_path(scene, f))) {
       progress.skipped(f, "exists (use --overwrite to render it again)");
-    else
+      kept.push_back(f);
+    } else {
       todo.push_back(f);
+    }
   }
   const std::filesystem::path dir = shot_dir(scene);
+  warn_about_frames_kept_from_another_run(dir, scene, kept);
   const Manifest header = manifest_header(scene, options, face);
   if (todo.empty()) {
     if (options.export_trajectories) {

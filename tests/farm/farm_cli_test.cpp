@@ -144,6 +144,25 @@ TEST_F(FarmCli, LiveRemoteClaimIsSkippedAndResumeRendersIt) {
   EXPECT_NE(out.find("1 shot(s), 5/5 frames done, complete"), std::string::npos) << out;
 }
 
+// Resume keeps every finished frame, but a frame the manifest records as rendered from
+// another resolved scene (the shot re-run with other settings) is named in one warning
+// line, so a mixed shot is never silent; the same scene again warns about nothing.
+TEST_F(FarmCli, ResumeNamesFramesKeptFromAnotherSceneInOneWarning) {
+  ASSERT_EQ(run(render_args({"--no-trajectories", "--frames", "0-1"})), 0);
+  ASSERT_EQ(run(render_args({"--no-trajectories", "--frames", "0-2"})), 0);
+  std::string err = slurp(dir_ / "run.err");
+  EXPECT_EQ(frames_rendered(err), (std::vector<int>{2}));
+  EXPECT_EQ(err.find("warning"), std::string::npos) << err;
+
+  ASSERT_EQ(run(render_args({"--no-trajectories", "--set", "render.spp=3"})), 0);
+  err = slurp(dir_ / "run.err");
+  EXPECT_EQ(frames_rendered(err), (std::vector<int>{3, 4}));
+  const std::regex warning(R"(facefarm: warning: [^\n]*tiny: frames 0-2 were rendered from another scene [^\n]*--overwrite[^\n]*\n)");
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(err, m, warning)) << err;
+  EXPECT_EQ(err.find("warning", m.position(0) + m.length(0)), std::string::npos) << "one line only:\n" << err;
+}
+
 TEST_F(FarmCli, SigtermDropsTheClaimAndStatusShowsTheFrameMissing) {
   const pid_t pid = spawn(render_args({"--spp", "4096", "--res", "48x48", "--threads", "1", "--no-trajectories"}), "w");
   // Wait until frame 0 is claimed and recorded as rendering, then stop the worker.
