@@ -162,7 +162,13 @@ TEST(HairRender, MovingStrandIsHitWhereItIsAtTheRayTime) {
     anim::CurveSet c;
     c.name = "eyelashes";
     c.part = anim::SurfacePart::Eyelash;
-    for (int k = 0; k < 4; ++k) c.points.insert(c.points.end(), {x, 0.0f, -0.01f + 0.02f * k / 3.0f, 0.5e-3f});
+    c.points.resize(16);  // four control points x, y, z, radius [m]
+    for (int k = 0; k < 4; ++k) {
+      c.points[4 * k + 0] = x;
+      c.points[4 * k + 1] = 0.0f;
+      c.points[4 * k + 2] = -0.01f + 0.02f * k / 3.0f;
+      c.points[4 * k + 3] = 0.5e-3f;
+    }
     g.curves.push_back(c);
     return g;
   };
