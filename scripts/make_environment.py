@@ -40,6 +40,11 @@ def rgbe(r, g, b):
 
 
 def main():
+    if len(sys.argv) > 1 and sys.argv[1] in ("-h", "--help"):
+        print(__doc__)
+        return
+    if len(sys.argv) < 2:
+        sys.exit(__doc__)  # usage on stderr, exit 1
     out = sys.argv[1]
     width = int(sys.argv[2]) if len(sys.argv) > 2 else 256
     height = width // 2

@@ -52,3 +52,8 @@ add_test(NAME slurm.ArrayRendersEveryFrameOnceThenFinishes
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_array_test.sh $<TARGET_FILE:facefarm> ${CMAKE_CURRENT_SOURCE_DIR}/data)
 set_tests_properties(slurm.ArrayRendersEveryFrameOnceThenFinishes PROPERTIES
   LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600)
+
+# Every script under scripts/ answers -h/--help with its usage, exit 0, without starting work.
+add_test(NAME cli.EveryScriptAnswersHelpWithoutStartingWork
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/scripts_help_test.py ${PROJECT_SOURCE_DIR}/scripts)
+set_tests_properties(cli.EveryScriptAnswersHelpWithoutStartingWork PROPERTIES LABELS cli TIMEOUT 300)
