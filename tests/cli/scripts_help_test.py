@@ -10,8 +10,9 @@ import tempfile
 
 scripts_dir = sys.argv[1]
 failures = []
-names = sorted(n for n in os.listdir(scripts_dir)
-               if os.path.isfile(os.path.join(scripts_dir, n)) and os.access(os.path.join(scripts_dir, n), os.X_OK))
+names = sorted(os.path.relpath(os.path.join(d, n), scripts_dir)
+               for d in (scripts_dir, os.path.join(scripts_dir, "face-api")) for n in os.listdir(d)
+               if os.path.isfile(os.path.join(d, n)) and os.access(os.path.join(d, n), os.X_OK))
 for name in names:
     for flag in ("-h", "--help"):
         with tempfile.TemporaryDirectory() as cwd:
