@@ -26,6 +26,10 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
+// Share of the mouth's half width (by column angle) whose gums and palate stay on the
+// skull when the lips move: the front teeth up to the canines; beyond, the mouth bag
+// follows the corners (a smile pulls them ~10 mm back).
+constexpr double kMaxillaColumnShare = 0.75;
 
 double smooth_min(double a, double b, double k) {
   const double h = std::max(k - std::abs(a - b), 0.0) / k;
@@ -452,6 +456,7 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     for (int k = 0; k < n; ++k) sb.crease(loop[k], loop[(k + 1) % n], 2.0f);
   }
 
+  std::vector<int> maxilla;  // mouth-bag vertices on the skull (ids before step 7's remap)
   // Mouth: inner lips, the vestibule in front of the teeth, the gum line, the oral
   // cavity and the throat, zipped shut at the back.
   {
@@ -478,9 +483,20 @@ FaceModel build_default_head(const IdentitySpec& identity) {
         default: return Vec3{u * 0.022, s.stomion_y + 0.050, s.stomion_z + side * (0.003 + 0.007 * open)};
       }
     };
-    pocket(loop, 5, zip, place,
-           [](int r) { return r == 1 ? SurfacePart::Lips : SurfacePart::MouthInterior; });
+    const auto rings = pocket(loop, 5, zip, place,
+                              [](int r) { return r == 1 ? SurfacePart::Lips : SurfacePart::MouthInterior; });
     for (int k = 0; k < n; ++k) sb.crease(loop[k], loop[(k + 1) % n], 2.0f);
+    // The upper gums and palate (the upper side behind the gum line, between the
+    // canines) sit on the skull: the rig keeps them there when the upper lip rises, so a
+    // snarl bares the upper teeth against gum instead of the mouth bag lifting with it.
+    // The gum line itself (ring 2, the vestibule's fold) is left free: relaxed between the
+    // lip and the gums it takes about half the lip's rise, so the lining does not fold over.
+    for (int k = 0; k < n; ++k) {
+      const auto [i, j] = cells[k];
+      const int jj = g.col(j) >= nu / 2 ? g.col(j) - nu : g.col(j);
+      if (i != g.row_seam_up || g.theta[std::abs(jj)] > kMaxillaColumnShare * theta_ch) continue;
+      for (int r = 3; r <= 5; ++r) maxilla.push_back(rings[r][k]);
+    }
   }
 
   // Nostrils: short tubes up into the nose.
@@ -549,6 +565,8 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     };
     skin.vertex_sets["mouth.seam.upper"] = row_set(g.row_seam_up, -g.col_ch, g.col_ch);
     skin.vertex_sets["mouth.seam.lower"] = row_set(g.row_seam_lo, -g.col_ch, g.col_ch);
+    std::vector<int>& held = skin.vertex_sets["mouth.maxilla"];
+    for (int v : maxilla) held.push_back(remap[v]);
     skin.vertex_sets["eye.l.margin.upper"] = row_set(g.row_lid_up0, g.col_en, g.col_ex);
     skin.vertex_sets["eye.l.margin.lower"] = row_set(g.row_lid_lo0, g.col_en, g.col_ex);
     skin.vertex_sets["eye.r.margin.upper"] = row_set(g.row_lid_up0, -g.col_ex, -g.col_en);

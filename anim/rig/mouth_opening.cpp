@@ -89,7 +89,8 @@ double lip_barrier_strength(const MouthOpening& opening, double x) {
 }
 
 void relax_mouth_interior_weights(const CageMesh& skin, const MeshGraph& graph, const std::vector<SeamSide>& sides,
-                                  const std::array<SeamSide, kBoneCount>& forbidden, int skip_bone, std::vector<float>& w) {
+                                  const std::array<SeamSide, kBoneCount>& forbidden, int skip_bone,
+                                  const std::vector<char>& held, std::vector<float>& w) {
   const int nv = static_cast<int>(skin.positions.size());
   std::vector<char> interior(nv, 1);
   std::size_t start = 0;
@@ -109,6 +110,7 @@ void relax_mouth_interior_weights(const CageMesh& skin, const MeshGraph& graph, 
     for (int v : moving)
       for (int b = 0; b < kBoneCount; ++b) {
         if (b == skip_bone || (forbidden[b] != SeamSide::None && sides[v] == forbidden[b])) continue;
+        if (held[v] && forbidden[b] == SeamSide::LowerLip) continue;
         double sum = 0;
         int count = 0;
         for (int k = graph.offsets[v]; k < graph.offsets[v + 1]; ++k) {

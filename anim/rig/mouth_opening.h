@@ -34,9 +34,12 @@ double lip_barrier_strength(const MouthOpening& opening, double x);
 // lips and skin held fixed: the lining behind each corner then follows the corner
 // instead of folding under it when a smile pulls the corner back. A bone's forbidden
 // seam side (forbidden[bone]) is neither changed nor averaged in; `skip_bone` (the jaw,
-// whose interior field is its mandible tissue) is left alone.
+// whose interior field is its mandible tissue) is left alone; vertices with held[v] keep
+// their upper-lip bones' weights (bones barred from the lower lip) and count as fixed
+// neighbours for them (gums on the skull).
 inline constexpr int kMouthInteriorSweeps = 200;
 void relax_mouth_interior_weights(const CageMesh& skin, const MeshGraph& graph, const std::vector<SeamSide>& sides,
-                                  const std::array<SeamSide, kBoneCount>& forbidden, int skip_bone, std::vector<float>& w);
+                                  const std::array<SeamSide, kBoneCount>& forbidden, int skip_bone,
+                                  const std::vector<char>& held, std::vector<float>& w);
 
 }  // namespace facefarm::anim

@@ -76,9 +76,14 @@ NoseCarry paint_nose_carry(const FaceModel& model, const Rig& rig) {
   c.start_rise = kStartRise * ref, c.full_rise = kFullRise * ref;
   const std::vector<SeamSide>& sides = rig.seam_sides();
   const double fade = kFadeOverTip * (c.nose_tip_height - c.subnasale_height);  // m above the subnasale
+  // The gums and palate behind the lip (a head's "mouth.maxilla" set) sit on the skull.
+  std::vector<char> on_skull(skin.positions.size(), 0);
+  if (const auto it = skin.vertex_sets.find("mouth.maxilla"); it != skin.vertex_sets.end())
+    for (int v : it->second) on_skull[v] = 1;
   for (std::size_t v = 0; v < skin.positions.size(); ++v) {
     const Vec3& p = skin.positions[v];
     const double h = p.z - lip.z;
+    if (on_skull[v]) continue;
     if (h <= 0 || h >= c.subnasale_height + fade || p.y > lip.y + 0.3 * ref) continue;
     if (v < sides.size() && sides[v] == SeamSide::LowerLip) continue;
     // Linear from the lip to the subnasale (an even compression of the philtrum), then a

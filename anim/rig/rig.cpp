@@ -498,7 +498,18 @@ Rig::Rig(const FaceModel& model, const BoneRadii& radii) {
   // The mouth interior behind the corners follows the lips smoothly (defect 2).
   std::array<SeamSide, kBoneCount> forbidden{};
   for (int b = 0; b < kBoneCount; ++b) forbidden[b] = forbidden_side(b);
-  relax_mouth_interior_weights(skin, graph, sides_, forbidden, jaw, w);
+  // A head's gums and palate (vertex set "mouth.maxilla", the built-in head's) sit on the
+  // skull: the upper-lip bones do not move them and the relaxation holds them, so a raised
+  // upper lip bares the teeth against the gums instead of lifting the mouth bag (issue 8).
+  // The corners' and cheeks' share stays: a smile still draws the lining back.
+  std::vector<char> on_skull(nv, 0);
+  if (const auto it = skin.vertex_sets.find("mouth.maxilla"); it != skin.vertex_sets.end())
+    for (int v : it->second) {
+      on_skull[v] = 1;
+      for (int b = 0; b < kBoneCount; ++b)
+        if (forbidden[b] == SeamSide::LowerLip) w[static_cast<std::size_t>(v) * kBoneCount + b] = 0.f;
+    }
+  relax_mouth_interior_weights(skin, graph, sides_, forbidden, jaw, on_skull, w);
   for (int v = 0; v < nv; ++v) normalise(&w[static_cast<std::size_t>(v) * kBoneCount]);
 
   for (int b = 0; b < kBoneCount; ++b) {
