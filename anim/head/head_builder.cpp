@@ -26,6 +26,9 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
+// How far the supratarsal crease row stands in front of the globe's skin over the pupil
+// (metres; none at the canthi).
+constexpr double kCreaseForward = 0.0040;
 
 double smooth_min(double a, double b, double k) {
   const double h = std::max(k - std::abs(a - b), 0.0) / k;
@@ -242,11 +245,14 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     fix_pair(g.row_lid_up1, j, up0 + n_up * 0.0016 + Vec3{0, 0, 0.0006 + 0.0004 * mid});
     fix_pair(g.row_lid_lo1, j, lo0 + n_lo * 0.0013 + Vec3{0, 0, -0.0005 - 0.0003 * mid});
     const Vec3 tarsal_dir = normalize(up0 - eye_l + Vec3{0, -0.0008, 0.0018 + 0.0030 * mid});
-    fix_pair(g.row_lid_up2, j, eye_l + tarsal_dir * (s.eye_radius + 0.0021));
-    // Supratarsal crease ~8 mm above the margin, 3.2 mm off the globe: at 1.6 mm the skin
-    // from it up to the brow faced down, a shadowed band over each eye.
+    // The tarsal row and the supratarsal crease (~8 mm above the margin) stand forward of
+    // the globe by the lid's fullness over the pupil: on the globe's skin (1.6 mm off it)
+    // the crease sank into a pit behind the margin and the skin from it to the brow faced
+    // down, a dark band over each eye (tests/head/upper_face_test.cpp). The canthi stay.
+    fix_pair(g.row_lid_up2, j, eye_l + tarsal_dir * (s.eye_radius + 0.0021) + Vec3{0, -0.35 * kCreaseForward * mid, 0});
     const Vec3 crease_dir = normalize(up0 - eye_l + Vec3{0, -0.0012, 0.0048 + 0.0042 * mid});
-    fix_pair(g.row_lid_up2 + 1, j, eye_l + crease_dir * (s.eye_radius + 0.0016 + 0.0004 * (1 - mid)));
+    fix_pair(g.row_lid_up2 + 1, j,
+             eye_l + crease_dir * (s.eye_radius + 0.0016 + 0.0004 * (1 - mid)) + Vec3{0, -kCreaseForward * mid, 0});
   }
   const double theta_ch = g.theta[g.col_ch];
   const double lf = s.lip_fullness;

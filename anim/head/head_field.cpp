@@ -185,6 +185,12 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   // scan's steepest 5 mm there is 1.5 mm, this head's now 2.9 mm; face_sides_test.cpp).
   const double infraorbital = sd_ellipsoid(p, eye + Vec3{0.001, -0.005, -0.0165}, {0.0150, 0.0090, 0.0065});
   d = smin(d, infraorbital, 0.006);
+  // The upper lid's fullness (the preaponeurotic fat behind the septum) over the crease:
+  // it holds the brow's head off the lid when anger pulls it down (without it the anger
+  // apex crossed its own skin 0.18 mm deep, ApexIntersections), at the price of a steeper
+  // rise above the crease (3.2 -> 3.7 mm per 4 mm through the pupil, upper_face_test.cpp).
+  const double preaponeurotic = sd_ellipsoid(p, eye + Vec3{0.0005, -0.0070, 0.0105}, {0.0150, 0.0080, 0.0070});
+  d = smin(d, preaponeurotic, 0.006);
   // Brow ridge over the orbits, meeting at the glabella.
   const double br = s.brow_ridge;
   const double brow_r = 0.0058 * (0.6 + 0.4 * br);
