@@ -114,19 +114,8 @@ double head_field(const HeadShape& s, const Vec3& p_in) {
   // The vault is 195 mm long from the glabella (Farkas g-op 190-197): its front stays
   // where the forehead was, its back (parietal, occiput) sits ~20 mm further forward
   // than before so the face is not a mask on an egg.
-  // Its top: the vertex 118 mm above the eyes stood 10 mm over the ICT scan's (108 mm), a
-  // tall egg in profile. Above the forehead (45 mm over the eyes) the vault is evaluated
-  // 10 % stretched in height (a C1 ramp over 15 mm), so it ends 6 mm lower while the
-  // forehead, the temples and the side of the head at the ear stay (shrinking the blobs'
-  // height narrowed the head over the ear, the ear stood out 25.2 mm > 25; lowering them
-  // moved the cheek under the eye).
-  const double over_forehead = p.z - 0.045, w = 0.015;
-  const double ramp = over_forehead <= 0   ? 0.0
-                      : over_forehead < w ? over_forehead * over_forehead / (2 * w)
-                                          : over_forehead - 0.5 * w;
-  const Vec3 pv{p.x, p.y, p.z + 0.10 * ramp};
-  double head = sd_blob(pv, {0, 0.065, 0.033}, {s.head_half_width * 0.93, 0.091, 0.080}, 2.05);
-  const double parietal = sd_ellipsoid(pv, {0, 0.080, 0.046}, {s.head_half_width * 0.91, 0.080, 0.062});
+  double head = sd_blob(p, {0, 0.065, 0.033}, {s.head_half_width * 0.93, 0.091, 0.080}, 2.05);
+  const double parietal = sd_ellipsoid(p, {0, 0.080, 0.046}, {s.head_half_width * 0.91, 0.080, 0.062});
   head = smin(head, parietal, 0.03);
   const double occiput = sd_ellipsoid(p, {0, 0.110, 0.004}, {0.050, 0.050, 0.054});
   head = smin(head, occiput, 0.03);

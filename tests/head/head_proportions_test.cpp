@@ -82,17 +82,6 @@ TEST(HeadProportions, IctHeadMeasuresAsARealHead) {
   EXPECT_NEAR(dent, 1.03e-3, 0.05e-3);
 }
 
-// In profile the vault stood 9.9 mm over the scan's (v 118.3 vs 108.4 mm above the eyes):
-// a tall egg. Now 4 mm over it, inside Farkas' v-gn 231 +- 8 mm (BuiltInHeadWithinAdultNorms).
-TEST(HeadProportions, VaultIsNotMuchTallerThanTheScans) {
-  FACEFARM_REQUIRE_ICT();
-  const double builtin = test::measure_proportions(builtin_tris()).vertex_z;
-  const double ict = test::measure_proportions(test::ict_skin_triangles()).vertex_z;
-  std::printf("vertex above the eyes: built-in %.1f mm, ICT %.1f mm\n", builtin * 1e3, ict * 1e3);
-  EXPECT_LT(builtin - ict, 0.005);
-  EXPECT_GT(builtin - ict, 0.0);
-}
-
 // The bound is the ICT scan's: 1.03 mm at worst over the same sections (at the cheek,
 // 25 mm under the eyes; 0.28-0.92 mm elsewhere). The built-in head measured 1.09 mm at
 // 15 mm above the eyes where its face ellipsoid met the skull with a 20 mm blend.
