@@ -149,6 +149,24 @@ TEST(SkinWalk, EnergyNeverExceedsOne) {
   EXPECT_LT(o.mean.x, 0.9f * c.mean.x);  // walks through the hole are lost, not reflected
 }
 
+// An opening far from where light enters changes nothing: a 20 mm box open at the
+// bottom, entered at the top's centre (10 mm from the walls, 20 mm above the opening; the
+// default skin's mean free paths are at most 1.2 mm), reflects what the closed box does.
+// A walk that is still inside must not be taken for one that left through the opening.
+TEST(SkinWalk, DistantOpeningReflectsAsTheClosedMesh) {
+  EmbreeScene open, closed;
+  scene_of(skin_box({-0.01f, -0.01f, -0.02f}, {0.01f, 0.01f, 0}, true), open);
+  scene_of(skin_box({-0.01f, -0.01f, -0.02f}, {0.01f, 0.01f, 0}), closed);
+  const SubsurfaceMedium medium = skin_medium({0.62f, 0.43f, 0.34f}, Rgbf{1.2e-3f, 0.5e-3f, 0.25e-3f});
+  const WalkStats o = run_walks(open, medium, 40000, 21);
+  const WalkStats c = run_walks(closed, medium, 40000, 22);
+  std::printf("open R %.4f±%.4f G %.4f±%.4f B %.4f±%.4f; closed R %.4f±%.4f G %.4f±%.4f B %.4f±%.4f\n", o.mean.x,
+              o.sigma.x, o.mean.y, o.sigma.y, o.mean.z, o.sigma.z, c.mean.x, c.sigma.x, c.mean.y, c.sigma.y, c.mean.z,
+              c.sigma.z);
+  for (int ch = 0; ch < 3; ++ch)
+    EXPECT_NEAR(o.mean[ch], c.mean[ch], 4 * (o.sigma[ch] + c.sigma[ch])) << "channel " << ch;
+}
+
 // Reflected and transmitted parts of walks entering the top face (z = 0) of a slab of
 // thickness `depth` (exits through the bottom face, z = -depth, are transmitted).
 struct SplitStats {
