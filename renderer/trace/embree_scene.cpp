@@ -31,7 +31,7 @@ const char* error_name(RTCError code) {
 // boundary) and on the primitive a ray leaves from (a hair strand) are passed through.
 struct ClosestContext {
   RTCIntersectContext context;  // first member: Embree passes its address back
-  unsigned only = RTC_INVALID_GEOMETRY_ID;
+  unsigned only = RTC_INVALID_GEOMETRY_ID, only_cap = RTC_INVALID_GEOMETRY_ID;  // the walk's mesh and its caps
   unsigned skip_geometry = RTC_INVALID_GEOMETRY_ID, skip_primitive = RTC_INVALID_GEOMETRY_ID;
   float t = INFINITY;
   unsigned geometry = RTC_INVALID_GEOMETRY_ID, primitive = RTC_INVALID_GEOMETRY_ID;
@@ -43,7 +43,7 @@ void keep_nearest_lowest_id(const RTCFilterFunctionNArguments* args) {
     if (args->valid[i] == 0) continue;
     const unsigned g = RTCHitN_geomID(args->hit, args->N, i), p = RTCHitN_primID(args->hit, args->N, i);
     const float t = RTCRayN_tfar(args->ray, args->N, i);  // the candidate's distance
-    const bool wanted = (c->only == RTC_INVALID_GEOMETRY_ID || g == c->only) &&
+    const bool wanted = (c->only == RTC_INVALID_GEOMETRY_ID || g == c->only || g == c->only_cap) &&
                         !(g == c->skip_geometry && p == c->skip_primitive);
     const bool better = t < c->t || (t == c->t && (g < c->geometry || (g == c->geometry && p < c->primitive)));
     if (!wanted || !better) {
@@ -81,6 +81,32 @@ void filter_shadow_hits(const RTCFilterFunctionNArguments* args) {
       shadow->crossed = true;
     }
   }
+}
+}  // namespace
+
+namespace {
+// Vertex i of an Embree vertex buffer (xyz + pad) at the ray's time: linear between the
+// shutter's two time steps when the geometry moves (close non-null and time > 0).
+Vec3f vertex_at(const float* open, const float* close, std::uint32_t i, float time) {
+  const Vec3f a{open[4 * i], open[4 * i + 1], open[4 * i + 2]};
+  if (!close || time == 0.0f) return a;
+  const Vec3f b{close[4 * i], close[4 * i + 1], close[4 * i + 2]};
+  return a * (1.0f - time) + b * time;
+}
+
+// A walk ray's hit on a cap (an opening): where and which way it faces; the cap has no
+// material, colours or shading normal of its own.
+void cap_hit(const WalkCapGeometry& caps, const Ray& ray, const RTCRayHit& rh, SurfaceHit* hit) {
+  auto vertex = [&](std::uint32_t i) { return vertex_at(caps.vertices, caps.vertices_close, i, ray.time); };
+  const std::uint32_t* tri = caps.caps.triangles.data() + 3 * std::size_t{rh.hit.primID};
+  const Vec3f p0 = vertex(tri[0]), p1 = vertex(tri[1]), p2 = vertex(tri[2]);
+  *hit = SurfaceHit{};
+  hit->t = rh.ray.tfar;
+  hit->p = p0 * (1.0f - rh.hit.u - rh.hit.v) + p1 * rh.hit.u + p2 * rh.hit.v;
+  hit->ng = hit->ns = normalize(cross(p1 - p0, p2 - p0));
+  hit->p_reference = hit->p;
+  hit->geometry = rh.hit.geomID;
+  hit->primitive = rh.hit.primID;
 }
 }  // namespace
 
@@ -128,8 +154,10 @@ void EmbreeScene::release_meshes() {
   for (auto& m : meshes_) {
     rtcDetachGeometry(scene_, m.id);
     rtcReleaseGeometry(m.geometry);
+    m.caps.release(scene_);
   }
   meshes_.clear();
+  mesh_of_cap_.clear();
   for (auto& c : curves_) {
     rtcDetachGeometry(scene_, c.id);
     rtcReleaseGeometry(c.geometry);
@@ -220,6 +248,7 @@ bool EmbreeScene::update(const anim::FrameGeometry& geometry, const anim::FrameG
       rtcUpdateGeometryBuffer(m.geometry, RTC_BUFFER_TYPE_VERTEX, 1);
     }
     rtcCommitGeometry(m.geometry);
+    m.caps.update(in.positions, m.vertices_close ? std::span<const float>(closes[i]->positions) : std::span<const float>());
   }
   for (std::size_t i = 0; i < curves_.size(); ++i) {
     Curves& c = curves_[i];
@@ -318,6 +347,16 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     if (transparent_geometry_.size() <= m.id) transparent_geometry_.resize(m.id + 1);
     if (any_transparent) transparent_geometry_[m.id] = std::move(transparent_prims);
     has_transparent_ = has_transparent_ || any_transparent;
+    // A mesh that subsurface walks run inside gets caps over its openings.
+    const bool walked = std::any_of(m.materials.begin(), m.materials.end(), [&](int mi) {
+      return static_cast<std::size_t>(mi) < subsurface_materials_.size() && subsurface_materials_[mi];
+    });
+    if (walked && m.caps.build(device_, scene_, find_walk_caps(in.positions, in.triangles), in.positions,
+                               moved ? std::span<const float>(moved->positions) : std::span<const float>(),
+                               in.deforming)) {
+      if (mesh_of_cap_.size() <= m.caps.id) mesh_of_cap_.resize(m.caps.id + 1, -1);
+      mesh_of_cap_[m.caps.id] = static_cast<int>(meshes_.size());
+    }
     meshes_.push_back(std::move(m));
   }
   build_curves(geometry, close, material_of);
@@ -402,6 +441,9 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
   rtcInitIntersectContext(&closest.context);
   closest.context.filter = &keep_nearest_lowest_id;
   closest.only = only;
+  const bool walk = only != RTC_INVALID_GEOMETRY_ID;
+  if (walk && only < mesh_of_geometry_.size() && mesh_of_geometry_[only] >= 0)
+    closest.only_cap = meshes_[static_cast<std::size_t>(mesh_of_geometry_[only])].caps.id;
   closest.skip_geometry = ray.skip_geometry;
   closest.skip_primitive = ray.skip_primitive;
   RTCRayHit rh;
@@ -410,7 +452,7 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
   rh.ray.tnear = tnear;
   rh.ray.tfar = ray.tmax;
   rh.ray.time = ray.time;
-  rh.ray.mask = 0xffffffffu;
+  rh.ray.mask = walk ? kSceneMask | kWalkCapMask : kSceneMask;  // caps: walk rays only
   rh.ray.id = 0;
   rh.ray.flags = 0;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -418,6 +460,10 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
   if (query_log_) query_log_->push_back({ray.origin, ray.dir, tnear, ray.tmax, ray.time, false, only});
   rtcIntersect1(scene_, &closest.context, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  if (rh.hit.geomID < mesh_of_cap_.size() && mesh_of_cap_[rh.hit.geomID] >= 0) {
+    cap_hit(meshes_[static_cast<std::size_t>(mesh_of_cap_[rh.hit.geomID])].caps, ray, rh, hit);
+    return true;
+  }
 
   if (mesh_of_geometry_[rh.hit.geomID] <= -2) {
     // A hair strand: the tube's normal from Embree, the tangent from the curve.
@@ -444,12 +490,7 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
   const float u = rh.hit.u, v = rh.hit.v, w = 1.0f - u - v;
   // A moving mesh is where it was at the ray's time (linear between the time steps).
   const float time = m.vertices_close ? ray.time : 0.0f;
-  auto vertex = [&](std::uint32_t i) {
-    const Vec3f a{m.vertices[4 * i], m.vertices[4 * i + 1], m.vertices[4 * i + 2]};
-    if (time == 0.0f) return a;
-    const Vec3f b{m.vertices_close[4 * i], m.vertices_close[4 * i + 1], m.vertices_close[4 * i + 2]};
-    return a * (1.0f - time) + b * time;
-  };
+  auto vertex = [&](std::uint32_t i) { return vertex_at(m.vertices, m.vertices_close, i, time); };
   auto normal = [&](std::uint32_t i) {
     const Vec3f a{m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]};
     if (time == 0.0f) return a;
@@ -502,6 +543,10 @@ void EmbreeScene::set_shadow_transparent_materials(std::vector<bool> by_material
   shadow_transparent_materials_ = std::move(by_material);
 }
 
+void EmbreeScene::set_subsurface_materials(std::vector<bool> by_material) {
+  subsurface_materials_ = std::move(by_material);
+}
+
 bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, float time,
                            bool* crossed_transparent, unsigned skip_geometry, unsigned skip_primitive) const {
   if (meshes_.empty() && curves_.empty()) return false;
@@ -518,7 +563,7 @@ bool EmbreeScene::occluded(const Vec3f& origin, const Vec3f& dir, float tmax, fl
   r.tnear = 0.0f;
   r.tfar = tmax;
   r.time = time;
-  r.mask = 0xffffffffu;
+  r.mask = kSceneMask;
   r.id = 0;
   r.flags = 0;
   if (query_log_) query_log_->push_back({origin, dir, 0.0f, tmax, time, true});

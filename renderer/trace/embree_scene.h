@@ -15,6 +15,7 @@
 #include "anim/rig/frame_mesh.h"
 #include "renderer/core/math.h"
 #include "renderer/trace/eye_pattern.h"
+#include "renderer/trace/walk_caps.h"
 
 namespace facefarm {
 
@@ -71,8 +72,10 @@ class EmbreeScene {
 
   // Closest hit along the ray in (0, ray.tmax); thread-safe.
   bool intersect(const Ray& ray, SurfaceHit* hit) const;
-  // Closest hit on Embree geometry `geometry` only (the others are passed through);
-  // the subsurface walk's boundary; hits before tnear are skipped. Thread-safe.
+  // Closest hit on Embree geometry `geometry` only (the others are passed through), or
+  // on the caps over its openings (walk_caps.h; then hit->geometry differs from
+  // `geometry`, and only t, p, ng = ns and primitive are set): the subsurface walk's
+  // boundary; hits before tnear are skipped. Thread-safe.
   bool intersect_geometry(const Ray& ray, unsigned geometry, SurfaceHit* hit, float tnear = 0) const;
   // Any hit in (0, tmax) that is not on a shadow-transparent triangle nor on primitive
   // (skip_geometry, skip_primitive) (the strand a ray leaves from); thread-safe.
@@ -84,6 +87,9 @@ class EmbreeScene {
   // that irises are lit by next-event estimation instead of by caustic paths). Applies
   // from the next geometry rebuild; per triangle (by its material).
   void set_shadow_transparent_materials(std::vector<bool> by_material);
+  // Materials (by index) that subsurface walks run under: a mesh with a triangle of one
+  // gets caps over its openings (walk_caps.h). Applies from the next geometry rebuild.
+  void set_subsurface_materials(std::vector<bool> by_material);
   // The eyes' frames of the current geometry (eye_pattern.h); empty without eyes.
   const std::vector<EyeFrame>& eyes() const { return eyes_; }
 
@@ -116,6 +122,7 @@ class EmbreeScene {
     std::vector<float> normals_close;
     std::size_t vertex_count = 0;
     std::vector<anim::SurfacePart> parts;
+    WalkCapGeometry caps;  // over the openings of a subsurface mesh (walk rays only)
   };
   // Hair strands: one round cubic Bézier geometry per CurveSet (x y z r per point).
   struct Curves {
@@ -148,7 +155,8 @@ class EmbreeScene {
   std::vector<Mesh> meshes_;
   std::vector<Curves> curves_;
   std::vector<int> mesh_of_geometry_;  // Embree geometry id -> index in meshes_, or -2 - curve index
-  std::vector<bool> shadow_transparent_materials_;
+  std::vector<bool> shadow_transparent_materials_, subsurface_materials_;
+  std::vector<int> mesh_of_cap_;  // Embree geometry id -> index in meshes_ of the mesh it caps, or -1
   std::vector<std::vector<char>> transparent_geometry_;  // [geometry id][primitive]: 1 = shadow-transparent
   bool has_transparent_ = false;
   std::vector<EyeFrame> eyes_;

@@ -117,15 +117,17 @@ FrameRenderer::FrameRenderer(const SceneSpec& scene) : impl_(std::make_unique<Im
     im.material_index["default"] = 0;
     im.materials.push_back(make_material(fallback));
   }
-  std::vector<bool> transparent;
+  std::vector<bool> transparent, walked;
   bool subsurface = false;
   for (const Material& m : im.materials) {
     transparent.push_back(m.shadow_transparent);
+    walked.push_back(m.subsurface);
     subsurface |= m.subsurface;
   }
   if (subsurface) prepare_slab_inversion();  // at setup, not inside the first frame's render
 
   im.embree.set_shadow_transparent_materials(transparent);
+  im.embree.set_subsurface_materials(walked);
   for (int p = 0; p < static_cast<int>(anim::SurfacePart::Count); ++p) {
     const std::string part(anim::surface_part_name(static_cast<anim::SurfacePart>(p)));
     auto it = scene.part_materials.find(part);

@@ -183,7 +183,8 @@ float skin_thickness(const EmbreeScene& scene, unsigned geometry, const Vec3f& p
   SurfaceHit hit;
   ++*rays;
   if (!scene.intersect_geometry(Ray{p, -ng, INFINITY, time}, geometry, &hit, tnear)) return INFINITY;
-  return dot(-ng, hit.ng) > 0 ? hit.t : INFINITY;  // met from outside: a hole
+  // An opening's cap (walk_caps.h), or the mesh met from outside: a hole.
+  return hit.geometry == geometry && dot(-ng, hit.ng) > 0 ? hit.t : INFINITY;
 }
 
 namespace {
@@ -224,16 +225,14 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
     const double sigma_hero =
         guided ? medium.sigma_t[hero] * (1.0 - mu / medium.dwivedi_nu[hero]) : medium.sigma_t[hero];
     const float t = static_cast<float>(-std::log1p(-u) / sigma_hero);
-    // Rays end at the sampled distance (short rays are cheap); every fourth runs to the
-    // boundary however far, and missing the mesh then, or meeting it from outside at
-    // any step, means the walk is outside the volume (it left through a hole).
+    // Rays end at the sampled distance (short rays are cheap). The mesh and the caps
+    // over its openings (walk_caps.h) bound the volume: reaching a cap, the walk leaves
+    // through a hole; meeting the mesh from outside, it already had (lost either way).
     SurfaceHit hit;
     ++*rays;
-    const bool probe = (step & 3) == 3;
-    const bool met = scene.intersect_geometry(Ray{pos, dir, probe ? INFINITY : t, time}, geometry, &hit, tnear);
+    const bool met = scene.intersect_geometry(Ray{pos, dir, t, time}, geometry, &hit, tnear);
     tnear = 0;
-    if (probe && !met) return false;
-    if (met && dot(dir, hit.ng) <= 0) return false;
+    if (met && (hit.geometry != geometry || dot(dir, hit.ng) <= 0)) return false;
     const bool leaves = met && hit.t <= t;
     const double d = leaves ? hit.t : t;
     // This step's factors per channel: the flight (scattering at d, or passing d to the

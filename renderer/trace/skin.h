@@ -17,9 +17,10 @@
 // are the guided/classical mixture, so the estimate stays unbiased (its mean never
 // exceeds the energy that entered) while walks get shorter; a single walk's weight can
 // then exceed that bound.
-// Open meshes: a walk ray that meets the mesh from outside, or (every fourth ray runs to
-// the boundary) misses it, means the walk left through a hole (the neck, the mouth): it
-// ends with zero weight there, so a hole only ever loses light.
+// Open meshes: the openings (the neck, the eye sockets, the mouth) are capped for walk
+// rays only (walk_caps.h); a walk ray that reaches a cap, or meets the mesh from
+// outside, left through a hole: the walk ends with zero weight there, so a hole only
+// ever loses light, and a walk still inside is never taken for one that left.
 #include <cstdint>
 #include <span>
 #include <vector>

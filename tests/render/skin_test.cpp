@@ -55,6 +55,7 @@ WalkStats run_walks(const EmbreeScene& scene, const SubsurfaceMedium& medium, in
 }
 
 EmbreeScene& scene_of(const anim::FrameGeometry& g, EmbreeScene& scene) {
+  scene.set_subsurface_materials({true});  // material 0 is walked: openings get caps
   scene.set_geometry(g, [](const anim::FrameMesh&, anim::SurfacePart) { return 0; });
   return scene;
 }

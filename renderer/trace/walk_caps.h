@@ -1,0 +1,65 @@
+#pragma once
+// Caps over the openings of a mesh that a subsurface walk runs inside (an imported head
+// is open at the neck, the eye sockets and the mouth). A cap is a fan of triangles from
+// each boundary loop's vertices to the loop's centroid, so the mesh and its caps bound a
+// closed volume: a walk ray that reaches a cap has reached an opening, and one that is
+// still inside can be told from one that left by its nearest hit alone (no ray to the
+// boundary, which from inside the head escapes through the other openings). Caps are
+// seen only by walk rays (Embree ray mask kWalkCapMask); camera, bounce and shadow rays
+// never meet them. They follow the deforming mesh: their vertices are mesh vertices and
+// the loops' centroids, recomputed per frame.
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <embree3/rtcore.h>
+
+namespace facefarm {
+
+// Ray mask bits: every geometry answers kSceneMask; caps answer only kWalkCapMask.
+constexpr unsigned kSceneMask = 1u, kWalkCapMask = 2u;
+
+// The openings of one triangle mesh as cap triangles.
+struct WalkCaps {
+  // Cap vertex i < loop_vertices.size() is mesh vertex loop_vertices[i]; the loops are
+  // consecutive: loop l holds cap vertices [loop_begin[l], loop_begin[l + 1]), in the
+  // order the mesh's boundary edges run. Cap vertex loop_vertices.size() + l is loop l's
+  // centroid.
+  std::vector<std::uint32_t> loop_vertices;
+  std::vector<std::uint32_t> loop_begin;
+  std::vector<std::uint32_t> triangles;  // 3 cap vertex indices each, wound outward like the mesh
+  std::size_t loop_count() const { return loop_begin.empty() ? 0 : loop_begin.size() - 1; }
+  std::size_t vertex_count() const { return loop_vertices.size() + loop_count(); }
+};
+
+// The boundary loops of the mesh (positions: xyz per vertex, metres; triangles: 3
+// indices each, counter-clockwise seen from outside). Vertices at exactly the same
+// position are one point (meshes split at normal or UV seams copy the positions, and are
+// closed where their faces meet; a seam whose copies differ in the last bit is an
+// opening); an edge is a boundary when exactly one triangle uses it. Empty for a closed
+// mesh.
+WalkCaps find_walk_caps(std::span<const float> positions, std::span<const std::uint32_t> triangles);
+
+// Writes the caps' vertices for mesh positions `positions` (xyz per vertex) into `out`
+// (Embree's layout: xyz + pad per cap vertex, caps.vertex_count() of them).
+void place_walk_cap_vertices(const WalkCaps& caps, std::span<const float> positions, float* out);
+
+// The Embree triangle geometry of one mesh's caps (mask kWalkCapMask), attached to
+// `scene`; `close_positions` (may be empty) is the shutter-close pose of a moving mesh.
+struct WalkCapGeometry {
+  WalkCaps caps;
+  RTCGeometry geometry = nullptr;
+  unsigned id = RTC_INVALID_GEOMETRY_ID;
+  float* vertices = nullptr;        // Embree-owned, time step 0
+  float* vertices_close = nullptr;  // time step 1 when moving, else null
+  bool deforming = false;
+
+  // Builds and attaches the geometry; false (nothing attached) when the mesh is closed.
+  bool build(RTCDevice device, RTCScene scene, WalkCaps mesh_caps, std::span<const float> positions,
+             std::span<const float> close_positions, bool deforming_mesh);
+  // Follows the mesh to its new pose (refit at the next scene commit).
+  void update(std::span<const float> positions, std::span<const float> close_positions);
+  void release(RTCScene scene);
+};
+
+}  // namespace facefarm
