@@ -2,6 +2,7 @@
 
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <vector>
 
 #include "renderer/core/rng.h"
@@ -188,13 +189,47 @@ float skin_thickness(const EmbreeScene& scene, unsigned geometry, const Vec3f& p
 }
 
 namespace {
+// The walk's three channels (and a pad lane that repeats channel 0, so it holds only
+// values channel 0 does) in one SSE register: a step's flights, densities and weights
+// are computed for all channels at once, in single precision (renormalised every step,
+// so the products stay near 1).
+typedef float Lanes __attribute__((vector_size(16)));
+typedef std::int32_t IntLanes __attribute__((vector_size(16)));
+
+inline Lanes splat(float x) { return Lanes{x, x, x, x}; }
+inline Lanes lanes_of(const Rgbf& c) { return Lanes{c.x, c.y, c.z, c.x}; }
+
+// e^x per lane for x ≤ 0 (Cephes' expf: x = n·ln2 + r, |r| ≤ ln2/2, a degree-7
+// polynomial in r, 2^n by the exponent bits), relative error < 2·10⁻⁷; below −87 it
+// returns e^−87 (≈ 10⁻³⁸) rather than 0 or a subnormal, which the densities tolerate.
+// Two of these replace six calls of expf per step (a third of the walk's own instructions).
+inline Lanes exp_lanes(Lanes x) {
+  x = x < splat(-87.0f) ? splat(-87.0f) : x;
+  // n = round(x / ln2), by the 1.5·2²³ rounding trick (|x / ln2| < 2²²).
+  const Lanes magic = splat(12582912.0f);
+  const Lanes shifted = x * splat(1.44269504088896341f) + magic;
+  const Lanes n = shifted - magic;
+  const Lanes r = x - n * splat(0.693359375f) + n * splat(2.12194440e-4f);
+  Lanes p = splat(1.9875691500e-4f);
+  p = p * r + splat(1.3981999507e-3f);
+  p = p * r + splat(8.3334519073e-3f);
+  p = p * r + splat(4.1665795894e-2f);
+  p = p * r + splat(1.6666665459e-1f);
+  p = p * r + splat(5.0000001201e-1f);
+  p = p * r * r + r + splat(1.0f);
+  const IntLanes exponent = (__builtin_convertvector(n, IntLanes) + 127) << 23;
+  Lanes scale;
+  std::memcpy(&scale, &exponent, sizeof scale);
+  return p * scale;
+}
+
 // Dwivedi's direction density about the guide axis (per steradian) at cosine mu is
 // 1 / (norm · (ν − μ)) with norm = 2π ln((ν + 1)/(ν − 1)): a constant of the medium,
-// so a walk takes the logarithm once per channel instead of once per channel and step
-// (the same expression, so the same bits as evaluating it whole).
+// so a walk takes the logarithm once per channel instead of once per channel and step.
 inline double dwivedi_norm(double nu) { return 2.0 * M_PI * std::log((nu + 1) / (nu - 1)); }
-inline double dwivedi_pdf(double norm, double nu, double mu) { return 1.0 / (norm * (nu - mu)); }
 }  // namespace
+
+float exp_lanes_for_test(float x) { return exp_lanes(splat(x))[0]; }
 
 bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, const Vec3f& ng,
                  const SubsurfaceMedium& medium, Point2f u_entry, float u_channel, std::uint64_t seed,
@@ -213,71 +248,69 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
   // step draws its direction and distance either classically (isotropic, σt) or guided
   // (Dwivedi: direction about the entry normal, distance with σt·(1 − μ/ν)), with
   // probability kGuidedFraction; the density is that mixture.
-  std::array<double, 3> f{1, 1, 1}, pdf{1, 1, 1}, norm;
-  for (int c = 0; c < 3; ++c) norm[c] = dwivedi_norm(medium.dwivedi_nu[c]);
-  const double hero_log = norm[hero] / (2.0 * M_PI);  // ln((ν+1)/(ν−1)) of the hero channel
+  const Lanes sigma_t = lanes_of(medium.sigma_t), omega = lanes_of(medium.omega), nu = lanes_of(medium.dwivedi_nu);
+  std::array<double, 3> norm3;
+  for (int c = 0; c < 3; ++c) norm3[c] = dwivedi_norm(medium.dwivedi_nu[c]);
+  const Lanes norm{float(norm3[0]), float(norm3[1]), float(norm3[2]), float(norm3[0])};
+  const Lanes inv_nu = splat(1.0f) / nu;
+  const double hero_nu = medium.dwivedi_nu[hero];
+  const double hero_log = norm3[hero] / (2.0 * M_PI);  // ln((ν+1)/(ν−1)) of the hero channel
+  Lanes f = splat(1.0f), pdf = splat(1.0f);
   std::uint64_t counter = 0;
-  constexpr double kIsotropic = 1.0 / (4.0 * M_PI);
+  constexpr float kIsotropic = 1.0f / (4.0f * kPi);
   bool first = true, guided = false;
+  SurfaceHit hit;  // written by a step's query only where it meets the boundary
   for (int step = 0; step < kMaxWalkSteps; ++step) {
-    const double mu = dot(dir, ng);
+    const float mu = dot(dir, ng);
     const float u = unit_float(seed, counter++);
-    const double sigma_hero =
-        guided ? medium.sigma_t[hero] * (1.0 - mu / medium.dwivedi_nu[hero]) : medium.sigma_t[hero];
-    const float t = static_cast<float>(-std::log1p(-u) / sigma_hero);
+    const float sigma_hero = guided ? sigma_t[hero] * (1.0f - mu * inv_nu[hero]) : sigma_t[hero];
+    const float t = -std::log1p(-u) / sigma_hero;
     // Rays end at the sampled distance (short rays are cheap). The mesh and the caps
     // over its openings (walk_caps.h) bound the volume: reaching a cap, the walk leaves
     // through a hole; meeting the mesh from outside, it already had (lost either way).
-    SurfaceHit hit;
     ++*rays;
     const bool met = scene.intersect_geometry(Ray{pos, dir, t, time}, geometry, &hit, tnear);
     tnear = 0;
     if (met && (hit.geometry != geometry || dot(dir, hit.ng) <= 0)) return false;
     const bool leaves = met && hit.t <= t;
-    const double d = leaves ? hit.t : t;
+    const Lanes d = splat(leaves ? hit.t : t);
     // This step's factors per channel: the flight (scattering at d, or passing d to the
     // boundary) times, after the entry, the direction's density.
-    double mean = 0;
-    // The exponentials in single precision (expf: a third of exp's instructions; the
-    // products stay in double, renormalised every step).
-    for (int c = 0; c < 3; ++c) {
-      const double st = medium.sigma_t[c], transmittance = std::exp(static_cast<float>(-st * d));
-      const double flight = leaves ? transmittance : st * transmittance;
-      if (first) {
-        f[c] *= leaves ? flight : medium.omega[c] * flight;
-        pdf[c] *= flight;
-      } else {
-        const double nu = medium.dwivedi_nu[c], sg = st * (1.0 - mu / nu), tg = std::exp(static_cast<float>(-sg * d));
-        const double flight_guided = leaves ? tg : sg * tg;
-        f[c] *= kIsotropic * (leaves ? flight : medium.omega[c] * flight);
-        pdf[c] *= (1 - kGuidedFraction) * kIsotropic * flight + kGuidedFraction * dwivedi_pdf(norm[c], nu, mu) * flight_guided;
-      }
+    const Lanes transmittance = exp_lanes(-sigma_t * d);
+    const Lanes flight = leaves ? transmittance : sigma_t * transmittance;
+    const Lanes scattered = leaves ? flight : omega * flight;
+    if (first) {
+      f *= scattered;
+      pdf *= flight;
+    } else {
+      const Lanes sg = sigma_t * (splat(1.0f) - splat(mu) * inv_nu), tg = exp_lanes(-sg * d);
+      const Lanes flight_guided = leaves ? tg : sg * tg;
+      f *= kIsotropic * scattered;
+      pdf *= float((1 - kGuidedFraction) * kIsotropic) * flight +
+             float(kGuidedFraction) * flight_guided / (norm * (nu - splat(mu)));
     }
     first = false;
     if (leaves) {
-      for (int c = 0; c < 3; ++c) mean += pdf[c] / 3;
-      for (int c = 0; c < 3; ++c) exit->weight[c] = static_cast<float>(f[c] / mean);
+      const float mean = (pdf[0] + pdf[1] + pdf[2]) / 3;
+      exit->weight = Rgbf{f[0] / mean, f[1] / mean, f[2] / mean};
       if (dot(hit.ns, hit.ng) <= 0) hit.ns = hit.ng;
       exit->hit = hit;
       exit->steps = step;
       return is_finite(exit->weight);
     }
     // Renormalised by the hero's density (one division; the hero's pdf becomes 1).
-    const double scale = pdf[hero];
+    const float scale = pdf[hero];
     if (!(scale > 0)) return false;
-    const double inv_scale = 1.0 / scale;
-    for (int c = 0; c < 3; ++c) {
-      f[c] *= inv_scale;
-      pdf[c] *= inv_scale;
-      mean += pdf[c];
-    }
-    mean /= 3;
-    const double largest = std::max({f[0], f[1], f[2]}) / mean;
+    const Lanes inv_scale = splat(1.0f / scale);
+    f *= inv_scale;
+    pdf *= inv_scale;
+    const float mean = (pdf[0] + pdf[1] + pdf[2]) / 3;
+    const float largest = std::max({f[0], f[1], f[2]}) / mean;
     // Russian roulette once every channel's weight is small (unbiased).
-    if (largest < 0.05) {
-      const double survive = largest / 0.05;
+    if (largest < 0.05f) {
+      const float survive = largest / 0.05f;
       if (unit_float(seed, counter++) >= survive) return false;
-      for (double& v : f) v /= survive;
+      f /= splat(survive);
     }
     pos = pos + dir * t;
     const Point2f ud{unit_float(seed, counter), unit_float(seed ^ 0x9e3779b97f4a7c15ull, counter)};
@@ -285,9 +318,8 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
     guided = unit_float(seed ^ 0x5bd1e995ull, counter) < kGuidedFraction;
     if (guided) {
       // μ from Dwivedi's density by inversion, the azimuth uniform.
-      const double nu = medium.dwivedi_nu[hero];
       // ((ν−1)/(ν+1))^u as exp(−u·ln((ν+1)/(ν−1))), the logarithm the walk has in norm.
-      const double m = std::clamp(nu - (nu + 1) * std::exp(static_cast<float>(-ud.x * hero_log)), -1.0, 1.0);
+      const double m = std::clamp(hero_nu - (hero_nu + 1) * std::exp(static_cast<float>(-ud.x * hero_log)), -1.0, 1.0);
       const float sin_m = static_cast<float>(std::sqrt(std::max(0.0, 1 - m * m))), phi = 2 * kPi * ud.y;
       dir = normalize(guide.to_world(Vec3f{sin_m * std::cos(phi), sin_m * std::sin(phi), float(m)}));
     } else {

@@ -80,6 +80,10 @@ constexpr double kGuidedFraction = 0.5;
 // Longest walk (scattering events) before it is abandoned with zero weight.
 constexpr int kMaxWalkSteps = 65536;
 
+// e^x as the walk evaluates its flights (a polynomial in single precision, all channels
+// at once; x ≤ 0, clamped at −87); exposed for the accuracy test.
+float exp_lanes_for_test(float x);
+
 // A walk from surface point `p` (outward geometric normal `ng`) into the mesh of Embree
 // geometry `geometry`, only that geometry bounding the volume. u_entry: the 2D sample of
 // the cosine-weighted entry direction; u_channel ∈ [0, 1): the hero channel; seed: the

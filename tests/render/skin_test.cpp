@@ -92,6 +92,21 @@ TEST(SkinAlbedo, InversionTableIsTheHalfSpaceReflectance) {
 }
 
 // A slab 1000 mean free paths thick and 2000 wide: semi-infinite for the walk.
+// The walk's own exponential: within 3·10⁻⁷ of exp over the flights' range (optical
+// depths 0 to 87), exact at 0.
+TEST(SkinWalk, FlightExponentialMatchesExp) {
+  EXPECT_EQ(exp_lanes_for_test(0.0f), 1.0f);
+  double worst = 0;
+  for (int i = 0; i <= 200000; ++i) {
+    const float x = -87.0f * static_cast<float>(i) / 200000.0f;
+    const double exact = std::exp(static_cast<double>(x));
+    worst = std::max(worst, std::fabs(exp_lanes_for_test(x) - exact) / exact);
+  }
+  EXPECT_LT(worst, 3e-7);
+  EXPECT_GT(exp_lanes_for_test(-1000.0f), 0.0f);  // clamped, not 0 or subnormal
+  EXPECT_LT(exp_lanes_for_test(-1000.0f), 2e-38f);
+}
+
 TEST(SkinWalk, ThickSlabReflectanceMatchesBaseColour) {
   EmbreeScene scene;
   scene_of(skin_box({-1, -1, -1}, {1, 1, 0}), scene);
