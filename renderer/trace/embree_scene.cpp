@@ -347,11 +347,16 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     if (transparent_geometry_.size() <= m.id) transparent_geometry_.resize(m.id + 1);
     if (any_transparent) transparent_geometry_[m.id] = std::move(transparent_prims);
     has_transparent_ = has_transparent_ || any_transparent;
-    // A mesh that subsurface walks run inside gets caps over its openings.
+    // A mesh that subsurface walks run inside gets caps over its openings, welded in the
+    // rest pose (or a static mesh's only pose), never in this frame's: the caps must not
+    // depend on which frame built the scene.
     const bool walked = std::any_of(m.materials.begin(), m.materials.end(), [&](int mi) {
       return static_cast<std::size_t>(mi) < subsurface_materials_.size() && subsurface_materials_[mi];
     });
-    if (walked && m.caps.build(device_, scene_, find_walk_caps(in.positions, in.triangles), in.positions,
+    const std::span<const float> rest = !in.reference_positions.empty() ? std::span<const float>(in.reference_positions)
+                                        : !in.deforming                 ? std::span<const float>(in.positions)
+                                                                        : std::span<const float>();
+    if (walked && m.caps.build(device_, scene_, find_walk_caps(in.triangles, m.vertex_count, rest), in.positions,
                                moved ? std::span<const float>(moved->positions) : std::span<const float>(),
                                in.deforming)) {
       if (mesh_of_cap_.size() <= m.caps.id) mesh_of_cap_.resize(m.caps.id + 1, -1);

@@ -42,14 +42,17 @@ std::vector<std::pair<std::uint32_t, std::uint32_t>> open_edges(std::size_t vert
 
 }  // namespace
 
-WalkCaps find_walk_caps(std::span<const float> positions, std::span<const std::uint32_t> triangles) {
+WalkCaps find_walk_caps(std::span<const std::uint32_t> triangles, std::size_t vertex_count,
+                        std::span<const float> weld_positions) {
   WalkCaps caps;
   // Open by index first (cheap, one pass); then only those edges' vertices are welded by
   // position, and an edge stays open when no other open edge joins the same two points.
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> open = open_edges(positions.size() / 3, triangles);
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> open = open_edges(vertex_count, triangles);
   if (open.empty()) return caps;
+  const std::span<const float> positions = weld_positions.size() == 3 * vertex_count ? weld_positions : std::span<const float>();
   std::vector<std::uint32_t> ends;
-  for (const auto& [a, b] : open) ends.insert(ends.end(), {a, b});
+  if (!positions.empty())
+    for (const auto& [a, b] : open) ends.insert(ends.end(), {a, b});
   std::sort(ends.begin(), ends.end(), [&](std::uint32_t a, std::uint32_t b) {
     const auto pa = position_bits(positions, a), pb = position_bits(positions, b);
     return pa != pb ? pa < pb : a < b;
@@ -60,7 +63,10 @@ WalkCaps find_walk_caps(std::span<const float> positions, std::span<const std::u
                                    ? weld.back().second
                                    : ends[i]);
   std::sort(weld.begin(), weld.end());
-  auto welded = [&](std::uint32_t v) { return std::lower_bound(weld.begin(), weld.end(), std::make_pair(v, 0u))->second; };
+  auto welded = [&](std::uint32_t v) {
+    const auto it = std::lower_bound(weld.begin(), weld.end(), std::make_pair(v, 0u));
+    return it != weld.end() && it->first == v ? it->second : v;
+  };
   for (auto& [a, b] : open) {
     a = welded(a);
     b = welded(b);

@@ -32,13 +32,15 @@ struct WalkCaps {
   std::size_t vertex_count() const { return loop_vertices.size() + loop_count(); }
 };
 
-// The boundary loops of the mesh (positions: xyz per vertex, metres; triangles: 3
-// indices each, counter-clockwise seen from outside). Vertices at exactly the same
-// position are one point (meshes split at normal or UV seams copy the positions, and are
-// closed where their faces meet; a seam whose copies differ in the last bit is an
-// opening); an edge is a boundary when exactly one triangle uses it. Empty for a closed
-// mesh.
-WalkCaps find_walk_caps(std::span<const float> positions, std::span<const std::uint32_t> triangles);
+// The boundary loops of a mesh of `vertex_count` vertices (triangles: 3 indices each,
+// counter-clockwise seen from outside); an edge is a boundary when exactly one triangle
+// uses it. Vertices at exactly the same `weld_positions` (xyz per vertex, metres; empty:
+// none) are one point, so a mesh split at normal or UV seams is closed where its faces
+// meet. Weld by positions that never change (a static mesh's, a deforming one's rest
+// pose), so the caps depend on the mesh alone, not on the frame that built the scene.
+// Empty for a closed mesh.
+WalkCaps find_walk_caps(std::span<const std::uint32_t> triangles, std::size_t vertex_count,
+                        std::span<const float> weld_positions);
 
 // Writes the caps' vertices for mesh positions `positions` (xyz per vertex) into `out`
 // (Embree's layout: xyz + pad per cap vertex, caps.vertex_count() of them).

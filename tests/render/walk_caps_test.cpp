@@ -17,7 +17,7 @@ using test::skin_box;
 constexpr float kHalf = 0.01f, kDepth = 0.02f;  // the box: 20 mm wide, z from −20 mm to 0
 
 WalkCaps caps_of(const anim::FrameGeometry& g) {
-  return find_walk_caps(g.meshes[0].positions, g.meshes[0].triangles);
+  return find_walk_caps(g.meshes[0].triangles, g.meshes[0].vertex_count(), g.meshes[0].positions);
 }
 
 Vec3f cap_vertex(const WalkCaps& caps, const std::vector<float>& placed, std::uint32_t i) {
@@ -31,9 +31,12 @@ TEST(WalkCaps, ClosedMeshHasNoneAndSplitSeamsWeld) {
   // A UV sphere closes at its seam and poles once they coincide exactly (its sin(2π)
   // is 1e-16, not 0: rounded to 2⁻²⁰ m here); left as computed they are openings.
   anim::FrameMesh sphere = test::uv_sphere(1.0f, {0, 0, 0}, 24, 12, false);
-  EXPECT_FALSE(find_walk_caps(sphere.positions, sphere.triangles).triangles.empty());
+  EXPECT_FALSE(caps_of(test::single(sphere)).triangles.empty());
   for (float& x : sphere.positions) x = std::round(x * 1048576.0f) / 1048576.0f;
-  EXPECT_TRUE(find_walk_caps(sphere.positions, sphere.triangles).triangles.empty());
+  EXPECT_TRUE(caps_of(test::single(sphere)).triangles.empty());
+  // Not welded (no positions to weld by), every face of the box is its own opening.
+  const anim::FrameMesh box = skin_box({-kHalf, -kHalf, -kDepth}, {kHalf, kHalf, 0}).meshes[0];
+  EXPECT_EQ(find_walk_caps(box.triangles, box.vertex_count(), {}).loop_count(), 6u);
 }
 
 TEST(WalkCaps, OpenBottomIsOneLoopWoundOutward) {
@@ -88,9 +91,12 @@ TEST(WalkCaps, OnlyWalkRaysMeetTheCap) {
   EXPECT_FALSE(plain.intersect_geometry(down, 0, &hit));
 }
 
+// A deforming mesh welds in its rest pose (reference_positions): its caps are a property
+// of the mesh, the same whichever frame built the scene (FrameRenderer.ExactTies...).
 TEST(WalkCaps, CapFollowsTheDeformingMesh) {
   anim::FrameGeometry g = skin_box({-kHalf, -kHalf, -kDepth}, {kHalf, kHalf, 0}, true);
   g.meshes[0].deforming = true;
+  g.meshes[0].reference_positions = g.meshes[0].positions;
   EmbreeScene scene;
   build(scene, g);
   // Stretch the box 1.5× downwards: a refit (same topology) must move the cap with it.
