@@ -55,6 +55,7 @@ WalkStats run_walks(const EmbreeScene& scene, const SubsurfaceMedium& medium, in
 }
 
 EmbreeScene& scene_of(const anim::FrameGeometry& g, EmbreeScene& scene) {
+  scene.set_subsurface_materials({true});  // material 0 is walked: openings get caps
   scene.set_geometry(g, [](const anim::FrameMesh&, anim::SurfacePart) { return 0; });
   return scene;
 }
@@ -91,6 +92,21 @@ TEST(SkinAlbedo, InversionTableIsTheHalfSpaceReflectance) {
 }
 
 // A slab 1000 mean free paths thick and 2000 wide: semi-infinite for the walk.
+// The walk's own exponential: within 3·10⁻⁷ of exp over the flights' range (optical
+// depths 0 to 87), exact at 0.
+TEST(SkinWalk, FlightExponentialMatchesExp) {
+  EXPECT_EQ(exp_lanes_for_test(0.0f), 1.0f);
+  double worst = 0;
+  for (int i = 0; i <= 200000; ++i) {
+    const float x = -87.0f * static_cast<float>(i) / 200000.0f;
+    const double exact = std::exp(static_cast<double>(x));
+    worst = std::max(worst, std::fabs(exp_lanes_for_test(x) - exact) / exact);
+  }
+  EXPECT_LT(worst, 3e-7);
+  EXPECT_GT(exp_lanes_for_test(-1000.0f), 0.0f);  // clamped, not 0 or subnormal
+  EXPECT_LT(exp_lanes_for_test(-1000.0f), 2e-38f);
+}
+
 TEST(SkinWalk, ThickSlabReflectanceMatchesBaseColour) {
   EmbreeScene scene;
   scene_of(skin_box({-1, -1, -1}, {1, 1, 0}), scene);
@@ -147,6 +163,24 @@ TEST(SkinWalk, EnergyNeverExceedsOne) {
   const WalkStats semi = run_walks(thick, medium, 20000, 15);
   EXPECT_LE(o.mean.x, semi.mean.x + 4 * (o.sigma.x + semi.sigma.x));
   EXPECT_LT(o.mean.x, 0.9f * c.mean.x);  // walks through the hole are lost, not reflected
+}
+
+// An opening far from where light enters changes nothing: a 20 mm box open at the
+// bottom, entered at the top's centre (10 mm from the walls, 20 mm above the opening; the
+// default skin's mean free paths are at most 1.2 mm), reflects what the closed box does.
+// A walk that is still inside must not be taken for one that left through the opening.
+TEST(SkinWalk, DistantOpeningReflectsAsTheClosedMesh) {
+  EmbreeScene open, closed;
+  scene_of(skin_box({-0.01f, -0.01f, -0.02f}, {0.01f, 0.01f, 0}, true), open);
+  scene_of(skin_box({-0.01f, -0.01f, -0.02f}, {0.01f, 0.01f, 0}), closed);
+  const SubsurfaceMedium medium = skin_medium({0.62f, 0.43f, 0.34f}, Rgbf{1.2e-3f, 0.5e-3f, 0.25e-3f});
+  const WalkStats o = run_walks(open, medium, 40000, 21);
+  const WalkStats c = run_walks(closed, medium, 40000, 22);
+  std::printf("open R %.4f±%.4f G %.4f±%.4f B %.4f±%.4f; closed R %.4f±%.4f G %.4f±%.4f B %.4f±%.4f\n", o.mean.x,
+              o.sigma.x, o.mean.y, o.sigma.y, o.mean.z, o.sigma.z, c.mean.x, c.sigma.x, c.mean.y, c.sigma.y, c.mean.z,
+              c.sigma.z);
+  for (int ch = 0; ch < 3; ++ch)
+    EXPECT_NEAR(o.mean[ch], c.mean[ch], 4 * (o.sigma[ch] + c.sigma[ch])) << "channel " << ch;
 }
 
 // Reflected and transmitted parts of walks entering the top face (z = 0) of a slab of
