@@ -22,6 +22,9 @@ struct NoiseCell {
 };
 // gradient_noise(p, seed), bit for bit, with `cell` as the cache of the last cell used.
 float gradient_noise(const Vec3f& p, std::uint32_t seed, NoiseCell* cell);
+// gradient_noise(p, seed) (to float rounding) and its exact gradient ∂n/∂p (per lattice
+// unit) in *gradient, from one cell: a bump map's slope without finite differences.
+float gradient_noise_with_gradient(const Vec3f& p, std::uint32_t seed, Vec3f* gradient);
 
 // Sum of `octaves` noises, each at twice the frequency and `gain` times the amplitude of
 // the previous; normalised by the amplitude sum (about [-1, 1]).

@@ -15,7 +15,8 @@ namespace facefarm {
 float pore_height(const Vec3f& p, float scale_m);
 
 // The shading normal tilted by the relief's slope: n' ∝ ns − amplitude · ∇ₜh · scale,
-// ∇ₜ the gradient in the tangent plane. amplitude 0 returns ns unchanged (bit-exact).
+// ∇ₜ the gradient in the tangent plane, by central differences 0.1 × scale wide.
+// amplitude 0 returns ns unchanged (bit-exact).
 Vec3f perturb_normal(const Vec3f& ns, const Vec3f& p, float amplitude, float scale_m);
 
 // The shading normal tilted by the slope of the AU-driven wrinkles (anim/rig/wrinkles.h)

@@ -235,6 +235,65 @@ TEST(SkinDetail, CachedNoiseIsBitIdenticalToItsDefinition) {
   EXPECT_GT(same_cell, 10000);  // the cache was exercised (the second point of most pairs)
 }
 
+// The noise's analytic gradient is its slope: central differences 1e-3 lattice units
+// wide agree with it (the quintic fade makes the noise C², also across cell faces), and
+// its value is gradient_noise's to float rounding.
+TEST(SkinDetail, NoiseGradientIsTheNoiseSlope) {
+  double max_error = 0, mean_norm = 0;
+  const int n = 5000;
+  for (int i = 0; i < n; ++i) {
+    const std::uint64_t h = hash_values(11, static_cast<std::uint64_t>(i));
+    const Vec3f p{(u32_to_unit_float(static_cast<std::uint32_t>(h)) - 0.5f) * 40.0f,
+                  (u32_to_unit_float(static_cast<std::uint32_t>(h >> 32)) - 0.5f) * 40.0f,
+                  (u32_to_unit_float(static_cast<std::uint32_t>(mix64(h))) - 0.5f) * 40.0f};
+    const std::uint32_t seed = 101u + 2u * static_cast<std::uint32_t>(i % 3);
+    Vec3f g;
+    const float value = gradient_noise_with_gradient(p, seed, &g);
+    ASSERT_NEAR(value, gradient_noise(p, seed), 2e-6f) << p.x << " " << p.y << " " << p.z;
+    constexpr float e = 1e-3f;
+    const Vec3f axes[3] = {{e, 0, 0}, {0, e, 0}, {0, 0, e}};
+    const float analytic[3] = {g.x, g.y, g.z};
+    for (int a = 0; a < 3; ++a) {
+      const float fd = (gradient_noise(p + axes[a], seed) - gradient_noise(p - axes[a], seed)) / (2 * e);
+      max_error = std::max(max_error, static_cast<double>(std::fabs(fd - analytic[a])));
+    }
+    mean_norm += length(g) / n;
+  }
+  EXPECT_LT(max_error, 5e-3);
+  EXPECT_GT(mean_norm, 0.5);  // a real slope, not a zero field agreeing with itself
+}
+
+// The pore bump is the central difference of pore_height a tenth of the feature size
+// wide along the shading frame's tangents (its definition, written out), evaluated with
+// the wrinkle and mottle layers linearised: within 0.03 rad (1.7°) of it at 99 % of the
+// points, 0.015 rad rms. (The exact gradient would not do: it is steeper at the pits'
+// rims, 0.17 rad rms from this, and darkens the default frame by 0.8 %.)
+TEST(SkinDetail, PoreBumpIsTheReliefsCentralDifference) {
+  const float scale = 0.35e-3f, amplitude = 0.25f;
+  int agree = 0, tilted = 0;
+  double squared = 0;
+  const int n = 4000;
+  for (int i = 0; i < n; ++i) {
+    const std::uint64_t h = hash_values(13, static_cast<std::uint64_t>(i));
+    const Vec3f p = Vec3f{u32_to_unit_float(static_cast<std::uint32_t>(h)), u32_to_unit_float(static_cast<std::uint32_t>(h >> 32)),
+                          u32_to_unit_float(static_cast<std::uint32_t>(mix64(h)))} * 0.05f;
+    const Vec3f ns = normalize(Vec3f{0.2f, -0.9f, 0.3f} + Vec3f{0.3f * std::sin(0.1f * i), 0, 0.3f * std::cos(0.07f * i)});
+    const Frame frame(ns);
+    const float e = 0.1f * scale;
+    const float dt = (pore_height(p + frame.s * e, scale) - pore_height(p - frame.s * e, scale)) / (2 * e);
+    const float db = (pore_height(p + frame.t * e, scale) - pore_height(p - frame.t * e, scale)) / (2 * e);
+    const Vec3f reference = normalize(ns - (frame.s * dt + frame.t * db) * (amplitude * scale));
+    const Vec3f bumped = perturb_normal(ns, p, amplitude, scale);
+    const double angle = std::acos(std::min(1.0f, dot(bumped, reference)));
+    agree += angle < 0.03;
+    squared += angle * angle / n;
+    tilted += std::acos(std::min(1.0f, dot(bumped, ns))) > 0.01f;
+  }
+  EXPECT_GT(agree, n * 99 / 100);
+  EXPECT_LT(std::sqrt(squared), 0.015);
+  EXPECT_GT(tilted, n / 2);
+}
+
 // A close-up of the built-in head's left eye under a key and a fill light.
 SceneSpec eye_scene(int spp, std::uint64_t seed, const std::vector<std::string>& extra = {}) {
   std::vector<std::string> o = {"render.resolution=[40,40]", "render.spp=" + std::to_string(spp),
