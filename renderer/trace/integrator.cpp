@@ -161,60 +161,103 @@ Rgbf Integrator::lobe_light_sample(const NeeVertex& v, NeeRandom& random, float 
   return bs.weight * environment_.eval(wi) * power_heuristic(bs.pdf, p_light);
 }
 
+namespace {
+// One light's next-event candidate at a vertex, before its shadow ray.
+struct NeeCandidate {
+  std::size_t light = 0;
+  Vec3f wi, wi_local;   // world and local direction to the light point
+  float tmax = INFINITY;  // shadow ray length (metres)
+  Rgbf unweighted;      // f · Le / p_light: the contribution if unoccluded, MIS weight 1
+  float p_light = 0;    // light choice × solid-angle density
+};
+// A light whose unoccluded contribution is below this share of the vertex's total keeps
+// its shadow ray with probability share / kShadowRouletteShare and is weighted by the
+// inverse (Russian roulette, unbiased): the dim environment's rays next to a lit key.
+constexpr float kShadowRouletteShare = 0.1f;
+}  // namespace
+
 Rgbf Integrator::direct_light(const NeeVertex& v, NeeRandom& random, float time, std::uint64_t* rays) const {
   const std::size_t env_index = lights_.size();
-  Rgbf sum;
-  // One point on light li, chosen with probability p_choice.
-  auto add = [&](std::size_t li, float p_choice, const Point2f& u_point) {
-    Vec3f wi;
+  // One point on light li, chosen with probability p_choice: false when it adds nothing
+  // even unoccluded.
+  auto prepare = [&](std::size_t li, float p_choice, const Point2f& u_point, NeeCandidate* c) {
     Rgbf li_radiance;
     float pdf = 0, distance = INFINITY;
     bool ok;
     if (li == env_index) {
-      ok = environment_.sample(u_point, &wi, &li_radiance, &pdf);
+      ok = environment_.sample(u_point, &c->wi, &li_radiance, &pdf);
     } else {
       LightSample ls;
       ok = lights_[li].sample(v.p, u_point, &ls);
-      wi = ls.wi;
+      c->wi = ls.wi;
       li_radiance = ls.radiance;
       pdf = ls.pdf;
       distance = ls.distance;
     }
-    if (!ok || pdf <= 0 || is_black(li_radiance)) return;
-    const Vec3f wi_local = v.frame.to_local(wi);
+    if (!ok || pdf <= 0 || is_black(li_radiance)) return false;
+    c->wi_local = v.frame.to_local(c->wi);
     // Shading and geometric normals must agree on reflection vs transmission (a fibre
     // scatters to every direction: no hemispheres there).
-    const bool shading_reflect = wi_local.z * v.wo.z > 0;
-    const bool geometric_reflect = dot(wi, v.ng) * v.wo_ng > 0;
-    const Rgbf f = v.hair ? v.hair->eval(v.wo, wi_local)
-                          : shading_reflect == geometric_reflect ? v.bsdf.eval(v.wo, wi_local) : Rgbf{};
-    if (is_black(f)) return;
+    const bool shading_reflect = c->wi_local.z * v.wo.z > 0;
+    const bool geometric_reflect = dot(c->wi, v.ng) * v.wo_ng > 0;
+    const Rgbf f = v.hair ? v.hair->eval(v.wo, c->wi_local)
+                          : shading_reflect == geometric_reflect ? v.bsdf.eval(v.wo, c->wi_local) : Rgbf{};
+    if (is_black(f)) return false;
+    c->light = li;
+    c->tmax = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : INFINITY;
+    c->p_light = p_choice * pdf;
+    c->unweighted = f * li_radiance * (1.0f / c->p_light);
+    return true;
+  };
+  // The candidate's shadow ray and MIS weight; `scale` is its roulette weight.
+  auto add = [&](const NeeCandidate& c, float scale) {
     // A shadow ray from a strand starts on it and ignores it.
-    const Vec3f origin = v.hair ? v.p : offset_ray_origin(v.p, v.ng, wi);
-    const float tmax = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : INFINITY;
+    const Vec3f origin = v.hair ? v.p : offset_ray_origin(v.p, v.ng, c.wi);
     ++*rays;
     bool crossed = false;
-    if (scene_.occluded(origin, wi, tmax, time, &crossed, v.hair ? v.geometry : 0xffffffffu, v.primitive) ||
-        other_light_blocks(li, origin, wi, tmax))
-      return;
-    const float p_light = p_choice * pdf;
+    if (scene_.occluded(origin, c.wi, c.tmax, time, &crossed, v.hair ? v.geometry : 0xffffffffu, v.primitive) ||
+        other_light_blocks(c.light, origin, c.wi, c.tmax))
+      return Rgbf{};
     // Through a shadow-transparent surface BSDF sampling never counts this light, so
     // NEE takes it in full.
     const bool nee_only = crossed && !v.shadow_transparent;
-    const float pdf_bsdf = v.hair ? v.hair->pdf(v.wo, wi_local) : v.bsdf.pdf(v.wo, wi_local);
-    const float w = v.mis && !nee_only ? power_heuristic(p_light, v.p_bsdf * pdf_bsdf) : 1.0f;
-    sum += f * li_radiance * (w / p_light);
+    const float pdf_bsdf = v.hair ? v.hair->pdf(v.wo, c.wi_local) : v.bsdf.pdf(v.wo, c.wi_local);
+    const float w = v.mis && !nee_only ? power_heuristic(c.p_light, v.p_bsdf * pdf_bsdf) : 1.0f;
+    return c.unweighted * (w * scale);
   };
+  Rgbf sum;
   if (sample_all_lights_) {
-    // Every emitter, one point each.
-    for (std::size_t li : emitters_) add(li, 1.0f, random.get_2d());
+    // Every emitter, one point each; the shadow rays of the faint ones by roulette, its
+    // random number hashed from the vertex (the sampler's dimensions are fixed).
+    NeeCandidate candidates[kSampleAllLightsLimit];
+    float share[kSampleAllLightsLimit];
+    std::size_t n = 0;
+    float total = 0;
+    for (std::size_t li : emitters_) {
+      if (!prepare(li, 1.0f, random.get_2d(), &candidates[n])) continue;
+      total += share[n] = std::max(0.0f, luminance(candidates[n].unweighted));
+      ++n;
+    }
+    for (std::size_t k = 0; k < n; ++k) {
+      const float keep = share[k] / (kShadowRouletteShare * total);
+      if (keep >= 1.0f) {
+        sum += add(candidates[k], 1.0f);
+        continue;
+      }
+      using std::bit_cast;
+      const float u = u32_to_unit_float(static_cast<std::uint32_t>(
+          hash_values(bit_cast<std::uint32_t>(v.p.x), bit_cast<std::uint32_t>(v.p.y), bit_cast<std::uint32_t>(v.p.z),
+                      candidates[k].light, 0x52524e45u) >> 32));
+      if (u < keep) sum += add(candidates[k], 1.0f / keep);
+    }
   } else {
     const float u_light = random.get_1d();
     const Point2f u_point = random.get_2d();
     if (has_emitters_) {
       float p_choice;
       const std::size_t li = light_choice_.sample_discrete(u_light, &p_choice);
-      add(li, p_choice, u_point);
+      NeeCandidate c;
+      if (prepare(li, p_choice, u_point, &c)) sum += add(c, 1.0f);
     }
   }
   return sum;
