@@ -7,6 +7,7 @@
 // docs/face.md, "The built-in head's ears", has the numbers and how they were taken.
 #include "anim/head/ear.h"
 
+#include "anim/core/constants.h"
 #include "anim/core/geometry.h"
 
 #include <algorithm>
@@ -17,7 +18,6 @@
 namespace facefarm::anim {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180;
 
 // max(a, b) with the corner rounded over ~k (same units): a hard max at the cage's

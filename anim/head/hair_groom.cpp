@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "anim/core/constants.h"
 #include "anim/core/geometry.h"
 #include "anim/head/hair_strand.h"
 #include "anim/head/scalp_groom.h"
@@ -17,57 +18,22 @@ namespace {
 
 using hair::frame_at;
 using hair::Jitter;
+using hair::SkinGrid;
+using hair::SkinPoint;
 using hair::SurfaceFrame;
 using hair::strand_on_triangle;
 using hair::vertex;
 
-constexpr double kPi = 3.14159265358979323846;
 const Vec3 kUp{0, 0, 1}, kForward{0, -1, 0};  // face frame: +Z up, -Y out of the face
-
-// Nearest-point queries on the skin triangles near a region (centre, radius).
-class SkinLocator {
- public:
-  SkinLocator(const FrameMesh& skin, const Vec3& centre, double radius) : skin_(skin) {
-    for (std::uint32_t t = 0; t < skin.triangle_count(); ++t) {
-      if (skin.parts[t] != SurfacePart::Skin) continue;
-      const Vec3 c = (vertex(skin, skin.triangles[3 * t]) + vertex(skin, skin.triangles[3 * t + 1]) +
-                      vertex(skin, skin.triangles[3 * t + 2])) / 3.0;
-      if (length(c - centre) < radius) candidates_.push_back(t);
-    }
-  }
-  bool empty() const { return candidates_.empty(); }
-  // The closest skin point to `target`: triangle and barycentric weights of vertices 1, 2.
-  void nearest(const Vec3& target, std::uint32_t* tri, double* w1, double* w2) const {
-    double best = std::numeric_limits<double>::infinity();
-    for (std::uint32_t t : candidates_) {
-      const Vec3 a = vertex(skin_, skin_.triangles[3 * t]), b = vertex(skin_, skin_.triangles[3 * t + 1]),
-                 c = vertex(skin_, skin_.triangles[3 * t + 2]);
-      const Vec3 w = closest_point_barycentric(target, a, b, c);
-      const double d = length(a * w.x + b * w.y + c * w.z - target);
-      if (d < best) {
-        best = d;
-        *tri = t;
-        *w1 = w.y;
-        *w2 = w.z;
-      }
-    }
-  }
-
- private:
-  const FrameMesh& skin_;
-  std::vector<std::uint32_t> candidates_;
-};
 
 // A strand from its rest control points (world): root on the skin at `target`'s nearest
 // point, the other three stored in the root's local frame. `direction` (world, along the
 // skin) fixes the tangent the edges carry.
-HairGroom::Strand make_strand(const FrameMesh& skin, const SkinLocator& locator, const Vec3& target,
-                              const Vec3& direction, const Vec3 offsets[3], double root_radius, double tip_scale,
-                              SurfacePart part) {
-  std::uint32_t tri = 0;
-  double w1 = 0, w2 = 0;
-  locator.nearest(target, &tri, &w1, &w2);
-  return strand_on_triangle(skin, tri, w1, w2, direction, offsets, root_radius, tip_scale, part);
+HairGroom::Strand make_strand(const FrameMesh& skin, const SkinGrid& grid, const Vec3& target, const Vec3& direction,
+                              const Vec3 offsets[3], double root_radius, double tip_scale, SurfacePart part) {
+  const SkinPoint at = grid.nearest(target);
+  return strand_on_triangle(skin, at.triangle, at.weights.y, at.weights.z, direction, offsets, root_radius, tip_scale,
+                            part);
 }
 
 // A hair leaving the skin at elevation `lift` (radians) along `along` (in the tangent
@@ -81,16 +47,15 @@ void arc_offsets(const Vec3& along, const Vec3& normal, double length_m, double 
   }
 }
 
-void grow_brow(const FrameMesh& skin, const Vec3& inner, const Vec3& outer, const GroomSpec& spec, Jitter& jitter,
-               std::vector<HairGroom::Strand>* out) {
+void grow_brow(const FrameMesh& skin, const SkinGrid& grid, const Vec3& inner, const Vec3& outer, const GroomSpec& spec,
+               Jitter& jitter, std::vector<HairGroom::Strand>* out) {
   // The brow band: from the head (medial, wide, hairs upright) along an arch peaking at
   // two thirds to the tail (lateral, narrow, hairs lying outward).
   const Vec3 span = outer - inner;
   const double len = length(span);
   if (!(len > 1e-3)) return;
   const Vec3 lateral = normalize(span - kUp * dot(span, kUp));
-  const SkinLocator locator(skin, (inner + outer) * 0.5, 0.75 * len + 0.02);
-  if (locator.empty()) return;
+  if (grid.empty()) return;
   auto centre = [&](double s) { return inner + span * s + kUp * (0.0028 * std::sin(kPi * std::clamp(s, 0.0, 1.0) * 0.85) + 0.0008); };
   auto width = [&](double s) { return 0.0105 - 0.0065 * smoothstep(0.0, 1.05, s); };
   const double s0 = -0.06, s1 = 1.04;
@@ -110,17 +75,15 @@ void grow_brow(const FrameMesh& skin, const Vec3& inner, const Vec3& outer, cons
     const double angle = head * 1.05 + (1 - head) * (0.18 - 0.5 * (v - 0.5) - 0.25 * smoothstep(0.7, 1.0, s)) +
                          jitter.in(-0.12, 0.12);
     const Vec3 dir_face = lateral * std::cos(angle) + kUp * std::sin(angle);
-    std::uint32_t tri = 0;
-    double w1 = 0, w2 = 0;
-    locator.nearest(target, &tri, &w1, &w2);
-    const SurfaceFrame f = frame_at(skin, tri, w1, w2, 1, 0);
+    const SkinPoint at = grid.nearest(target);
+    const SurfaceFrame f = frame_at(skin, at.triangle, at.weights.y, at.weights.z, 1, 0);
     const Vec3 along = normalize(dir_face - f.n * dot(dir_face, f.n));
     // Short hairs at the head and the tail, the longest along the body.
     const double taper = 0.6 + 0.5 * std::sin(kPi * std::clamp(s, 0.0, 1.0));
     const double length_m = spec.brow_length_mm * 1e-3 * taper * jitter.in(0.8, 1.2);
     Vec3 offsets[3];
     arc_offsets(along, f.n, length_m, jitter.in(0.22, 0.38), jitter.in(0.25, 0.45), offsets);
-    out->push_back(make_strand(skin, locator, target, along, offsets, 0.5e-3 * spec.brow_thickness_mm *
+    out->push_back(make_strand(skin, grid, target, along, offsets, 0.5e-3 * spec.brow_thickness_mm *
                                jitter.in(0.85, 1.15), 0.3, SurfacePart::Eyebrow));
   }
 }
@@ -223,11 +186,10 @@ LidMargins rim_lid_margins(const FrameMesh& skin, const Vec3& eye, double globe_
 // `margin_on_globe`: the margin is the aperture's rim where the lid rests on the eye
 // (derived), not the built-in head's anterior lid row: roots step forward off it onto the
 // lid's edge instead of outward through the lid's thickness.
-void grow_lashes(const FrameMesh& skin, const std::vector<Vec3>& margin, const Vec3& eye, bool upper,
+void grow_lashes(const FrameMesh& skin, const SkinGrid& grid, const std::vector<Vec3>& margin, const Vec3& eye, bool upper,
                  bool margin_on_globe, const GroomSpec& spec, Jitter& jitter, std::vector<HairGroom::Strand>* out) {
   if (margin.size() < 2) return;
-  const SkinLocator locator(skin, eye, 0.03);
-  if (locator.empty()) return;
+  if (grid.empty()) return;
   const Vec3 lateral = normalize(Vec3{margin.back().x - margin.front().x, 0, 0});
   const int count = upper ? spec.lash_count : static_cast<int>(std::lround(0.4 * spec.lash_count));
   const double max_len = spec.lash_length_mm * 1e-3 * (upper ? 1.0 : 0.55);
@@ -253,74 +215,36 @@ void grow_lashes(const FrameMesh& skin, const std::vector<Vec3>& margin, const V
     offsets[0] = d0 * l3;
     offsets[1] = offsets[0] + normalize(d0 + d1) * l3;
     offsets[2] = offsets[1] + d1 * l3;
-    out->push_back(make_strand(skin, locator, target, d0, offsets, 0.5e-3 * spec.lash_thickness_mm *
+    out->push_back(make_strand(skin, grid, target, d0, offsets, 0.5e-3 * spec.lash_thickness_mm *
                                jitter.in(0.85, 1.15), 0.3, SurfacePart::Eyelash));
   }
 }
 
 }  // namespace
 
-namespace hair {
-
-SurfaceFrame frame_at(const FrameMesh& m, std::uint32_t tri, double w1, double w2, double ea, double eb) {
-  const std::uint32_t i0 = m.triangles[3 * tri], i1 = m.triangles[3 * tri + 1], i2 = m.triangles[3 * tri + 2];
-  const Vec3 p0 = vertex(m, i0), p1 = vertex(m, i1), p2 = vertex(m, i2);
-  const double w0 = 1 - w1 - w2;
-  SurfaceFrame f;
-  f.p = p0 * w0 + p1 * w1 + p2 * w2;
-  f.n = normalize(vertex_normal(m, i0) * w0 + vertex_normal(m, i1) * w1 + vertex_normal(m, i2) * w2);
-  const Vec3 along = (p1 - p0) * ea + (p2 - p0) * eb;
-  f.t = normalize(along - f.n * dot(along, f.n));
-  f.b = cross(f.n, f.t);
-  return f;
-}
-
-HairGroom::Strand strand_on_triangle(const FrameMesh& skin, std::uint32_t tri, double w1, double w2,
-                                     const Vec3& direction, const Vec3 offsets[3], double root_radius,
-                                     double tip_scale, SurfacePart part) {
-  HairGroom::Strand s;
-  s.part = part;
-  s.triangle = tri;
-  s.w1 = w1;
-  s.w2 = w2;
-  const std::uint32_t i0 = skin.triangles[3 * tri], i1 = skin.triangles[3 * tri + 1], i2 = skin.triangles[3 * tri + 2];
-  const Vec3 e1 = vertex(skin, i1) - vertex(skin, i0), e2 = vertex(skin, i2) - vertex(skin, i0);
-  // The tangent in the edge basis: least squares of a·e1 + b·e2 = direction.
-  const double g11 = dot(e1, e1), g12 = dot(e1, e2), g22 = dot(e2, e2);
-  const double r1 = dot(direction, e1), r2 = dot(direction, e2);
-  const double det = g11 * g22 - g12 * g12;
-  s.edge_a = det != 0 ? (r1 * g22 - r2 * g12) / det : 1;
-  s.edge_b = det != 0 ? (r2 * g11 - r1 * g12) / det : 0;
-  const SurfaceFrame f = frame_at(skin, tri, w1, w2, s.edge_a, s.edge_b);
-  for (int k = 0; k < 3; ++k) s.local[k] = {dot(offsets[k], f.t), dot(offsets[k], f.b), dot(offsets[k], f.n)};
-  for (int k = 0; k < 4; ++k) s.radius[k] = static_cast<float>(root_radius * (1 - (1 - tip_scale) * k / 3.0));
-  return s;
-}
-
-}  // namespace hair
-
 HairGroom::HairGroom(const FaceModel& model, const FrameMesh& rest_skin, const Vec3& origin, const GroomSpec& spec,
                      const std::vector<FrameMesh>& rest_meshes) {
   Jitter jitter{spec.seed * 0x2545f4914f6cdd1dull + 7};
   auto landmark = [&](const char* name) { return model.landmarks[static_cast<std::size_t>(*bone_index(name))] + origin; };
+  const SkinGrid grid(rest_skin);  // one nearest-point index for every kind of hair
   if (spec.brows) {
-    grow_brow(rest_skin, landmark("brow.inner.l"), landmark("brow.outer.l"), spec, jitter, &strands_);
-    grow_brow(rest_skin, landmark("brow.inner.r"), landmark("brow.outer.r"), spec, jitter, &strands_);
+    grow_brow(rest_skin, grid, landmark("brow.inner.l"), landmark("brow.outer.l"), spec, jitter, &strands_);
+    grow_brow(rest_skin, grid, landmark("brow.inner.r"), landmark("brow.outer.r"), spec, jitter, &strands_);
   }
   brow_count_ = strands_.size();
   if (spec.lashes) {
     for (bool left : {true, false}) {
       const Vec3 eye = (left ? model.eye_centre_l : model.eye_centre_r) + origin;
       const LidMargins margins = lid_margins(model, rest_skin, origin, left);
-      grow_lashes(rest_skin, margins.upper, eye, true, margins.on_globe, spec, jitter, &strands_);
-      grow_lashes(rest_skin, margins.lower, eye, false, margins.on_globe, spec, jitter, &strands_);
+      grow_lashes(rest_skin, grid, margins.upper, eye, true, margins.on_globe, spec, jitter, &strands_);
+      grow_lashes(rest_skin, grid, margins.lower, eye, false, margins.on_globe, spec, jitter, &strands_);
     }
   }
   // The scalp last, from its own jitter stream: brows and lashes stay as without it.
   if (spec.scalp) {
     hairline_ = std::make_shared<const Hairline>(derive_hairline(model, rest_skin, rest_meshes, origin));
     const std::size_t before = strands_.size();
-    grow_scalp(rest_skin, *hairline_, spec, &strands_);
+    grow_scalp(rest_skin, grid, *hairline_, spec, &strands_);
     scalp_count_ = strands_.size() - before;
   }
 }

@@ -16,6 +16,7 @@
 #include <map>
 #include <stdexcept>
 
+#include "anim/core/constants.h"
 #include "anim/head/head_limit.h"
 #include "anim/head/head_parts.h"
 #include "anim/head/head_shape.h"
@@ -24,7 +25,6 @@ namespace facefarm::anim {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kDeg = kPi / 180.0;
 
 double smooth_min(double a, double b, double k) {

@@ -1,5 +1,6 @@
 #include "anim/head/head_parts.h"
 
+#include "anim/core/constants.h"
 #include "anim/head/ear.h"
 
 #include <algorithm>
@@ -11,7 +12,6 @@
 namespace facefarm::anim {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
 
 Vec3 mirror(const Vec3& p) { return {-p.x, p.y, p.z}; }
 

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <unordered_map>
 
+#include "anim/core/constants.h"
 #include "anim/core/geometry.h"
 #include "anim/head/hair_strand.h"
 #include "anim/model/bones.h"
@@ -18,7 +18,6 @@ using hair::Jitter;
 using hair::vertex;
 using hair::vertex_normal;
 
-constexpr double kPi = 3.14159265358979323846;
 constexpr double kEarClearance = 0.005;  // bare skin round the auricle, metres
 constexpr double kSideburnWidth = 0.008;  // hair in front of the ear's clearance, metres
 
@@ -65,57 +64,6 @@ Auricle find_auricle(const std::vector<Vec3>& points, const std::vector<int>& me
   }
   return {{rim.x, 0.5 * (y0 + y1), 0.5 * (z0 + z1)}, 0.5 * (y1 - y0), 0.5 * (z1 - z0)};
 }
-
-// Nearest skin point queries over the scalp: triangles binned in 8 mm cells.
-class SkinGrid {
- public:
-  static constexpr double kCell = 0.008;
-  SkinGrid(const FrameMesh& skin, double min_z) : skin_(skin) {
-    for (std::uint32_t t = 0; t < skin.triangle_count(); ++t) {
-      if (!is_skin(skin, t) || centroid(skin, t).z < min_z) continue;
-      Vec3 lo = vertex(skin, skin.triangles[3 * t]), hi = lo;
-      for (int k = 1; k < 3; ++k) {
-        const Vec3 p = vertex(skin, skin.triangles[3 * t + k]);
-        lo = {std::min(lo.x, p.x), std::min(lo.y, p.y), std::min(lo.z, p.z)};
-        hi = {std::max(hi.x, p.x), std::max(hi.y, p.y), std::max(hi.z, p.z)};
-      }
-      for (int i = cell(lo.x); i <= cell(hi.x); ++i)
-        for (int j = cell(lo.y); j <= cell(hi.y); ++j)
-          for (int k = cell(lo.z); k <= cell(hi.z); ++k) cells_[key(i, j, k)].push_back(t);
-    }
-  }
-  // The nearest skin point to p among the cells around it, and the normal there.
-  bool nearest(const Vec3& p, Vec3* q, Vec3* n) const {
-    double best = std::numeric_limits<double>::infinity();
-    for (int i = cell(p.x) - 1; i <= cell(p.x) + 1; ++i)
-      for (int j = cell(p.y) - 1; j <= cell(p.y) + 1; ++j)
-        for (int k = cell(p.z) - 1; k <= cell(p.z) + 1; ++k) {
-          auto it = cells_.find(key(i, j, k));
-          if (it == cells_.end()) continue;
-          for (std::uint32_t t : it->second) {
-            const std::uint32_t i0 = skin_.triangles[3 * t], i1 = skin_.triangles[3 * t + 1], i2 = skin_.triangles[3 * t + 2];
-            const Vec3 a = vertex(skin_, i0), b = vertex(skin_, i1), c = vertex(skin_, i2);
-            const Vec3 w = closest_point_barycentric(p, a, b, c);
-            const Vec3 x = a * w.x + b * w.y + c * w.z;
-            const double d = length(x - p);
-            if (d < best) {
-              best = d;
-              *q = x;
-              *n = normalize(vertex_normal(skin_, i0) * w.x + vertex_normal(skin_, i1) * w.y + vertex_normal(skin_, i2) * w.z);
-            }
-          }
-        }
-    return best < std::numeric_limits<double>::infinity();
-  }
-
- private:
-  static int cell(double x) { return static_cast<int>(std::floor(x / kCell)); }
-  static std::int64_t key(int i, int j, int k) {
-    return (static_cast<std::int64_t>(i + 4096) << 40) | (static_cast<std::int64_t>(j + 4096) << 20) | (k + 4096);
-  }
-  const FrameMesh& skin_;
-  std::unordered_map<std::int64_t, std::vector<std::uint32_t>> cells_;
-};
 
 // A value in [0, 1) per 7 mm cell of the rest head and a salt: strands rooted in one cell
 // share it (clumps).
@@ -200,9 +148,9 @@ Hairline derive_hairline(const FaceModel& model, const FrameMesh& skin, const st
   return h;
 }
 
-void grow_scalp(const FrameMesh& skin, const Hairline& line, const GroomSpec& spec, std::vector<HairGroom::Strand>* out) {
+void grow_scalp(const FrameMesh& skin, const hair::SkinGrid& grid, const Hairline& line, const GroomSpec& spec,
+                std::vector<HairGroom::Strand>* out) {
   Jitter jitter{spec.seed * 0x5851f42d4c957f2dull + 11};
-  const SkinGrid grid(skin, line.nape_z - 0.03);
   const double top_len = spec.scalp_length_mm * 1e-3, side_len = std::max(0.004, 0.3 * top_len);
   const double ear_top = line.centre.z + line.ear_half_z;
   const double head = std::max(line.top_z - ear_top, 0.02);
@@ -241,8 +189,8 @@ void grow_scalp(const FrameMesh& skin, const Hairline& line, const GroomSpec& sp
         const Vec3 side = cross(n_here, along);
         along = normalize(along * std::cos(turn) + side * std::sin(turn));
         if (k == 0) first_dir = along;
-        Vec3 q, nq;
-        if (!grid.nearest(p + along * (len / 3), &q, &nq)) q = p + along * (len / 3), nq = n_here;
+        const hair::SkinPoint at = grid.nearest(p + along * (len / 3));
+        const Vec3 q = at.point, nq = grid.normal_at(at);
         p = q, n_here = nq;
         // Lying close to the scalp: a few per cent of the length above it, at least
         // two radii (a strand never dips into the skin between its control points).

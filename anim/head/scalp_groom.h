@@ -19,6 +19,9 @@
 namespace facefarm::anim {
 
 struct FaceModel;
+namespace hair {
+class SkinGrid;
+}
 
 // The hairline of one head (world metres, face frame axes: +X left, -Y forward, +Z up).
 struct Hairline {
@@ -46,8 +49,9 @@ struct Hairline {
 Hairline derive_hairline(const FaceModel& model, const FrameMesh& rest_skin, const std::vector<FrameMesh>& rest_meshes,
                          const Vec3& origin);
 
-// Scalp strands on the rest skin at spec.scalp_density_per_cm2, appended to `out`.
-void grow_scalp(const FrameMesh& rest_skin, const Hairline& line, const GroomSpec& spec,
+// Scalp strands on the rest skin at spec.scalp_density_per_cm2, appended to `out`;
+// `grid` indexes rest_skin (anim/head/hair_strand.h).
+void grow_scalp(const FrameMesh& rest_skin, const hair::SkinGrid& grid, const Hairline& line, const GroomSpec& spec,
                 std::vector<HairGroom::Strand>* out);
 
 // Per-vertex linear RGB multiplier of the skin albedo (3 floats per vertex): the scalp

@@ -15,6 +15,7 @@
 #include <map>
 #include <unordered_map>
 
+#include "anim/core/constants.h"
 #include "anim/head/ear.h"
 #include "anim/head/head_builder.h"
 #include "anim/head/head_limit.h"
@@ -24,7 +25,6 @@
 namespace facefarm::anim {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 
 const HeadShape& shape() {
   static const HeadShape s = make_head_shape(IdentitySpec{});

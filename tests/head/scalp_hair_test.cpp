@@ -9,7 +9,9 @@
 #include <limits>
 
 #include "anim/core/geometry.h"
+#include "anim/core/hash.h"
 #include "anim/head/hair_groom.h"
+#include "anim/head/hair_strand.h"
 #include "anim/head/scalp_groom.h"
 #include "anim/model/bones.h"
 #include "anim/rig/face_model.h"
@@ -240,6 +242,70 @@ TEST(ScalpHair, OffChangesNothing) {
   for (std::size_t i = 0; i < ga.meshes[0].albedo_scale.size(); ++i)
     darker += gc.meshes[0].albedo_scale[i] < 0.5f * ga.meshes[0].albedo_scale[i];
   EXPECT_GT(darker, ga.meshes[0].albedo_scale.size() / 10);  // the scalp is a good part of the skin
+}
+
+// The grooms' bits: FNV-1a of every curve point of each set against the values of the
+// commit named below (brows and lashes: the shared skin locator must not move a single
+// strand; the scalp's value moves with each intended change of its groom).
+std::uint64_t curve_hash(const fa::CurveSet& c) {
+  return facefarm::fnv1a64({reinterpret_cast<const char*>(c.points.data()), c.points.size() * sizeof(float)});
+}
+// Expected: the hashes on the commit before the shared skin locator (f49ab7b).
+void expect_groom_hashes(const fa::FaceSpec& spec, const char* head, const char* brows, const char* lashes,
+                         const char* scalp) {
+  fa::FacePipeline face(scalped(spec), {});
+  const fa::FrameGeometry g = face.geometry_for_pose({});
+  ASSERT_EQ(g.curves.size(), 3u);
+  const char* expected[] = {brows, lashes, scalp};
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::string hash = facefarm::hex64(curve_hash(g.curves[i]));
+    std::printf("%s %s: %zu strands, hash %s\n", head, g.curves[i].name.c_str(), g.curves[i].strand_count(), hash.c_str());
+    EXPECT_EQ(hash, expected[i]) << head << " " << g.curves[i].name;
+  }
+}
+TEST(ScalpHair, GroomBitsArePinnedBuiltinHead) {
+  expect_groom_hashes(facefarm::test::builtin_face_spec(1), "built-in", "3d88f31a7ac6ff22", "b0e7ad18d6b672a6",
+                      "66547d257a3797fe");
+}
+TEST(ScalpHair, GroomBitsArePinnedIctHead) {
+  FACEFARM_REQUIRE_ICT();
+  expect_groom_hashes(facefarm::test::ict_face_spec(1), "ICT", "5ca112b4b21fe130", "0b379bdc59eaa081",
+                      "59ba11c2047c6b11");
+}
+
+// The one skin locator every groom uses (hair::SkinGrid) answers as a linear scan over all
+// skin triangles in index order does (the brows' and lashes' locator before it): the
+// same triangle and the same barycentric bits, for points on, near and 3 cm off the skin.
+TEST(ScalpHair, SkinGridIsTheLinearScan) {
+  fa::FacePipeline face(facefarm::test::builtin_face_spec(1), {});
+  const fa::FrameGeometry g = face.geometry_for_pose({});
+  const fa::FrameMesh& skin = g.meshes[0];
+  const fa::hair::SkinGrid grid(skin);
+  fa::hair::Jitter jitter{7};
+  std::size_t checked = 0, same = 0;
+  for (std::size_t v = 0; v < skin.vertex_count(); v += skin.vertex_count() / 300) {
+    const double reach = checked % 3 == 0 ? 0.002 : checked % 3 == 1 ? 0.012 : 0.03;
+    const Vec3 q = point(skin.positions, 3 * v) +
+                   Vec3{jitter.in(-reach, reach), jitter.in(-reach, reach), jitter.in(-reach, reach)};
+    double best = std::numeric_limits<double>::infinity();
+    std::uint32_t tri = 0;
+    Vec3 weights;
+    for (std::uint32_t t = 0; t < skin.triangle_count(); ++t) {
+      if (skin.parts[t] != fa::SurfacePart::Skin) continue;
+      const Vec3 a = point(skin.positions, 3 * skin.triangles[3 * t]), b = point(skin.positions, 3 * skin.triangles[3 * t + 1]),
+                 c = point(skin.positions, 3 * skin.triangles[3 * t + 2]);
+      const Vec3 w = facefarm::closest_point_barycentric(q, a, b, c);
+      const double d = length(a * w.x + b * w.y + c * w.z - q);
+      if (d < best) best = d, tri = t, weights = w;
+    }
+    const fa::hair::SkinPoint found = grid.nearest(q);
+    ++checked;
+    same += found.triangle == tri && found.weights.x == weights.x && found.weights.y == weights.y &&
+            found.weights.z == weights.z && found.distance == best;
+  }
+  std::printf("%zu of %zu nearest skin points the linear scan's\n", same, checked);
+  EXPECT_GT(checked, 250u);
+  EXPECT_EQ(same, checked);
 }
 
 }  // namespace
