@@ -242,7 +242,7 @@ HairGroom::HairGroom(const FaceModel& model, const FrameMesh& rest_skin, const V
   }
   // The scalp last, from its own jitter stream: brows and lashes stay as without it.
   if (spec.scalp) {
-    hairline_ = std::make_shared<const Hairline>(derive_hairline(model, rest_skin, rest_meshes, origin));
+    hairline_ = std::make_shared<const Hairline>(derive_hairline(model, rest_skin, rest_meshes, origin, spec));
     const std::size_t before = strands_.size();
     grow_scalp(rest_skin, grid, *hairline_, spec, &strands_);
     scalp_count_ = strands_.size() - before;

@@ -34,6 +34,13 @@ struct GroomSpec {
   double scalp_density_per_cm2 = 80;    // strands per cm² (each stands for ~2 hairs)
   double scalp_length_mm = 25;          // on top; the sides and nape 30 % of it (≥ 4 mm)
   double scalp_thickness_mm = 0.1;      // root diameter (tips taper to 50 %)
+  double scalp_widows_peak_mm = 0;      // the front hairline's dip at the midline (0: none)
+  double scalp_clump_radius_mm = 3;     // strands gather in clumps about this radius (0: none)
+  double scalp_clump_tightness = 0.5;   // 0..1: how far a tip moves toward its clump's guide tip
+  int scalp_parting = 0;                // side parting: +1 the head's left (+X), −1 its right, 0 none
+  // The scalp hair's melanin (materials.scalp_hair, copied by the scene parser): the
+  // scalp's tint under the hair follows it.
+  double scalp_eumelanin = 2.5, scalp_pheomelanin = 0.5;
   std::uint64_t seed = 1;               // placement jitter
 };
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include "anim/core/constants.h"
 #include "anim/core/geometry.h"
@@ -75,13 +76,25 @@ double cell_noise(const Vec3& p, std::uint64_t seed, std::uint64_t salt) {
   return j.next();
 }
 
+// Smooth value noise in [−1, 1] along a line: cubic between random values at the integers.
+double line_noise(double x, std::uint64_t seed) {
+  auto value = [&](double i) {
+    Jitter j{seed ^ (static_cast<std::uint64_t>(static_cast<std::int64_t>(i) + (1 << 20)) * 0x9e3779b97f4a7c15ull)};
+    j.next();
+    return 2 * j.next() - 1;
+  };
+  const double f = std::floor(x);
+  return value(f) + (value(f + 1) - value(f)) * smoothstep(0.0, 1.0, x - f);
+}
+
 }  // namespace
 
 double Hairline::azimuth_of(const Vec3& p) const {
-  return std::atan2(std::fabs(p.x - centre.x), -(p.y - centre.y));
+  return std::atan2(p.x - centre.x, -(p.y - centre.y));
 }
 
-double Hairline::height_at(double a) const {
+double Hairline::smooth_height_at(double signed_azimuth) const {
+  const double a = std::fabs(signed_azimuth);
   const double recession = 0.004;  // the temples sit a little higher than the middle
   if (a <= corner_azimuth) return front_z + recession * (a / corner_azimuth) * (a / corner_azimuth);
   // The temple: the line stays high behind the brows' tails and drops to the sideburn
@@ -93,8 +106,24 @@ double Hairline::height_at(double a) const {
   return sideburn_z + (nape_z - sideburn_z) * smoothstep(ear_back_azimuth, kPi, a);
 }
 
+double Hairline::height_at(double signed_azimuth) const {
+  // Wobble: ±2 mm over ~14 mm along the line and ±0.8 mm over ~5 mm (arc length on a
+  // head of this width), halved behind the sideburns where the ear's margin shapes it.
+  const double s = signed_azimuth * std::max(half_width, 0.03);
+  const double wobble = 0.002 * line_noise(s / 0.014, seed) + 0.0008 * line_noise(s / 0.005, seed + 1);
+  const double a = std::fabs(signed_azimuth);
+  const double keep = 1 - 0.5 * smoothstep(ear_front_azimuth, ear_front_azimuth + 0.2, a);
+  // The widow's peak: a V at the middle of the forehead, ±0.3 rad (±~25 mm) wide.
+  const double v = std::max(0.0, 1 - a / 0.3);
+  return smooth_height_at(signed_azimuth) + wobble * keep - widows_peak * v * std::sqrt(v);
+}
+
+double Hairline::depth(const Vec3& p) const { return p.z - height_at(azimuth_of(p)); }
+
 double Hairline::coverage(const Vec3& p) const {
-  double c = smoothstep(0.0, 0.003, p.z - height_at(azimuth_of(p)));
+  const double d = depth(p);
+  double c = d < 0 ? kBabyDensity * smoothstep(-kBabyHairs, 0.0, d)
+                   : kBabyDensity + (1 - kBabyDensity) * std::pow(std::min(d / kRamp, 1.0), 1.2);
   if (c <= 0) return 0;
   // The auricle's box and 5 mm round it stay bare (a rounded rectangle in the side
   // view: the 4-norm, so the box's corners are covered too).
@@ -105,11 +134,14 @@ double Hairline::coverage(const Vec3& p) const {
   }
   // The brows and 18 mm round them stay bare, whatever the head's proportions.
   for (const Vec3& b : brows) c *= smoothstep(0.018, 0.022, length(p - b));
+  // A side parting: a thin line of bare scalp from the front hairline back over the top.
+  if (parting && p.y < centre.y + 0.01 && p.z > centre.z + 0.5 * (top_z - centre.z))
+    c *= smoothstep(0.0004, 0.0012, std::fabs(p.x - parting_x));
   return c;
 }
 
 Hairline derive_hairline(const FaceModel& model, const FrameMesh& skin, const std::vector<FrameMesh>& rest_meshes,
-                         const Vec3& origin) {
+                         const Vec3& origin, const GroomSpec& spec) {
   auto landmark = [&](const char* name) { return model.landmarks[static_cast<std::size_t>(*bone_index(name))] + origin; };
   Hairline h;
   h.brows[0] = landmark("brow.inner.l"), h.brows[1] = landmark("brow.inner.r");
@@ -140,13 +172,118 @@ Hairline derive_hairline(const FaceModel& model, const FrameMesh& skin, const st
   h.sideburn_z = h.centre.z;
   h.nape_z = h.centre.z - h.ear_half_z - 0.006;
   const double half_width = 0.5 * std::fabs(left.centre.x - right.centre.x);
-  const double outer_azimuth = 0.5 * (h.azimuth_of(h.brows[2]) + h.azimuth_of(h.brows[3]));
+  h.half_width = half_width;
+  h.seed = spec.seed;
+  h.widows_peak = 1e-3 * spec.scalp_widows_peak_mm;
+  // A side parting above the outer third of the brow (where barbers put it).
+  h.parting = spec.scalp_parting != 0;
+  h.parting_x = h.centre.x + spec.scalp_parting * 0.6 * std::fabs(h.brows[2].x - h.centre.x);
+  const double outer_azimuth = 0.5 * (std::fabs(h.azimuth_of(h.brows[2])) + std::fabs(h.azimuth_of(h.brows[3])));
   h.corner_azimuth = outer_azimuth + 0.2;
   // The sideburn: a strip in front of the ear's bare margin down to mid-ear height.
   h.ear_front_azimuth = std::atan2(half_width, h.ear_half_y + kEarClearance + kSideburnWidth);
   h.ear_back_azimuth = kPi - std::atan2(half_width, h.ear_half_y + kEarClearance);
   return h;
 }
+
+namespace {
+
+// The comb at a root (world, before projection on the skin): back on top, back and down
+// at the sides, down below the ears' tops; with a side parting, the front of the top
+// combed away from it (across the head on the wide side, down on the narrow one).
+Vec3 flow_at(const Hairline& line, const Vec3& root, double ear_top, double head) {
+  const double down = 0.3 + 2.0 * (1 - smoothstep(line.centre.z, ear_top + 0.01, root.z));
+  Vec3 flow{0, 1, -down};
+  if (line.parting) {
+    const double side = root.x > line.parting_x ? 1 : -1;
+    const double w = smoothstep(ear_top + 0.3 * head, ear_top + 0.6 * head, root.z) *
+                     (1 - smoothstep(line.centre.y - 0.02, line.centre.y + 0.03, root.y));
+    flow = flow + Vec3{side * 1.6 * w, -0.7 * w, 0};
+  }
+  return flow;
+}
+
+// Three steps of len/3 over the skin along `flow` turned by `turn` (radians about the
+// normal), each control point `lift`·(3.5–7.5 %) of the length plus two radii above the
+// skin: world offsets from the root, and the first step's direction.
+void walk_over_skin(const hair::SkinGrid& grid, const Vec3& root, Vec3 normal, const Vec3& flow, double len, double turn,
+                    double lift, double radius, Vec3 controls[3], Vec3* first_dir) {
+  Vec3 p = root;
+  for (int k = 0; k < 3; ++k) {
+    Vec3 along = normalize(flow - normal * dot(flow, normal));
+    const Vec3 side = cross(normal, along);
+    along = normalize(along * std::cos(turn) + side * std::sin(turn));
+    if (k == 0) *first_dir = along;
+    const hair::SkinPoint at = grid.nearest(p + along * (len / 3));
+    p = at.point, normal = grid.normal_at(at);
+    controls[k] = p + normal * (2 * radius + lift * len * (0.035 + 0.02 * k)) - root;
+  }
+}
+
+// Clumps: one guide strand per cubic cell of two clump radii (rooted at the skin point
+// nearest a jittered point of the cell); a strand joins the nearest guide root among the
+// 27 cells round it. Guides are walked once, when a strand first asks for them.
+class Clumps {
+ public:
+  struct Guide {
+    bool valid = false;  // on the scalp (not on the bare skin past the hairline)
+    Vec3 root, controls[3];
+    double length_scale = 1, turn = 0;
+  };
+  Clumps(const hair::SkinGrid& grid, const Hairline& line, const GroomSpec& spec, double ear_top, double head,
+         double top_len, double side_len, double radius)
+      : grid_(grid), line_(line), spec_(spec), ear_top_(ear_top), head_(head), top_len_(top_len), side_len_(side_len),
+        radius_(radius), cell_(2e-3 * spec.scalp_clump_radius_mm) {}
+  // Length on top, short at the sides and the nape (metres, before the clump's scale).
+  double length_at(const Vec3& root) const {
+    return side_len_ + (top_len_ - side_len_) * smoothstep(ear_top_ + 0.15 * head_, ear_top_ + 0.55 * head_, root.z);
+  }
+  // The guide of the clump `root` belongs to; null when clumping is off or none is near.
+  const Guide* nearest(const Vec3& root) {
+    if (!(cell_ > 0)) return nullptr;
+    const Guide* best = nullptr;
+    double best_d = 1.25 * cell_;
+    const int c[3] = {cell(root.x), cell(root.y), cell(root.z)};
+    for (int i = c[0] - 1; i <= c[0] + 1; ++i)
+      for (int j = c[1] - 1; j <= c[1] + 1; ++j)
+        for (int k = c[2] - 1; k <= c[2] + 1; ++k) {
+          const Guide& g = guide(i, j, k);
+          const double d = length(g.root - root);
+          if (g.valid && d < best_d) best_d = d, best = &g;
+        }
+    return best;
+  }
+
+ private:
+  int cell(double x) const { return static_cast<int>(std::floor(x / cell_)); }
+  const Guide& guide(int i, int j, int k) {
+    const std::int64_t key = (static_cast<std::int64_t>(i + 8192) << 42) | (static_cast<std::int64_t>(j + 8192) << 21) |
+                             (k + 8192);
+    auto [it, fresh] = guides_.try_emplace(key);
+    if (!fresh) return it->second;
+    Guide& g = it->second;
+    Jitter rng{spec_.seed * 0xd1342543de82ef95ull ^ static_cast<std::uint64_t>(key) * 0x9e3779b97f4a7c15ull};
+    const Vec3 seed_point{(i + rng.next()) * cell_, (j + rng.next()) * cell_, (k + rng.next()) * cell_};
+    const hair::SkinPoint at = grid_.nearest(seed_point);
+    g.root = at.point;
+    g.length_scale = rng.in(0.85, 1.15);
+    g.turn = rng.in(-0.3, 0.3);
+    g.valid = at.distance < cell_ && line_.coverage(g.root) > 0.5;
+    if (g.valid) {
+      Vec3 first;
+      walk_over_skin(grid_, g.root, grid_.normal_at(at), flow_at(line_, g.root, ear_top_, head_),
+                     length_at(g.root) * g.length_scale, g.turn, 1.0, radius_, g.controls, &first);
+    }
+    return g;
+  }
+  const hair::SkinGrid& grid_;
+  const Hairline& line_;
+  const GroomSpec& spec_;
+  double ear_top_, head_, top_len_, side_len_, radius_, cell_;
+  std::unordered_map<std::int64_t, Guide> guides_;
+};
+
+}  // namespace
 
 void grow_scalp(const FrameMesh& skin, const hair::SkinGrid& grid, const Hairline& line, const GroomSpec& spec,
                 std::vector<HairGroom::Strand>* out) {
@@ -155,6 +292,7 @@ void grow_scalp(const FrameMesh& skin, const hair::SkinGrid& grid, const Hairlin
   const double ear_top = line.centre.z + line.ear_half_z;
   const double head = std::max(line.top_z - ear_top, 0.02);
   const double radius = 0.5e-3 * spec.scalp_thickness_mm;
+  Clumps clumps(grid, line, spec, ear_top, head, top_len, side_len, radius);
   for (std::uint32_t t = 0; t < skin.triangle_count(); ++t) {
     // Triangles wholly outside the hairline grow nothing.
     if (!is_skin(skin, t) || (line.coverage(centroid(skin, t)) <= 0 &&
@@ -172,40 +310,49 @@ void grow_scalp(const FrameMesh& skin, const hair::SkinGrid& grid, const Hairlin
       const double w1 = r1 * (1 - r2), w2 = r1 * r2;
       const Vec3 root = a * (1 - w1 - w2) + b * w1 + c * w2;
       if (jitter.next() >= line.coverage(root)) continue;  // thinning across the hairline
-      // Longer on top, short at the sides and the nape; one length and a direction per clump.
-      const double top = smoothstep(ear_top + 0.15 * head, ear_top + 0.55 * head, root.z);
-      const double len = (side_len + (top_len - side_len) * top) * (0.85 + 0.3 * cell_noise(root, spec.seed, 1)) *
-                         jitter.in(0.88, 1.08);
-      const double turn = 0.6 * (cell_noise(root, spec.seed, 2) - 0.5) + jitter.in(-0.1, 0.1);
-      // Flow: back on top, back and down at the sides, down below the ears' tops.
-      const double down = 0.3 + 2.0 * (1 - smoothstep(line.centre.z, ear_top + 0.01, root.z));
-      Vec3 p = root, n_here = hair::frame_at(skin, t, w1, w2, 1, 0).n, controls[3];
-      Vec3 first_dir;
-      // Walk three steps over the skin, each a third of the length along the flow.
-      const double lift = jitter.in(0.6, 1.4);
-      for (int k = 0; k < 3; ++k) {
-        const Vec3 flow{0, 1, -down};
-        Vec3 along = normalize(flow - n_here * dot(flow, n_here));
-        const Vec3 side = cross(n_here, along);
-        along = normalize(along * std::cos(turn) + side * std::sin(turn));
-        if (k == 0) first_dir = along;
-        const hair::SkinPoint at = grid.nearest(p + along * (len / 3));
-        const Vec3 q = at.point, nq = grid.normal_at(at);
-        p = q, n_here = nq;
-        // Lying close to the scalp: a few per cent of the length above it, at least
-        // two radii (a strand never dips into the skin between its control points).
-        const double height = 2 * radius + lift * len * (0.035 + 0.02 * k);
-        controls[k] = q + nq * height - root;
+      // Over the first few mm of the front, the sparse hairs are shorter and finer.
+      const double edge = smoothstep(-Hairline::kBabyHairs, Hairline::kRamp, line.depth(root));
+      // One length scale and direction per clump (without clumps, per 7 mm cell).
+      const Clumps::Guide* guide = clumps.nearest(root);
+      const double scale = guide ? guide->length_scale : 0.85 + 0.3 * cell_noise(root, spec.seed, 1);
+      const double len = clumps.length_at(root) * scale * (0.35 + 0.65 * edge) * jitter.in(0.88, 1.08);
+      const double turn = (guide ? guide->turn : 0.6 * (cell_noise(root, spec.seed, 2) - 0.5)) + jitter.in(-0.1, 0.1);
+      const double r = radius * (0.6 + 0.4 * edge) * jitter.in(0.9, 1.1);
+      Vec3 controls[3], first_dir;
+      walk_over_skin(grid, root, hair::frame_at(skin, t, w1, w2, 1, 0).n, flow_at(line, root, ear_top, head), len, turn,
+                     jitter.in(0.6, 1.4), r, controls, &first_dir);
+      if (guide) {
+        // Converge toward the guide toward the tip, then keep the point above the skin
+        // (at least two radii and half its walked height: a chord may cut the curve).
+        for (int k = 0; k < 3; ++k) {
+          const double w = spec.scalp_clump_tightness * edge * std::pow((k + 1) / 3.0, 1.5);
+          const Vec3 walked = root + controls[k];
+          const Vec3 pulled = walked + (guide->root + guide->controls[k] - walked) * w;
+          const hair::SkinPoint below = grid.nearest(pulled), before = grid.nearest(walked);
+          const Vec3 n_below = grid.normal_at(below);
+          const double height = dot(pulled - below.point, n_below);
+          const double least = 2 * r + 0.5 * std::max(0.0, dot(walked - before.point, grid.normal_at(before)) - 2 * r);
+          controls[k] = pulled + n_below * std::max(0.0, least - height) - root;
+        }
       }
-      out->push_back(hair::strand_on_triangle(skin, t, w1, w2, first_dir, controls, radius * jitter.in(0.9, 1.1), 0.5,
-                                              SurfacePart::ScalpHair));
+      out->push_back(hair::strand_on_triangle(skin, t, w1, w2, first_dir, controls, r, 0.5, SurfacePart::ScalpHair));
     }
   }
 }
 
-std::vector<float> scalp_albedo_scale(const FrameMesh& skin, const Hairline& line) {
-  // Dark brown under the hair: a quarter of the skin's albedo, fading over the hairline.
-  const float tint[3] = {0.26f, 0.23f, 0.21f};
+Vec3 scalp_tint(double eumelanin, double pheomelanin) {
+  // σa per unit melanin as in the hair BSDF (renderer/trace/hair_bsdf.cpp); 1.79 fibre
+  // radii of hair over the scalp, a 0.15 floor of its shadow.
+  const Vec3 eu{0.419, 0.697, 1.37}, pheo{0.187, 0.4, 1.05};
+  const Vec3 sigma = eu * eumelanin + pheo * pheomelanin;
+  const double depth = 1.79, floor = 0.15;
+  return {floor + (1 - floor) * std::exp(-sigma.x * depth), floor + (1 - floor) * std::exp(-sigma.y * depth),
+          floor + (1 - floor) * std::exp(-sigma.z * depth)};
+}
+
+std::vector<float> scalp_albedo_scale(const FrameMesh& skin, const Hairline& line, const Vec3& tint) {
+  // The skin's albedo × the hair's tint under the hair, fading over the hairline's ramp.
+  const float tints[3] = {static_cast<float>(tint.x), static_cast<float>(tint.y), static_cast<float>(tint.z)};
   std::vector<float> scale(3 * skin.vertex_count(), 1.0f);
   std::vector<bool> on_skin(skin.vertex_count(), false);
   for (std::uint32_t t = 0; t < skin.triangle_count(); ++t)
@@ -214,7 +361,7 @@ std::vector<float> scalp_albedo_scale(const FrameMesh& skin, const Hairline& lin
   for (std::uint32_t v = 0; v < skin.vertex_count(); ++v) {
     if (!on_skin[v]) continue;
     const float c = static_cast<float>(line.coverage(vertex(skin, v)));
-    for (int k = 0; k < 3; ++k) scale[3 * v + k] = 1 - c * (1 - tint[k]);
+    for (int k = 0; k < 3; ++k) scale[3 * v + k] = 1 - c * (1 - tints[k]);
   }
   return scale;
 }

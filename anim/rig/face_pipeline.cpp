@@ -182,7 +182,8 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
     I.groom = std::make_unique<HairGroom>(I.model, rest.meshes[0], face.position, face.hair, rest.meshes);
     // Scalp hair darkens the skin it grows from (hair-coloured gaps between strands).
     if (const Hairline* line = I.groom->hairline()) {
-      const std::vector<float> tint = scalp_albedo_scale(rest.meshes[0], *line);
+      const std::vector<float> tint = scalp_albedo_scale(
+          rest.meshes[0], *line, scalp_tint(face.hair.scalp_eumelanin, face.hair.scalp_pheomelanin));
       if (I.skin_albedo_scale.empty()) I.skin_albedo_scale.assign(tint.size(), 1.0f);
       for (std::size_t i = 0; i < tint.size() && i < I.skin_albedo_scale.size(); ++i) I.skin_albedo_scale[i] *= tint[i];
     }

@@ -402,6 +402,10 @@ SceneSpec build_scene(const toml::table& doc, const std::string& name,
   }
   if (auto r = top.table("face")) parse_face_section(*r, s.face);
   if (auto r = top.table("hair")) parse_hair_section(*r, s.face.hair);
+  // The scalp's tint under the hair follows the scalp hair's colour (anim/ sees no materials).
+  const MaterialSpec& scalp_hair = s.materials.at(s.part_materials.at("scalp_hair"));
+  s.face.hair.scalp_eumelanin = scalp_hair.eumelanin;
+  s.face.hair.scalp_pheomelanin = scalp_hair.pheomelanin;
   if (auto r = top.table("animation")) parse_animation_section(*r, s.animation);
   else parse_animation_section(*std::make_unique<TomlReader>(toml::table{}, "animation", name, base_dir), s.animation);
   if (auto r = top.table("render")) parse_render_section(*r, s.render);

@@ -250,7 +250,9 @@ TEST(ScalpHair, OffChangesNothing) {
 std::uint64_t curve_hash(const fa::CurveSet& c) {
   return facefarm::fnv1a64({reinterpret_cast<const char*>(c.points.data()), c.points.size() * sizeof(float)});
 }
-// Expected: the hashes on the commit before the shared skin locator (f49ab7b).
+// Expected: brows and lashes as on the commit before the shared skin locator (f49ab7b);
+// the scalp as grown with the hairline ramp, wobble and clumps (its f49ab7b values,
+// 66547d257a3797fe / 59ba11c2047c6b11, held through the locator's change).
 void expect_groom_hashes(const fa::FaceSpec& spec, const char* head, const char* brows, const char* lashes,
                          const char* scalp) {
   fa::FacePipeline face(scalped(spec), {});
@@ -265,12 +267,12 @@ void expect_groom_hashes(const fa::FaceSpec& spec, const char* head, const char*
 }
 TEST(ScalpHair, GroomBitsArePinnedBuiltinHead) {
   expect_groom_hashes(facefarm::test::builtin_face_spec(1), "built-in", "3d88f31a7ac6ff22", "b0e7ad18d6b672a6",
-                      "66547d257a3797fe");
+                      "116b8a763fbdb9bb");
 }
 TEST(ScalpHair, GroomBitsArePinnedIctHead) {
   FACEFARM_REQUIRE_ICT();
   expect_groom_hashes(facefarm::test::ict_face_spec(1), "ICT", "5ca112b4b21fe130", "0b379bdc59eaa081",
-                      "59ba11c2047c6b11");
+                      "27aaff7f97ae6530");
 }
 
 // The one skin locator every groom uses (hair::SkinGrid) answers as a linear scan over all
@@ -306,6 +308,156 @@ TEST(ScalpHair, SkinGridIsTheLinearScan) {
   std::printf("%zu of %zu nearest skin points the linear scan's\n", same, checked);
   EXPECT_GT(checked, 250u);
   EXPECT_EQ(same, checked);
+}
+
+// The front hairline is no helmet edge. Over the forehead (8 columns of 8 mm across the
+// middle), roots and skin area in 1 mm height bands at 200 strands/cm²: each column's
+// hairline height is where the missing roots would have been (the band's deficit against
+// the column's full density, integrated upward, unclipped so noise cancels), the density in the bands 2–3 mm below and above it shows
+// the ramp (a step gives 0 and 1), and the heights wander ≥ 2 mm about the forehead's
+// smooth rise (before: 0.26 / 0.96 of the key, see docs/hair.md).
+TEST(ScalpHair, FrontHairlineRampsAndWanders) {
+  fa::FaceSpec spec = scalped(facefarm::test::builtin_face_spec(1));
+  const double key = 200;
+  spec.hair.scalp_density_per_cm2 = key;
+  fa::FacePipeline face(spec, {});
+  const fa::FrameGeometry g = face.geometry_for_pose({});
+  const fa::CurveSet& set = scalp_set(g);
+  const fa::FrameMesh& skin = g.meshes[0];
+  const fa::FaceModel& m = face.model();
+  auto lm = [&](const char* n) { return m.landmarks[static_cast<std::size_t>(*fa::bone_index(n))]; };
+  const double brow_z = 0.5 * (lm("brow.inner.l").z + lm("brow.inner.r").z);
+  const double eye_y = 0.5 * (m.eye_centre_l.y + m.eye_centre_r.y);
+  constexpr int kColumns = 8, kBands = 50;
+  // From 25 mm over the brows (above their 22 mm bare discs) up.
+  const double z0 = brow_z + 0.025, band = 0.001, width = 0.008;
+  auto column_of = [&](const Vec3& p) {
+    if (p.y > eye_y + 0.03) return -1;
+    const int c = static_cast<int>(std::floor((p.x + 0.5 * kColumns * width) / width));
+    return c >= 0 && c < kColumns ? c : -1;
+  };
+  auto band_of = [&](const Vec3& p) {
+    const int b = static_cast<int>(std::floor((p.z - z0) / band));
+    return b >= 0 && b < kBands ? b : -1;
+  };
+  std::vector<double> area(kColumns * kBands, 0), roots(kColumns * kBands, 0);
+  for (std::size_t t = 0; t < skin.triangle_count(); ++t) {
+    if (skin.parts[t] != fa::SurfacePart::Skin) continue;
+    const Vec3 a = point(skin.positions, 3 * skin.triangles[3 * t]), b = point(skin.positions, 3 * skin.triangles[3 * t + 1]),
+               d = point(skin.positions, 3 * skin.triangles[3 * t + 2]);
+    if (a.y > eye_y + 0.04 || std::fabs(a.x) > 0.05 || a.z < z0 - 0.01 || a.z > z0 + 0.06) continue;
+    const int n = 8;  // 64 sub-triangles per triangle, each counted at its centre
+    const double sub = 0.5 * length(cross(b - a, d - a)) * 1e4 / (n * n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; i + j < n; ++j)
+        for (int half = 0; half < (i + j + 1 < n ? 2 : 1); ++half) {
+          const double f = half ? 2.0 / 3 : 1.0 / 3;
+          const Vec3 q = a + (b - a) * ((i + f) / n) + (d - a) * ((j + f) / n);
+          const int c = column_of(q), k = band_of(q);
+          if (c >= 0 && k >= 0) area[c * kBands + k] += sub;
+        }
+  }
+  for (std::size_t s = 0; s < set.strand_count(); ++s) {
+    const Vec3 r = point(set.points, 16 * s);
+    const int c = column_of(r), k = band_of(r);
+    if (c >= 0 && k >= 0) roots[c * kBands + k] += 1;
+  }
+  double below = 0, below_area = 0, above = 0, above_area = 0;
+  std::vector<double> heights, xs;
+  // Full density: the column's top 12 bands (60–75 mm over the brows, past any ramp).
+  double full_roots = 0, full_area = 0;
+  for (int c = 0; c < kColumns; ++c)
+    for (int k = kBands - 12; k < kBands; ++k) full_roots += roots[c * kBands + k], full_area += area[c * kBands + k];
+  const double full = full_roots / full_area;
+  for (int c = 0; c < kColumns; ++c) {
+    double line = z0;
+    for (int k = 0; k < kBands; ++k)
+      if (area[c * kBands + k] > 0) line += band * (1 - roots[c * kBands + k] / area[c * kBands + k] / full);
+    heights.push_back(line), xs.push_back((c + 0.5 - 0.5 * kColumns) * width);
+    for (int k = 0; k < kBands; ++k) {
+      const double mid = z0 + (k + 0.5) * band - line;
+      if (mid > -0.003 && mid < -0.002) below += roots[c * kBands + k], below_area += area[c * kBands + k];
+      if (mid > 0.002 && mid < 0.003) above += roots[c * kBands + k], above_area += area[c * kBands + k];
+    }
+  }
+  // The wander: what is left of the heights after the forehead's smooth rise to the
+  // temples (least squares a + b·x²).
+  double s0 = 0, s2 = 0, s4 = 0, h0 = 0, h2 = 0;
+  for (std::size_t c = 0; c < xs.size(); ++c) {
+    const double x2 = xs[c] * xs[c];
+    s0 += 1, s2 += x2, s4 += x2 * x2, h0 += heights[c], h2 += heights[c] * x2;
+  }
+  const double b2 = (s0 * h2 - s2 * h0) / (s0 * s4 - s2 * s2), a0 = (h0 - b2 * s2) / s0;
+  double lowest = 1, highest = -1;
+  for (std::size_t c = 0; c < xs.size(); ++c) {
+    const double wander = heights[c] - (a0 + b2 * xs[c] * xs[c]);
+    lowest = std::min(lowest, wander), highest = std::max(highest, wander);
+    std::printf("column %zu: hairline %.1f mm over the brows, %+.1f mm off the smooth rise\n", c,
+                (heights[c] - brow_z) * 1e3, wander * 1e3);
+  }
+  const double below_fraction = below / below_area / full, above_fraction = above / above_area / full;
+  std::printf("full density %.1f per cm² (key %.0f); hairline wander range %.2f mm; density 2-3 mm under it %.2f, "
+              "2-3 mm over it %.2f of full\n", full, key, (highest - lowest) * 1e3, below_fraction, above_fraction);
+  EXPECT_GE(highest - lowest, 0.002);
+  EXPECT_GT(below_fraction, 0.05);
+  EXPECT_LT(above_fraction, 0.85);
+}
+
+// Clumps read: the tips of neighbouring strands lie closer together than without clumps
+// (the strands of a clump converge toward its guide).
+double median_tip_to_root_spread(const fa::CurveSet& set) {
+  std::vector<double> ratios;
+  for (std::size_t s = 0; s < set.strand_count(); s += 23) {
+    const Vec3 r = point(set.points, 16 * s);
+    double best = 0.0025;
+    std::size_t nearest = s;
+    for (std::size_t o = 0; o < set.strand_count(); ++o) {
+      const double d = length(point(set.points, 16 * o) - r);
+      if (o != s && d < best && d > 0.0003) best = d, nearest = o;
+    }
+    if (nearest == s) continue;
+    ratios.push_back(length(point(set.points, 16 * s + 12) - point(set.points, 16 * nearest + 12)) / best);
+  }
+  std::nth_element(ratios.begin(), ratios.begin() + ratios.size() / 2, ratios.end());
+  return ratios[ratios.size() / 2];
+}
+TEST(ScalpHair, TipsConvergeInClumps) {
+  fa::FaceSpec spec = scalped(facefarm::test::builtin_face_spec(1));
+  spec.hair.scalp_density_per_cm2 = 40;
+  fa::FacePipeline clumped(spec, {});
+  spec.hair.scalp_clump_radius_mm = 0;
+  fa::FacePipeline loose(spec, {});
+  const double with = median_tip_to_root_spread(scalp_set(clumped.geometry_for_pose({})));
+  const double without = median_tip_to_root_spread(scalp_set(loose.geometry_for_pose({})));
+  std::printf("median tip distance / root distance of nearest neighbours: clumps %.2f, none %.2f\n", with, without);
+  // Measured 1.58 with, 2.35 without (the tips of neighbours spread apart by their own
+  // turn and length; a clump pulls them a third of the way back together).
+  EXPECT_LT(with, 0.8 * without);
+}
+
+// The scalp under the hair takes the hair's colour: blond lighter and yellower than the
+// default dark brown, black hair darkest; the skin's albedo scale follows the material.
+TEST(ScalpHair, ScalpTintFollowsTheHairMelanin) {
+  const Vec3 brown = fa::scalp_tint(2.5, 0.5), blond = fa::scalp_tint(0.3, 0.2), black = fa::scalp_tint(8, 0);
+  std::printf("tint brown (%.3f %.3f %.3f) blond (%.3f %.3f %.3f) black (%.3f %.3f %.3f)\n", brown.x, brown.y, brown.z,
+              blond.x, blond.y, blond.z, black.x, black.y, black.z);
+  EXPECT_NEAR(brown.x, 0.26, 0.01);  // the red of the one tint it replaces
+  EXPECT_GT(blond.x, 2.5 * brown.x);
+  EXPECT_GT(blond.x - blond.z, brown.x - brown.z);  // yellower
+  EXPECT_LT(black.x, brown.x);
+  EXPECT_LT(black.y, brown.y);
+  fa::FaceSpec spec = scalped(facefarm::test::builtin_face_spec(1));
+  fa::FacePipeline dark(spec, {});
+  spec.hair.scalp_eumelanin = 0.3, spec.hair.scalp_pheomelanin = 0.2;
+  fa::FacePipeline light(spec, {});
+  const fa::FrameGeometry gd = dark.geometry_for_pose({}), gl = light.geometry_for_pose({});
+  const std::vector<float>& d = gd.meshes[0].albedo_scale;
+  const std::vector<float>& l = gl.meshes[0].albedo_scale;
+  ASSERT_EQ(d.size(), l.size());
+  std::size_t lighter = 0, darker = 0;
+  for (std::size_t i = 0; i < d.size(); ++i) lighter += l[i] > d[i] + 0.1f, darker += l[i] < d[i];
+  EXPECT_GT(lighter, d.size() / 10);
+  EXPECT_EQ(darker, 0u);
 }
 
 }  // namespace

@@ -273,6 +273,7 @@ TEST(SceneParser, ScalpHairKeysParseAndBadValuesAreLocated) {
   EXPECT_EQ(off.materials.at("scalp_hair").type, "hair");
   const facefarm::SceneSpec s = facefarm::parse_scene(
       "[hair]\nenabled = true\nscalp = true\nscalp_density = 55\nscalp_length = 12\nscalp_thickness = 0.15\n"
+      "scalp_widows_peak = 4\nscalp_clump_radius = 5\nscalp_clump_tightness = 0.8\nscalp_parting = \"right\"\n"
       "[materials.scalp_hair]\neumelanin = 0.3\npheomelanin = 0.9\n",
       "h.toml", ".");
   EXPECT_TRUE(s.face.hair.scalp);
@@ -281,6 +282,14 @@ TEST(SceneParser, ScalpHairKeysParseAndBadValuesAreLocated) {
   EXPECT_DOUBLE_EQ(s.face.hair.scalp_thickness_mm, 0.15);
   EXPECT_DOUBLE_EQ(s.materials.at("scalp_hair").eumelanin, 0.3);
   EXPECT_DOUBLE_EQ(s.materials.at("scalp_hair").pheomelanin, 0.9);
+  EXPECT_DOUBLE_EQ(s.face.hair.scalp_widows_peak_mm, 4);
+  EXPECT_DOUBLE_EQ(s.face.hair.scalp_clump_radius_mm, 5);
+  EXPECT_DOUBLE_EQ(s.face.hair.scalp_clump_tightness, 0.8);
+  EXPECT_EQ(s.face.hair.scalp_parting, -1);
+  // The scalp's tint reads the scalp hair's melanin (the groom sees no materials).
+  EXPECT_DOUBLE_EQ(s.face.hair.scalp_eumelanin, 0.3);
+  EXPECT_DOUBLE_EQ(s.face.hair.scalp_pheomelanin, 0.9);
+  EXPECT_DOUBLE_EQ(off.face.hair.scalp_eumelanin, 2.5);
   struct Bad {
     const char* text;
     const char* where;  // file:line:column and the key
@@ -288,6 +297,9 @@ TEST(SceneParser, ScalpHairKeysParseAndBadValuesAreLocated) {
              {"[hair]\nscalp_density = 0\n", "s.toml:2:17: hair.scalp_density"},
              {"[hair]\nscalp_length = 100\n", "s.toml:2:16: hair.scalp_length"},
              {"[hair]\nscalp_thickness = -1\n", "s.toml:2:19: hair.scalp_thickness"},
+             {"[hair]\nscalp_widows_peak = 20\n", "s.toml:2:21: hair.scalp_widows_peak"},
+             {"[hair]\nscalp_clump_tightness = 2\n", "s.toml:2:25: hair.scalp_clump_tightness"},
+             {"[hair]\nscalp_parting = \"middle\"\n", "s.toml:2:17: hair.scalp_parting"},
              {"[materials.scalp_hair]\neumelanin = -2\n", "s.toml:2:13: materials.scalp_hair.eumelanin"}};
   for (const Bad& b : bad) {
     const std::string msg = error_of(b.text);
