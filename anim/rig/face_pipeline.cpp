@@ -20,6 +20,7 @@
 #include "anim/rig/skin_tint.h"
 #include "anim/rig/skinning.h"
 #include "anim/rig/subdivision.h"
+#include "anim/rig/teeth_contact.h"
 #include "anim/rig/wrinkles.h"
 #include "anim/model/timeline.h"
 
@@ -59,6 +60,7 @@ struct FacePipeline::Impl {
   LidSlide lid_slide;                    // lids kept on the globe (issue 8, defect 3)
   LipContact lip_contact;                // lips stop at contact (issue 8, defect 4)
   NoseCarry nose_carry;                  // the nose base rises with the upper lip (issue 8)
+  TeethContact teeth_contact;            // lips rest on the teeth, not in them (issue 8)
   std::vector<int> globe_clearance;      // refined skin vertices that may meet a globe
   std::vector<Vec3> scratch;
   std::vector<float> chin_tissue;        // skin vertices' share of the chin's soft-tissue motion
@@ -122,6 +124,24 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
     I.globe_clearance = globe_clearance_candidates(I.lid_slide, rest.positions);
     // The reference is the rest frame as rendered: lid skin pushed out of the globe too.
     apply_globe_clearance(I.lid_slide, I.globe_clearance, rest.positions);
+    {
+      // The teeth rows' rest limit surfaces, which the lips' limit surface rests on.
+      std::vector<int> rows;
+      std::vector<FrameMesh> teeth;
+      for (std::size_t m = 1; m < I.model.meshes.size(); ++m) {
+        const CageMesh& cage = I.model.meshes[m];
+        // The lower rows only: the upper crowns' edges and canines pass between the ICT lip's
+        // 1-2 mm triangles in joy, so putting vertices back moved the crossing, not removed it
+        // (upper teeth 524 pairs 0.41 mm -> 216 / 0.49 mm, lip through lip 0 -> 12 / 0.15 mm).
+        if (cage.motion != CageMesh::Motion::Jaw) continue;
+        if (std::find(cage.face_parts.begin(), cage.face_parts.end(), SurfacePart::Teeth) == cage.face_parts.end()) continue;
+        rows.push_back(static_cast<int>(m));
+        teeth.push_back(I.subdividers[m].topology());
+        I.subdividers[m].evaluate(cage.positions, teeth.back());
+      }
+      I.teeth_contact = paint_teeth_contact(I.model, rest, I.subdividers[0].surface_vertex(), rows, teeth);
+      apply_teeth_contact(I.teeth_contact, jaw_transform(I.model, BonePose{}, I.skinning), rest.positions);
+    }
     I.place(rest);
     I.skin_reference = std::move(rest.positions);
   }
@@ -217,7 +237,11 @@ FrameGeometry FacePipeline::geometry_for_pose(const BonePose& pose) {
     if (m == 0) I.correct_skin(pose);
     g.meshes[m] = I.subdividers[m].topology();
     I.subdividers[m].evaluate(I.scratch, g.meshes[m]);
-    if (m == 0) apply_globe_clearance(I.lid_slide, I.globe_clearance, g.meshes[m].positions);
+    if (m == 0) {
+      apply_globe_clearance(I.lid_slide, I.globe_clearance, g.meshes[m].positions);
+      if (!I.teeth_contact.empty())
+        apply_teeth_contact(I.teeth_contact, jaw_transform(I.model, pose, I.skinning), g.meshes[m].positions);
+    }
     I.place(g.meshes[m]);
   }
   if (!I.debug_colours.empty()) g.meshes[0].vertex_colours = I.debug_colours;

@@ -81,12 +81,11 @@ ApexIntersections measure(fa::FacePipeline& p, const fa::BonePose& pose) {
 // What a head is held to. The target is 0.1 mm everywhere; `lips_mm` is the bound
 // reached so far (before the contact resolve: 0.85 mm built-in anger, 0.37 mm ICT anger;
 // with it: built-in 0 pairs at every apex; ICT sadness 0.14 mm, fear 0.12 mm, small folds
-// of the joined skin within 2 mm of the mouth corners),
-// and the upper teeth against the lips are checked only where the scanned AUs do not pull
-// the lips back onto them (ICT joy: 0.34 mm, left to the expression work). The lower
-// teeth against the lips and skin: none deeper than 0.1 mm on the built-in head; on the ICT
-// head joy's lower lip touches them by 0.15 mm (2 pairs) since the lip split follows the
-// mouth opening (mouth5) together with the hinged jaw (rig5), so its bound is 0.2 mm.
+// of the joined skin within 2 mm of the mouth corners). The lower teeth against the lips
+// and skin: none deeper than 0.1 mm on either head (ICT joy alpha 1 2 pairs 0.15 mm before
+// the teeth contact, anim/rig/teeth_contact.h; 0, deepest 0.04 mm, with it). The upper
+// teeth are checked only where the scanned AUs do not pull the lips back onto them (ICT
+// joy: 524 pairs 0.41 mm; the contact is not applied to the upper rows, see there).
 struct Bounds {
   double lips_mm = 0.1;
   bool upper_teeth_flesh = true;
@@ -102,10 +101,10 @@ void expect_no_intersections(const fa::FaceSpec& spec, const char* head, const B
       const ApexIntersections x = measure(p, facefarm::test::apex_pose(e, alpha));
       auto mm = [](const ft::Intersections& i) { return i.deepest_m * 1000.0; };
       std::printf("%s %-8s a%.1f  lips %4d %.2f mm | skin %4d %.2f mm | teeth-teeth %4d %.2f mm | "
-                  "upper-flesh %4d %.2f mm | lower-flesh %4d %.2f mm\n",
+                  "upper-flesh %4d %.2f mm | lower-flesh %4d %.2f mm | skin at (%.1f, %.1f, %.1f) mm\n",
                   head, e, alpha, x.lips.pairs, mm(x.lips), x.skin_elsewhere.pairs, mm(x.skin_elsewhere),
                   x.teeth_teeth.pairs, mm(x.teeth_teeth), x.upper_teeth_flesh.pairs, mm(x.upper_teeth_flesh),
-                  x.lower_teeth_flesh.pairs, mm(x.lower_teeth_flesh));
+                  x.lower_teeth_flesh.pairs, mm(x.lower_teeth_flesh), 1e3 * x.where[0], 1e3 * x.where[1], 1e3 * x.where[2]);
       const std::string at = std::string(head) + " " + e + " alpha " + std::to_string(alpha);
       EXPECT_LE(mm(x.lips), bounds.lips_mm) << at << ": lip through lip, " << x.lips.pairs << " pairs, at ("
                                            << x.lip_where[0] << ", " << x.lip_where[1] << ", " << x.lip_where[2] << ") m";
@@ -134,7 +133,7 @@ TEST(ApexIntersections, BuiltinHeadHasNoIntersectionsAtRestAndAtEveryApex) {
 
 TEST(ApexIntersections, IctHeadHasNoIntersectionsAtRestAndAtEveryApex) {
   FACEFARM_REQUIRE_ICT();
-  expect_no_intersections(ft::ict_face_spec(2), "ict", {0.15, false, 0.2});
+  expect_no_intersections(ft::ict_face_spec(2), "ict", {0.15, false, 0.1});
 }
 
 // The measure itself: a unit square pierced by a triangle that dips 2 mm below it is one

@@ -1,0 +1,182 @@
+#include "anim/rig/teeth_contact.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "anim/core/geometry.h"
+
+namespace facefarm::anim {
+
+namespace {
+
+constexpr double kCell = 0.004;        // m: grid cell of the rows' triangles
+constexpr double kCandidateReach = 0.015;  // m: rest skin this close to a row's box may meet it
+
+std::int64_t cell_key(std::int64_t i, std::int64_t j, std::int64_t k) {
+  return (i * 73856093) ^ (j * 19349663) ^ (k * 83492791);
+}
+
+std::int64_t cell_index(double x) { return static_cast<std::int64_t>(std::floor(x / kCell)); }
+
+// The jaw's motion undone: a point of the frame in the mandible's rest frame, and back.
+Vec3 to_jaw_rest(const JawTransform& jaw, const Vec3& p) {
+  if (jaw.identity) return p;
+  const Vec3 q = p - jaw.translation - jaw.pivot;
+  return Vec3{q.x, jaw.cos_a * q.y + jaw.sin_a * q.z, -jaw.sin_a * q.y + jaw.cos_a * q.z} + jaw.pivot;
+}
+
+}  // namespace
+
+TeethContact paint_teeth_contact(const FaceModel& model, const FrameMesh& rest_skin, const std::vector<int>& surface_vertex,
+                                 const std::vector<int>& teeth_mesh, const std::vector<FrameMesh>& teeth) {
+  TeethContact c;
+  Vec3 lo{1e9, 1e9, 1e9}, hi{-1e9, -1e9, -1e9};
+  for (std::size_t i = 0; i < teeth.size(); ++i) {
+    const FrameMesh& m = teeth[i];
+    TeethContact::Row row;
+    row.on_jaw = model.meshes[teeth_mesh[i]].motion != CageMesh::Motion::Rigid;
+    auto at = [&](std::uint32_t v) { return Vec3{m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; };
+    for (std::size_t t = 0; t < m.triangle_count(); ++t) {
+      if (m.parts[t] != SurfacePart::Teeth) continue;
+      const Vec3 a = at(m.triangles[3 * t]), b = at(m.triangles[3 * t + 1]), d = at(m.triangles[3 * t + 2]);
+      const Vec3 n = cross(b - a, d - a);
+      const double l = length(n);
+      if (!(l > 0)) continue;
+      const int index = static_cast<int>(row.a.size());
+      row.a.push_back(a), row.b.push_back(b), row.c.push_back(d), row.n.push_back(n * (1.0 / l));
+      // Every cell the triangle's box, grown by the reach, overlaps.
+      const Vec3 tlo{std::min({a.x, b.x, d.x}) - kTeethReach, std::min({a.y, b.y, d.y}) - kTeethReach,
+                     std::min({a.z, b.z, d.z}) - kTeethReach};
+      const Vec3 thi{std::max({a.x, b.x, d.x}) + kTeethReach, std::max({a.y, b.y, d.y}) + kTeethReach,
+                     std::max({a.z, b.z, d.z}) + kTeethReach};
+      for (std::int64_t x = cell_index(tlo.x); x <= cell_index(thi.x); ++x)
+        for (std::int64_t y = cell_index(tlo.y); y <= cell_index(thi.y); ++y)
+          for (std::int64_t z = cell_index(tlo.z); z <= cell_index(thi.z); ++z) row.cells[cell_key(x, y, z)].push_back(index);
+      lo = {std::min(lo.x, tlo.x), std::min(lo.y, tlo.y), std::min(lo.z, tlo.z)};
+      hi = {std::max(hi.x, thi.x), std::max(hi.y, thi.y), std::max(hi.z, thi.z)};
+    }
+    if (!row.a.empty()) c.rows.push_back(std::move(row));
+  }
+  if (c.rows.empty()) return c;
+  // The vertices of skin and lip faces near the rows' box at rest (the lining and gums
+  // are mouth interior, which the crowns are set in by design).
+  std::vector<char> flesh(rest_skin.vertex_count(), 0);
+  for (std::size_t t = 0; t < rest_skin.triangle_count(); ++t)
+    if (rest_skin.parts[t] == SurfacePart::Skin || rest_skin.parts[t] == SurfacePart::Lips)
+      for (int k = 0; k < 3; ++k) flesh[rest_skin.triangles[3 * t + k]] = 1;
+  const double r = kCandidateReach;
+  for (std::size_t v = 0; v < rest_skin.vertex_count(); ++v) {
+    const float* p = &rest_skin.positions[3 * v];
+    if (flesh[v] && p[0] > lo.x - r && p[0] < hi.x + r && p[1] > lo.y - r && p[1] < hi.y + r && p[2] > lo.z - r &&
+        p[2] < hi.z + r)
+      c.candidates.push_back(static_cast<int>(v));
+  }
+  // Neighbours over the surface: output vertices joined through their surface vertices.
+  std::unordered_map<int, std::vector<int>> of_surface;  // surface vertex -> candidate indices
+  c.surface.resize(c.candidates.size());
+  for (int v : c.candidates) c.rest.push_back({rest_skin.positions[3 * v], rest_skin.positions[3 * v + 1], rest_skin.positions[3 * v + 2]});
+  for (std::size_t i = 0; i < c.candidates.size(); ++i) {
+    c.surface[i] = surface_vertex[c.candidates[i]];
+    of_surface[c.surface[i]].push_back(static_cast<int>(i));
+  }
+  c.neighbours.resize(c.candidates.size());
+  for (std::size_t t = 0; t < rest_skin.triangle_count(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const auto a = of_surface.find(surface_vertex[rest_skin.triangles[3 * t + k]]);
+      const auto b = of_surface.find(surface_vertex[rest_skin.triangles[3 * t + (k + 1) % 3]]);
+      if (a == of_surface.end() || b == of_surface.end()) continue;
+      for (int i : a->second)
+        for (int j : b->second) c.neighbours[i].push_back(j), c.neighbours[j].push_back(i);
+    }
+  for (auto& n : c.neighbours) {
+    std::sort(n.begin(), n.end());
+    n.erase(std::unique(n.begin(), n.end()), n.end());
+  }
+  return c;
+}
+
+void apply_teeth_contact(const TeethContact& c, const JawTransform& jaw, std::vector<float>& limit) {
+  // Per candidate: how far it must move to rest on a crown (zero when clear of every row).
+  std::vector<Vec3> push(c.candidates.size());
+  std::vector<char> pushed(c.candidates.size(), 0);
+  for (const TeethContact::Row& row : c.rows) {
+    for (std::size_t i = 0; i < c.candidates.size(); ++i) {
+      const int v = c.candidates[i];
+      const Vec3 frame_p = Vec3{limit[3 * v], limit[3 * v + 1], limit[3 * v + 2]} + push[i];
+      const Vec3 p = row.on_jaw ? to_jaw_rest(jaw, frame_p) : frame_p;
+      // Its way from rest: where it first enters a crown (a triangle met from its front).
+      const Vec3 way = p - c.rest[i];
+      const double way_length = length(way);
+      if (way_length > kTeethClearance) {
+        const Vec3 dir = way * (1.0 / way_length);
+        double first = way_length;
+        const int steps = static_cast<int>(std::ceil(way_length / (0.5 * kTeethReach)));
+        for (int k = 0; k <= steps; ++k) {
+          const Vec3 s = c.rest[i] + way * (static_cast<double>(k) / steps);
+          const auto cell = row.cells.find(cell_key(cell_index(s.x), cell_index(s.y), cell_index(s.z)));
+          if (cell == row.cells.end()) continue;
+          for (int t : cell->second) {
+            const double facing = dot(dir, row.n[t]);
+            if (!(facing < 0)) continue;
+            const double hit = dot(row.a[t] - c.rest[i], row.n[t]) / facing;
+            if (!(hit >= 0 && hit < first)) continue;
+            const Vec3 x = c.rest[i] + dir * hit;
+            const Vec3 w = closest_point_barycentric(x, row.a[t], row.b[t], row.c[t]);
+            if (length(x - (row.a[t] * w.x + row.b[t] * w.y + row.c[t] * w.z)) < 1e-9) first = hit;
+          }
+        }
+        if (first < way_length) {
+          Vec3 out = c.rest[i] + dir * std::max(0.0, first - kTeethClearance);
+          if (row.on_jaw) out = jaw.apply(out);
+          push[i] += out - frame_p;
+          pushed[i] = 1;
+          continue;
+        }
+      }
+      const auto it = row.cells.find(cell_key(cell_index(p.x), cell_index(p.y), cell_index(p.z)));
+      if (it == row.cells.end()) continue;
+      // The nearest point of the row; where several triangles tie (an edge or corner of
+      // the crown) the point is outside when it is in front of any of them.
+      double best = kTeethReach, side = -std::numeric_limits<double>::infinity();
+      Vec3 q, n;
+      for (int t : it->second) {
+        const Vec3 w = closest_point_barycentric(p, row.a[t], row.b[t], row.c[t]);
+        const Vec3 s = row.a[t] * w.x + row.b[t] * w.y + row.c[t] * w.z;
+        const double d = length(p - s);
+        const double in_front = dot(p - s, row.n[t]);
+        if (d < best - 1e-9) best = d, q = s, n = row.n[t], side = in_front;
+        else if (d < best + 1e-9 && in_front > side) q = s, n = row.n[t], side = in_front;
+      }
+      if (!(side < kTeethClearance) || best >= kTeethReach) continue;
+      // Inside the crown (or touching it): onto its surface, just in front.
+      Vec3 out = q + n * kTeethClearance;
+      if (row.on_jaw) out = jaw.apply(out);
+      push[i] += out - frame_p;
+      pushed[i] = 1;
+    }
+  }
+  // The sheet round each pushed vertex follows it, half as far per ring (the largest
+  // neighbouring push wins, so a vertex between two crowns is not pulled into either).
+  std::vector<char> done = pushed;
+  for (int ring = 0; ring < kTeethSpreadRings; ++ring) {
+    std::vector<Vec3> next = push;
+    std::vector<char> reached = done;
+    for (std::size_t i = 0; i < c.candidates.size(); ++i) {
+      if (done[i]) continue;
+      double longest = 0;
+      for (int j : c.neighbours[i])
+        if (done[j] && length(push[j]) > longest) longest = length(push[j]), next[i] = push[j] * 0.5, reached[i] = 1;
+    }
+    push.swap(next);
+    done.swap(reached);
+  }
+  for (std::size_t i = 0; i < c.candidates.size(); ++i) {
+    if (!done[i]) continue;
+    const int v = c.candidates[i];
+    limit[3 * v] += static_cast<float>(push[i].x), limit[3 * v + 1] += static_cast<float>(push[i].y),
+        limit[3 * v + 2] += static_cast<float>(push[i].z);
+  }
+}
+
+}  // namespace facefarm::anim

@@ -1,0 +1,54 @@
+#pragma once
+// Lips slide over the teeth (issue 8, the review's "lips vs teeth"): the scanned AUs pull
+// the lips back around the teeth arch (a smile's corners ~9 mm), and translating bones
+// know nothing of the teeth, so the skinned lips dip into the crowns (ICT joy: the upper
+// teeth 0.41 mm, the lower 0.15 mm into the lips' limit surface). After refinement, per
+// frame, each skin/lip vertex of the limit surface whose way from its rest position
+// enters a teeth row's crown stops kTeethClearance before it (a crown's incisal edge is
+// thinner than the lip's triangles: a vertex carried past it ends up outside again, on
+// the tongue side); one found inside a crown (within kTeethReach of its surface) is put
+// on the surface, kTeethClearance in front along the outward normal. The lip rests on
+// the teeth instead of entering them. The upper rows stay with the skull, the lower rows
+// are met in the jaw's frame. The pipeline gives it the lower rows only (face_pipeline.cpp:
+// on the upper crowns of ICT joy the vertices put back moved the crossing, not removed it).
+#include <cstdint>
+#include <unordered_map>
+#include <vector>
+
+#include "anim/rig/face_model.h"
+#include "anim/rig/skinning.h"
+
+namespace facefarm::anim {
+
+inline constexpr double kTeethReach = 0.002;       // m: the deepest dip taken back
+inline constexpr double kTeethClearance = 0.0001;  // m: where the lip is put, in front of the crown
+inline constexpr int kTeethSpreadRings = 3;
+
+struct TeethContact {
+  struct Row {
+    bool on_jaw = false;              // false: stays with the skull; true: moves with the jaw
+    std::vector<Vec3> a, b, c, n;     // rest limit triangles (metres, face frame), outward unit normal
+    std::unordered_map<std::int64_t, std::vector<int>> cells;  // 4 mm cells -> triangles within kTeethReach
+  };
+  std::vector<Row> rows;
+  std::vector<int> candidates;        // refined skin vertices that may meet a row (skin and lip faces)
+  // Per candidate, its neighbours over the surface (indices into `candidates`): a crown's
+  // thin incisal edge passes between the vertices of the lip's sheet, so the sheet round
+  // a vertex put back on a crown follows it (kTeethSpreadRings rings, halving each ring).
+  std::vector<std::vector<int>> neighbours;
+  std::vector<int> surface;           // per candidate: its surface vertex (UV-seam copies share one)
+  std::vector<Vec3> rest;             // per candidate: its rest limit position (metres, face frame)
+  bool empty() const { return rows.empty() || candidates.empty(); }
+};
+
+// From the rest limit surfaces (metres, face frame, not placed) of the skin and of each
+// teeth cage (`teeth[i]` the limit surface of model.meshes[teeth_mesh[i]]); `surface_vertex`
+// maps each skin output vertex to its surface vertex (Subdivider::surface_vertex).
+TeethContact paint_teeth_contact(const FaceModel& model, const FrameMesh& rest_skin, const std::vector<int>& surface_vertex,
+                                 const std::vector<int>& teeth_mesh, const std::vector<FrameMesh>& teeth);
+
+// Corrects the refined skin positions (xyz floats, metres, face frame) in place; `jaw` is
+// the frame's jaw motion (skinning.h), which carries the lower rows.
+void apply_teeth_contact(const TeethContact& contact, const JawTransform& jaw, std::vector<float>& limit);
+
+}  // namespace facefarm::anim
