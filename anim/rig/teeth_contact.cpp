@@ -75,7 +75,6 @@ TeethContact paint_teeth_contact(const FaceModel& model, const FrameMesh& rest_s
   // Neighbours over the surface: output vertices joined through their surface vertices.
   std::unordered_map<int, std::vector<int>> of_surface;  // surface vertex -> candidate indices
   c.surface.resize(c.candidates.size());
-  for (int v : c.candidates) c.rest.push_back({rest_skin.positions[3 * v], rest_skin.positions[3 * v + 1], rest_skin.positions[3 * v + 2]});
   for (std::size_t i = 0; i < c.candidates.size(); ++i) {
     c.surface[i] = surface_vertex[c.candidates[i]];
     of_surface[c.surface[i]].push_back(static_cast<int>(i));
@@ -105,35 +104,6 @@ void apply_teeth_contact(const TeethContact& c, const JawTransform& jaw, std::ve
       const int v = c.candidates[i];
       const Vec3 frame_p = Vec3{limit[3 * v], limit[3 * v + 1], limit[3 * v + 2]} + push[i];
       const Vec3 p = row.on_jaw ? to_jaw_rest(jaw, frame_p) : frame_p;
-      // Its way from rest: where it first enters a crown (a triangle met from its front).
-      const Vec3 way = p - c.rest[i];
-      const double way_length = length(way);
-      if (way_length > kTeethClearance) {
-        const Vec3 dir = way * (1.0 / way_length);
-        double first = way_length;
-        const int steps = static_cast<int>(std::ceil(way_length / (0.5 * kTeethReach)));
-        for (int k = 0; k <= steps; ++k) {
-          const Vec3 s = c.rest[i] + way * (static_cast<double>(k) / steps);
-          const auto cell = row.cells.find(cell_key(cell_index(s.x), cell_index(s.y), cell_index(s.z)));
-          if (cell == row.cells.end()) continue;
-          for (int t : cell->second) {
-            const double facing = dot(dir, row.n[t]);
-            if (!(facing < 0)) continue;
-            const double hit = dot(row.a[t] - c.rest[i], row.n[t]) / facing;
-            if (!(hit >= 0 && hit < first)) continue;
-            const Vec3 x = c.rest[i] + dir * hit;
-            const Vec3 w = closest_point_barycentric(x, row.a[t], row.b[t], row.c[t]);
-            if (length(x - (row.a[t] * w.x + row.b[t] * w.y + row.c[t] * w.z)) < 1e-9) first = hit;
-          }
-        }
-        if (first < way_length) {
-          Vec3 out = c.rest[i] + dir * std::max(0.0, first - kTeethClearance);
-          if (row.on_jaw) out = jaw.apply(out);
-          push[i] += out - frame_p;
-          pushed[i] = 1;
-          continue;
-        }
-      }
       const auto it = row.cells.find(cell_key(cell_index(p.x), cell_index(p.y), cell_index(p.z)));
       if (it == row.cells.end()) continue;
       // The nearest point of the row; where several triangles tie (an edge or corner of

@@ -3,12 +3,12 @@
 // the lips back around the teeth arch (a smile's corners ~9 mm), and translating bones
 // know nothing of the teeth, so the skinned lips dip into the crowns (ICT joy: the upper
 // teeth 0.41 mm, the lower 0.15 mm into the lips' limit surface). After refinement, per
-// frame, each skin/lip vertex of the limit surface whose way from its rest position
-// enters a teeth row's crown stops kTeethClearance before it (a crown's incisal edge is
-// thinner than the lip's triangles: a vertex carried past it ends up outside again, on
-// the tongue side); one found inside a crown (within kTeethReach of its surface) is put
-// on the surface, kTeethClearance in front along the outward normal. The lip rests on
-// the teeth instead of entering them. The upper rows stay with the skull, the lower rows
+// frame, each skin/lip vertex of the limit surface found inside a teeth row's crown
+// (within kTeethReach of its surface) is put on the surface, kTeethClearance in front
+// along the outward normal, and the sheet round it follows. The lip rests on the teeth
+// instead of entering them. (A vertex carried right past a crown's thin incisal edge is
+// left where it is: stopping such vertices at the crown changed the ICT anger and fear
+// mouths, the lower lip over the lower teeth, fear read fearful .74 -> .50.) The upper rows stay with the skull, the lower rows
 // are met in the jaw's frame. The pipeline gives it the lower rows only (face_pipeline.cpp:
 // on the upper crowns of ICT joy the vertices put back moved the crossing, not removed it).
 #include <cstdint>
@@ -37,7 +37,6 @@ struct TeethContact {
   // a vertex put back on a crown follows it (kTeethSpreadRings rings, halving each ring).
   std::vector<std::vector<int>> neighbours;
   std::vector<int> surface;           // per candidate: its surface vertex (UV-seam copies share one)
-  std::vector<Vec3> rest;             // per candidate: its rest limit position (metres, face frame)
   bool empty() const { return rows.empty() || candidates.empty(); }
 };
 

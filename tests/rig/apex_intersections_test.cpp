@@ -87,7 +87,7 @@ ApexIntersections measure(fa::FacePipeline& p, const fa::BonePose& pose, double 
 // with it: built-in 0 pairs at every apex; ICT sadness 0.14 mm, fear 0.12 mm, small folds
 // of the joined skin within 2 mm of the mouth corners). The lower teeth against the lips
 // and skin: none deeper than 0.1 mm on either head (ICT joy alpha 1 2 pairs 0.15 mm before
-// the teeth contact, anim/rig/teeth_contact.h; 0, deepest 0.04 mm, with it). The upper
+// the teeth contact, anim/rig/teeth_contact.h; 0, deepest < 0.01 mm, with it). The upper
 // teeth are checked only where the scanned AUs do not pull the lips back onto them (ICT
 // joy: 524 pairs 0.41 mm; the contact is not applied to the upper rows, see there).
 // The skin elsewhere: lateral of the eye centres (the outer eye corners) none deeper than
