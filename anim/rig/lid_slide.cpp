@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
-#include <unordered_map>
 
 #include "anim/core/geometry.h"
 
@@ -74,62 +72,15 @@ std::vector<int> globe_clearance_candidates(const LidSlide& slide, const std::ve
 }
 
 void apply_globe_clearance(const LidSlide& slide, const std::vector<int>& candidates, std::vector<float>& limit) {
-  // How far each vertex in front of a globe lies inside its radius + 0.1 mm (fading out
-  // from 70 to 78 degrees off the gaze). Every vertex then moves out, radially, by the
-  // largest such depth within kSheetReach of it (falling off with distance): at the
-  // canthi the lid's skin and its lining lie 0.2 mm apart and both dip inside the radius;
-  // put each on the sphere, the two layers met and crossed (built-in surprise alpha 0.6:
-  // 20 pairs 0.38 mm at the outer eye corner), moved together they keep their gap.
-  constexpr double kClearance = 0.0001, kSheetReach = 0.001;
-  struct Inside {
-    Vec3 p;
-    double depth;
-  };
-  std::vector<Inside> inside;
-  std::unordered_map<std::int64_t, std::vector<int>> grid;  // kSheetReach cells
-  auto cell = [](const Vec3& p, int dx, int dy, int dz) {
-    const std::int64_t i = static_cast<std::int64_t>(std::floor(p.x / kSheetReach)) + dx;
-    const std::int64_t j = static_cast<std::int64_t>(std::floor(p.y / kSheetReach)) + dy;
-    const std::int64_t k = static_cast<std::int64_t>(std::floor(p.z / kSheetReach)) + dz;
-    return (i * 73856093) ^ (j * 19349663) ^ (k * 83492791);
-  };
-  auto eye_of = [&](const Vec3& p) -> const LidSlide::Eye& {
-    return length(p - slide.eyes[0].centre) < length(p - slide.eyes[1].centre) ? slide.eyes[0] : slide.eyes[1];
-  };
-  auto at = [&](int v) { return Vec3{limit[3 * v], limit[3 * v + 1], limit[3 * v + 2]}; };
   for (int v : candidates) {
-    const Vec3 p = at(v);
-    const LidSlide::Eye& e = eye_of(p);
-    const Vec3 d = p - e.centre;
-    const double r = length(d), depth = e.radius + kClearance - r;
-    if (!(depth > 0) || !(r > 1e-6) || -d.y < 0.2 * r) continue;
-    grid[cell(p, 0, 0, 0)].push_back(static_cast<int>(inside.size()));
-    inside.push_back({p, depth * smoothstep(0.2, 0.34, -d.y / r)});
-  }
-  if (inside.empty()) return;
-  std::vector<std::pair<int, double>> moves;
-  for (int v : candidates) {
-    const Vec3 p = at(v);
-    double push = 0;
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto it = grid.find(cell(p, dx, dy, dz));
-          if (it == grid.end()) continue;
-          for (int i : it->second) {
-            const double s = length(inside[i].p - p) / kSheetReach;
-            if (s < 1) push = std::max(push, inside[i].depth * (1 - s * s) * (1 - s * s));
-          }
-        }
-    if (push > 0) moves.push_back({v, push});
-  }
-  for (const auto& [v, push] : moves) {
-    const Vec3 p = at(v);
-    const Vec3 d = p - eye_of(p).centre;
-    const double r = length(d);
-    if (!(r > 1e-6) || !(-d.y > 0)) continue;
-    const Vec3 q = p + d * (push / r);
-    limit[3 * v] = static_cast<float>(q.x), limit[3 * v + 1] = static_cast<float>(q.y), limit[3 * v + 2] = static_cast<float>(q.z);
+    Vec3 p{limit[3 * v], limit[3 * v + 1], limit[3 * v + 2]};
+    for (const auto& e : slide.eyes) {
+      const Vec3 d = p - e.centre;
+      const double r = length(d), clear = e.radius + 0.0001;
+      if (r >= clear || !(r > 1e-6) || -d.y < 0.34 * r) continue;
+      p = e.centre + d * (clear / r);
+    }
+    limit[3 * v] = static_cast<float>(p.x), limit[3 * v + 1] = static_cast<float>(p.y), limit[3 * v + 2] = static_cast<float>(p.z);
   }
 }
 

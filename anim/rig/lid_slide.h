@@ -32,7 +32,7 @@ void apply_lid_slide(const LidSlide& slide, std::vector<Vec3>& skin);
 // The limit surface of a cage is not the cage: Catmull-Clark pulls a lid lining that
 // hugs the globe inward, by up to ~1 mm. The refined skin vertices in front of an eye
 // (rest limit positions in front of its centre, within 20 mm of the globe) are pushed out to the globe's radius
-// + 0.1 mm after refinement, where they are inside, and the surface within 1 mm of them with them. Positions: xyz floats, metres, face frame.
+// + 0.1 mm after refinement, where they are inside. Positions: xyz floats, metres, face frame.
 std::vector<int> globe_clearance_candidates(const LidSlide& slide, const std::vector<float>& rest_limit);
 void apply_globe_clearance(const LidSlide& slide, const std::vector<int>& candidates, std::vector<float>& limit);
 

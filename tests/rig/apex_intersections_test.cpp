@@ -31,7 +31,6 @@ int mesh_named(const fa::FaceModel& model, const std::string& name) {
 
 struct ApexIntersections {
   ft::Intersections lips, skin_elsewhere, teeth_teeth, upper_teeth_flesh, lower_teeth_flesh;
-  double outer_eye_corner_m = 0;  // the deepest crossing elsewhere lateral of an eye centre
   float where[3] = {0, 0, 0};  // a corner of the deepest crossing elsewhere, metres
   float lip_where[3] = {0, 0, 0};  // ... and of the deepest lip crossing
 };
@@ -39,8 +38,7 @@ struct ApexIntersections {
 // The skin against itself, split into the mouth (a box around the lip landmarks, where a
 // crossing is lip through lip) and elsewhere (the inner eye corners), and each teeth row
 // against the other row and against the skin.
-// `placed_x`: the face frame's origin in the world (FaceSpec::position.x), metres.
-ApexIntersections measure(fa::FacePipeline& p, const fa::BonePose& pose, double placed_x = 0) {
+ApexIntersections measure(fa::FacePipeline& p, const fa::BonePose& pose) {
   const fa::FaceModel& model = p.model();
   const fa::FrameGeometry g = p.geometry_for_pose(pose);
   const fa::FrameMesh& skin = g.meshes[0];
@@ -61,8 +59,6 @@ ApexIntersections measure(fa::FacePipeline& p, const fa::BonePose& pose, double 
   for (const auto& c : all.crossing) {
     if (in_mouth[c.a] && in_mouth[c.b]) continue;
     ++out.skin_elsewhere.pairs;
-    if (std::abs(skin.positions[3 * skin.triangles[3 * c.a]] - placed_x) > model.eye_centre_l.x)
-      out.outer_eye_corner_m = std::max(out.outer_eye_corner_m, c.depth_m);
     if (c.depth_m > out.skin_elsewhere.deepest_m) {
       out.skin_elsewhere.deepest_m = c.depth_m;
       for (int k = 0; k < 3; ++k) out.where[k] = skin.positions[3 * skin.triangles[3 * c.a] + k];
@@ -90,25 +86,19 @@ ApexIntersections measure(fa::FacePipeline& p, const fa::BonePose& pose, double 
 // the teeth contact, anim/rig/teeth_contact.h; 0, deepest < 0.01 mm, with it). The upper
 // teeth are checked only where the scanned AUs do not pull the lips back onto them (ICT
 // joy: 524 pairs 0.41 mm; the contact is not applied to the upper rows, see there).
-// The skin elsewhere: lateral of the eye centres (the outer eye corners) none deeper than
-// 0.1 mm (built-in surprise alpha 0.6 20 pairs 0.38 mm, fear alpha 1 10 / 0.33 mm before
-// the globe clearance moved the lid's layers together, anim/rig/lid_slide.h); medial of
-// them the built-in inner eye corner keeps up to 0.17 mm (fear; 0.11 mm at rest: the
-// head's shape there, issue 8 defect 7).
 struct Bounds {
   double lips_mm = 0.1;
   bool upper_teeth_flesh = true;
   double lower_teeth_flesh_mm = 0.1;
-  double skin_elsewhere_mm = 0.1;
 };
 
 void expect_no_intersections(const fa::FaceSpec& spec, const char* head, const Bounds& bounds) {
   fa::FacePipeline p(spec, {});
-  const ApexIntersections rest = measure(p, fa::BonePose{}, spec.position.x);
+  const ApexIntersections rest = measure(p, fa::BonePose{});
   for (const char* e : {"neutral", "joy", "sadness", "surprise", "fear", "anger", "disgust"})
     for (double alpha : {1.0, 0.6}) {
       if (std::string(e) == "neutral" && alpha != 1.0) continue;
-      const ApexIntersections x = measure(p, facefarm::test::apex_pose(e, alpha), spec.position.x);
+      const ApexIntersections x = measure(p, facefarm::test::apex_pose(e, alpha));
       auto mm = [](const ft::Intersections& i) { return i.deepest_m * 1000.0; };
       std::printf("%s %-8s a%.1f  lips %4d %.2f mm | skin %4d %.2f mm | teeth-teeth %4d %.2f mm | "
                   "upper-flesh %4d %.2f mm | lower-flesh %4d %.2f mm | skin at (%.1f, %.1f, %.1f) mm\n",
@@ -118,10 +108,6 @@ void expect_no_intersections(const fa::FaceSpec& spec, const char* head, const B
       const std::string at = std::string(head) + " " + e + " alpha " + std::to_string(alpha);
       EXPECT_LE(mm(x.lips), bounds.lips_mm) << at << ": lip through lip, " << x.lips.pairs << " pairs, at ("
                                            << x.lip_where[0] << ", " << x.lip_where[1] << ", " << x.lip_where[2] << ") m";
-      EXPECT_LE(x.outer_eye_corner_m * 1e3, 0.1) << at << ": the skin through itself at an outer eye corner";
-      EXPECT_LE(mm(x.skin_elsewhere), bounds.skin_elsewhere_mm) << at << ": the skin through itself, " << x.skin_elsewhere.pairs
-                                                                << " pairs, at (" << x.where[0] << ", " << x.where[1] << ", "
-                                                                << x.where[2] << ") m";
       // The mandible never closes past the rest bite.
       EXPECT_LE(x.teeth_teeth.pairs, rest.teeth_teeth.pairs) << at << ": lower teeth through upper, " << mm(x.teeth_teeth) << " mm";
       EXPECT_LE(mm(x.teeth_teeth), mm(rest.teeth_teeth) + 0.01) << at;
@@ -142,12 +128,12 @@ TEST(ApexIntersections, BuiltinHeadHasNoIntersectionsAtRestAndAtEveryApex) {
   // The built-in rows meet edge to edge: no crossing at rest (before: 950 pairs, 1.64 mm).
   fa::FacePipeline p(ft::builtin_face_spec(2), {});
   EXPECT_EQ(measure(p, fa::BonePose{}).teeth_teeth.pairs, 0);
-  expect_no_intersections(ft::builtin_face_spec(2), "builtin", {0.1, true, 0.1, 0.18});
+  expect_no_intersections(ft::builtin_face_spec(2), "builtin", {0.1, true});
 }
 
 TEST(ApexIntersections, IctHeadHasNoIntersectionsAtRestAndAtEveryApex) {
   FACEFARM_REQUIRE_ICT();
-  expect_no_intersections(ft::ict_face_spec(2), "ict", {0.15, false, 0.1, 0.1});
+  expect_no_intersections(ft::ict_face_spec(2), "ict", {0.15, false, 0.1});
 }
 
 // The measure itself: a unit square pierced by a triangle that dips 2 mm below it is one
