@@ -7,8 +7,7 @@
 // (within kTeethReach of its surface) is put on the surface, kTeethClearance in front
 // along the outward normal, and the sheet round it follows. The lip rests on the teeth
 // instead of entering them. (A vertex carried right past a crown's thin incisal edge is
-// left where it is: stopping such vertices at the crown changed the ICT anger and fear
-// mouths, the lower lip over the lower teeth, fear read fearful .74 -> .50.) The upper rows stay with the skull, the lower rows
+// left where it is: stopping such vertices too gained nothing in the apex tests.) The upper rows stay with the skull, the lower rows
 // are met in the jaw's frame. The pipeline gives it the lower rows only (face_pipeline.cpp:
 // on the upper crowns of ICT joy the vertices put back moved the crossing, not removed it).
 #include <cstdint>
