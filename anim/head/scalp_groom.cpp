@@ -122,7 +122,11 @@ double Hairline::depth(const Vec3& p) const { return p.z - height_at(azimuth_of(
 
 double Hairline::coverage(const Vec3& p) const {
   const double d = depth(p);
-  double c = d < 0 ? kBabyDensity * smoothstep(-kBabyHairs, 0.0, d)
+  // Below the line a sparse fringe of fine hairs over the forehead only: from the
+  // temple back the line's recession toward the sideburn is its soft edge, and a fringe
+  // there would reach forward onto the face.
+  const double temple = smoothstep(corner_azimuth, corner_azimuth + 0.2, std::fabs(azimuth_of(p)));
+  double c = d < 0 ? kBabyDensity * smoothstep(-kBabyHairs, 0.0, d) * (1 - temple)
                    : kBabyDensity + (1 - kBabyDensity) * std::pow(std::min(d / kRamp, 1.0), 1.2);
   if (c <= 0) return 0;
   // The auricle's box and 5 mm round it stay bare (a rounded rectangle in the side

@@ -131,7 +131,8 @@ void expect_bare_face_and_ears(fa::FacePipeline& face, const char* head) {
       for (const Vec3& a : auricle) nearest_ear = std::min(nearest_ear, length(r - a));
     // The face: in front of the ears' front and below 3 cm over the brows.
     if (r.y < eye_y + 0.03 && r.z < brow_z + 0.03 && on_face++ < 5)
-      std::printf("  on the face: root at (%.1f, %.1f, %.1f) mm\n", r.x * 1e3, r.y * 1e3, r.z * 1e3);
+      std::printf("  on the face: root at (%.1f, %.1f, %.1f) mm (the face: y < %.1f, z < %.1f mm)\n", r.x * 1e3,
+                  r.y * 1e3, r.z * 1e3, (eye_y + 0.03) * 1e3, (brow_z + 0.03) * 1e3);
     if (std::fabs(r.x) < 0.02 && r.y < eye_y + 0.03) lowest_front = std::min(lowest_front, r.z - brow_z);
   }
   std::printf("%s: %zu scalp strands; nearest brow landmark %.1f mm, nearest auricle skin %.1f mm (%zu points), "
@@ -250,9 +251,12 @@ TEST(ScalpHair, OffChangesNothing) {
 std::uint64_t curve_hash(const fa::CurveSet& c) {
   return facefarm::fnv1a64({reinterpret_cast<const char*>(c.points.data()), c.points.size() * sizeof(float)});
 }
-// Expected: brows and lashes as on the commit before the shared skin locator (f49ab7b);
-// the scalp as grown with the hairline ramp, wobble and clumps (its f49ab7b values,
-// 66547d257a3797fe / 59ba11c2047c6b11, held through the locator's change).
+// Expected: brows and lashes as the old per-groom locators grow them on the same head
+// (checked on main 5264af9, the upper-lid change's head, before the shared locator was
+// merged: the same values; on f49ab7b's head they were 3d88f31a7ac6ff22 / b0e7ad18d6b672a6);
+// the scalp as grown with the hairline ramp, wobble, clumps and the fringe kept off the
+// temples (its f49ab7b values 66547d257a3797fe / 59ba11c2047c6b11 held through the
+// locator's change).
 void expect_groom_hashes(const fa::FaceSpec& spec, const char* head, const char* brows, const char* lashes,
                          const char* scalp) {
   fa::FacePipeline face(scalped(spec), {});
@@ -266,13 +270,13 @@ void expect_groom_hashes(const fa::FaceSpec& spec, const char* head, const char*
   }
 }
 TEST(ScalpHair, GroomBitsArePinnedBuiltinHead) {
-  expect_groom_hashes(facefarm::test::builtin_face_spec(1), "built-in", "3d88f31a7ac6ff22", "b0e7ad18d6b672a6",
-                      "116b8a763fbdb9bb");
+  expect_groom_hashes(facefarm::test::builtin_face_spec(1), "built-in", "f5b970b9e8cb98f5", "bb6b1db6e8ee89b4",
+                      "3283f19fecfec446");
 }
 TEST(ScalpHair, GroomBitsArePinnedIctHead) {
   FACEFARM_REQUIRE_ICT();
   expect_groom_hashes(facefarm::test::ict_face_spec(1), "ICT", "5ca112b4b21fe130", "0b379bdc59eaa081",
-                      "27aaff7f97ae6530");
+                      "ead55886bd8d9897");
 }
 
 // The one skin locator every groom uses (hair::SkinGrid) answers as a linear scan over all
