@@ -112,7 +112,10 @@ double Hairline::height_at(double signed_azimuth) const {
   const double s = signed_azimuth * std::max(half_width, 0.03);
   const double wobble = 0.002 * line_noise(s / 0.014, seed) + 0.0008 * line_noise(s / 0.005, seed + 1);
   const double a = std::fabs(signed_azimuth);
-  const double keep = 1 - 0.5 * smoothstep(ear_front_azimuth, ear_front_azimuth + 0.2, a);
+  // The noise is read along the signed arc, so its two ends meet at the back midline
+  // (±π) with unrelated values: fade the wobble out over the last 0.3 rad, no step there.
+  const double keep = (1 - 0.5 * smoothstep(ear_front_azimuth, ear_front_azimuth + 0.2, a)) *
+                      (1 - smoothstep(kPi - 0.3, kPi, a));
   // The widow's peak: a V at the middle of the forehead, ±0.3 rad (±~25 mm) wide.
   const double v = std::max(0.0, 1 - a / 0.3);
   return smooth_height_at(signed_azimuth) + wobble * keep - widows_peak * v * std::sqrt(v);

@@ -134,6 +134,13 @@ EmbreeScene::EmbreeScene() {
     throw std::runtime_error(fmt::format("Embree: cannot create a device ({})",
                                          error_name(rtcGetDeviceError(nullptr))));
   rtcSetDeviceErrorFunction(device_, &EmbreeScene::error_callback, this);
+  // The skin walk's caps over a mesh's openings are hidden from every other ray by a ray
+  // mask: an Embree built without mask support would show them to camera and shadow rays.
+  if (!rtcGetDeviceProperty(device_, RTC_DEVICE_PROPERTY_RAY_MASK_SUPPORTED)) {
+    rtcReleaseDevice(device_);
+    throw std::runtime_error("Embree: this Embree library was built without ray masks (EMBREE_RAY_MASK); "
+                             "facefarm needs them to hide the skin walk's caps from other rays");
+  }
   scene_ = rtcNewScene(device_);
   rtcSetSceneFlags(scene_, static_cast<RTCSceneFlags>(RTC_SCENE_FLAG_ROBUST | RTC_SCENE_FLAG_DYNAMIC |
                                                       RTC_SCENE_FLAG_CONTEXT_FILTER_FUNCTION));

@@ -35,6 +35,8 @@ for name in names:
                 failures.append(f"{name} {flag}: printed no usage on stdout")
             elif left:
                 failures.append(f"{name} {flag}: wrote {left} into the working folder")
+if len(names) < 20:  # the folder as this test knows it: a wrong path must not pass
+    failures.append(f"only {len(names)} executable scripts found under {scripts_dir}, expected at least 20")
 print(f"{len(names)} scripts checked")
 for f in failures:
     print("FAIL", f)

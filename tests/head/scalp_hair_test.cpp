@@ -9,6 +9,7 @@
 #include <limits>
 
 #include "anim/core/geometry.h"
+#include "anim/core/constants.h"
 #include "anim/core/hash.h"
 #include "anim/head/hair_groom.h"
 #include "anim/head/hair_strand.h"
@@ -254,9 +255,9 @@ std::uint64_t curve_hash(const fa::CurveSet& c) {
 // Expected: brows and lashes as the old per-groom locators grow them on the same head
 // (checked on main 5264af9, the upper-lid change's head, before the shared locator was
 // merged: the same values; on f49ab7b's head they were 3d88f31a7ac6ff22 / b0e7ad18d6b672a6);
-// the scalp as grown with the hairline ramp, wobble, clumps and the fringe kept off the
-// temples (its f49ab7b values 66547d257a3797fe / 59ba11c2047c6b11 held through the
-// locator's change).
+// the scalp as grown with the hairline ramp, wobble, clumps, the fringe kept off the
+// temples and the wobble faded out at the back midline (its f49ab7b values
+// 66547d257a3797fe / 59ba11c2047c6b11 held through the locator's change).
 void expect_groom_hashes(const fa::FaceSpec& spec, const char* head, const char* brows, const char* lashes,
                          const char* scalp) {
   fa::FacePipeline face(scalped(spec), {});
@@ -271,12 +272,12 @@ void expect_groom_hashes(const fa::FaceSpec& spec, const char* head, const char*
 }
 TEST(ScalpHair, GroomBitsArePinnedBuiltinHead) {
   expect_groom_hashes(facefarm::test::builtin_face_spec(1), "built-in", "f5b970b9e8cb98f5", "bb6b1db6e8ee89b4",
-                      "3283f19fecfec446");
+                      "e8c02a78559195ee");
 }
 TEST(ScalpHair, GroomBitsArePinnedIctHead) {
   FACEFARM_REQUIRE_ICT();
   expect_groom_hashes(facefarm::test::ict_face_spec(1), "ICT", "5ca112b4b21fe130", "0b379bdc59eaa081",
-                      "ead55886bd8d9897");
+                      "23c25a60badb7b18");
 }
 
 // The one skin locator every groom uses (hair::SkinGrid) answers as a linear scan over all
@@ -465,3 +466,19 @@ TEST(ScalpHair, ScalpTintFollowsTheHairMelanin) {
 }
 
 }  // namespace
+
+// The line's wobble is read along the signed arc, so its ends meet at the back midline:
+// the nape's hairline is one line there, no step (seeds 1–20, a plausible head).
+TEST(ScalpHair, NapeHairlineMeetsItselfAtTheBackMidline) {
+  fa::Hairline line;
+  line.front_z = 0.06, line.sideburn_z = 0.0, line.nape_z = -0.04;
+  line.corner_azimuth = 0.8, line.ear_front_azimuth = 1.3, line.ear_back_azimuth = 2.1, line.half_width = 0.075;
+  double worst = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    line.seed = seed;
+    const double left = line.height_at(fa::kPi - 1e-6), right = line.height_at(-fa::kPi + 1e-6);
+    worst = std::max(worst, std::fabs(left - right));
+  }
+  std::printf("largest step at the back midline over 20 seeds: %.3f mm\n", worst * 1e3);
+  EXPECT_LT(worst, 1e-4);
+}
