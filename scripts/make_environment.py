@@ -44,7 +44,8 @@ def main():
         print(__doc__)
         return
     if len(sys.argv) < 2:
-        sys.exit(__doc__)  # usage on stderr, exit 1
+        print(__doc__, file=sys.stderr)
+        sys.exit(2)  # bad input: the usage, exit 2
     out = sys.argv[1]
     width = int(sys.argv[2]) if len(sys.argv) > 2 else 256
     height = width // 2
