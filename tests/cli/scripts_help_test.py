@@ -8,7 +8,7 @@ import subprocess
 import sys
 import tempfile
 
-scripts_dir = sys.argv[1]
+scripts_dir = os.path.abspath(sys.argv[1])  # the scripts run in a temporary folder
 failures = []
 names = sorted(os.path.relpath(os.path.join(d, n), scripts_dir)
                for d in (scripts_dir, os.path.join(scripts_dir, "face-api")) for n in os.listdir(d)
