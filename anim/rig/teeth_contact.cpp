@@ -74,11 +74,8 @@ TeethContact paint_teeth_contact(const FaceModel& model, const FrameMesh& rest_s
   }
   // Neighbours over the surface: output vertices joined through their surface vertices.
   std::unordered_map<int, std::vector<int>> of_surface;  // surface vertex -> candidate indices
-  c.surface.resize(c.candidates.size());
-  for (std::size_t i = 0; i < c.candidates.size(); ++i) {
-    c.surface[i] = surface_vertex[c.candidates[i]];
-    of_surface[c.surface[i]].push_back(static_cast<int>(i));
-  }
+  for (std::size_t i = 0; i < c.candidates.size(); ++i)
+    of_surface[surface_vertex[c.candidates[i]]].push_back(static_cast<int>(i));
   c.neighbours.resize(c.candidates.size());
   for (std::size_t t = 0; t < rest_skin.triangle_count(); ++t)
     for (int k = 0; k < 3; ++k) {

@@ -35,7 +35,6 @@ struct TeethContact {
   // thin incisal edge passes between the vertices of the lip's sheet, so the sheet round
   // a vertex put back on a crown follows it (kTeethSpreadRings rings, halving each ring).
   std::vector<std::vector<int>> neighbours;
-  std::vector<int> surface;           // per candidate: its surface vertex (UV-seam copies share one)
   bool empty() const { return rows.empty() || candidates.empty(); }
 };
 

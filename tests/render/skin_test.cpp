@@ -91,7 +91,6 @@ TEST(SkinAlbedo, InversionTableIsTheHalfSpaceReflectance) {
   }
 }
 
-// A slab 1000 mean free paths thick and 2000 wide: semi-infinite for the walk.
 // The walk's own exponential: within 3·10⁻⁷ of exp over the flights' range (optical
 // depths 0 to 87), exact at 0.
 TEST(SkinWalk, FlightExponentialMatchesExp) {
@@ -107,6 +106,7 @@ TEST(SkinWalk, FlightExponentialMatchesExp) {
   EXPECT_LT(exp_lanes_for_test(-1000.0f), 2e-38f);
 }
 
+// A slab 1000 mean free paths thick and 2000 wide: semi-infinite for the walk.
 TEST(SkinWalk, ThickSlabReflectanceMatchesBaseColour) {
   EmbreeScene scene;
   scene_of(skin_box({-1, -1, -1}, {1, 1, 0}), scene);
