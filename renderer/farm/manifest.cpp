@@ -30,6 +30,7 @@ nlohmann::ordered_json frame_to_json(const ManifestFrame& f) {
             {"spp", f.spp},           {"host", f.host},
             {"pid", f.pid},           {"finished_at", f.finished_at},
             {"started_at", f.started_at}, {"scene_hash", f.scene_hash}};
+  if (!f.facefarm_version.empty()) j["facefarm_version"] = f.facefarm_version;
   if (!f.error.empty()) j["error"] = f.error;
   return j;
 }
@@ -151,6 +152,7 @@ Manifest read_manifest(const std::filesystem::path& file) {
     f.finished_at = fr.get<std::string>("finished_at", "an ISO 8601 time");
     f.started_at = fr.get<std::string>("started_at", "an ISO 8601 time", false);
     f.scene_hash = fr.get<std::string>("scene_hash", "a string", false);
+    f.facefarm_version = fr.get<std::string>("facefarm_version", "a string", false);
     f.error = fr.get<std::string>("error", "a string", false);
     m.frames[number] = f;
   }

@@ -24,6 +24,7 @@ struct ManifestFrame {
   std::string finished_at;     // ISO 8601 UTC; "" while rendering
   std::string started_at;      // ISO 8601 UTC
   std::string scene_hash;      // resolved scene it was rendered from (a resumed shot may mix)
+  std::string facefarm_version;  // of the process that rendered it; "" in older manifests
   std::string error;           // "failed" only: why
 };
 

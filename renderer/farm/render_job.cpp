@@ -98,20 +98,28 @@ void warn_about_frames_kept_from_another_run(const std::filesystem::path& dir, c
   } catch (const std::exception&) {
     return;  // update_manifest replaces an unreadable manifest with its own warning
   }
-  std::vector<int> other_scene;
+  // Each frame's own version (the header's is the last writer's; older manifests have
+  // only that one), so a second resume still names the old frames.
+  std::vector<int> other_scene, other_version;
+  std::string old_version;
   for (int f : kept) {
     const auto it = previous.frames.find(f);
-    if (it != previous.frames.end() && !it->second.scene_hash.empty() && it->second.scene_hash != scene.source_hash)
-      other_scene.push_back(f);
+    if (it == previous.frames.end()) continue;
+    const ManifestFrame& frame = it->second;
+    if (!frame.scene_hash.empty() && frame.scene_hash != scene.source_hash) other_scene.push_back(f);
+    const std::string& version = frame.facefarm_version.empty() ? previous.facefarm_version : frame.facefarm_version;
+    if (version != FACEFARM_VERSION) {
+      other_version.push_back(f);
+      if (old_version.empty()) old_version = version;
+    }
   }
-  const bool other_version = previous.facefarm_version != FACEFARM_VERSION;
-  if (other_scene.empty() && !other_version) return;
+  if (other_scene.empty() && other_version.empty()) return;
   const std::string what =
       !other_scene.empty()
           ? fmt::format("frames {} were rendered from another scene (this run's scene hash is {})",
                         format_frame_list(other_scene), scene.source_hash)
-          : fmt::format("frames {} are kept from a run of facefarm {} (this is {})", format_frame_list(kept),
-                        previous.facefarm_version, FACEFARM_VERSION);
+          : fmt::format("frames {} are kept from a run of facefarm {} (this is {})", format_frame_list(other_version),
+                        old_version, FACEFARM_VERSION);
   std::fprintf(stderr, "facefarm: warning: %s: %s and are kept as they are; --overwrite renders them again\n",
                dir.string().c_str(), what.c_str());
 }
@@ -187,6 +195,7 @@ ManifestFrame frame_record(const SceneSpec& scene, const std::string& status) {
   r.pid = ::getpid();
   r.started_at = utc_now();
   r.scene_hash = scene.source_hash;
+  r.facefarm_version = FACEFARM_VERSION;
   return r;
 }
 

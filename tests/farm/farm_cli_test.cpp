@@ -163,6 +163,25 @@ TEST_F(FarmCli, ResumeNamesFramesKeptFromAnotherSceneInOneWarning) {
   EXPECT_EQ(err.find("warning", m.position(0) + m.length(0)), std::string::npos) << "one line only:\n" << err;
 }
 
+// Frames from an older facefarm stay named on every resume, not only the first: the
+// version is the frame's own, not the manifest header's (which each run rewrites).
+TEST_F(FarmCli, ResumeNamesFramesOfAnotherVersionOnEveryResume) {
+  ASSERT_EQ(run(render_args({"--no-trajectories", "--frames", "0-1"})), 0);
+  {
+    std::string text = slurp(manifest_path(shot()));
+    text = std::regex_replace(text, std::regex(R"("facefarm_version": "[^"]*")"), R"("facefarm_version": "0.0.1")");
+    std::ofstream(manifest_path(shot())) << text;
+  }
+  const std::regex warning(R"(facefarm: warning: [^\n]*tiny: frames 0-1 are kept from a run of facefarm 0.0.1 [^\n]*\n)");
+  for (const char* frames : {"0-2", "0-3"}) {
+    ASSERT_EQ(run(render_args({"--no-trajectories", "--frames", frames})), 0);
+    const std::string err = slurp(dir_ / "run.err");
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(err, m, warning)) << "resume of " << frames << ":\n" << err;
+    EXPECT_EQ(err.find("warning", m.position(0) + m.length(0)), std::string::npos) << "one line only:\n" << err;
+  }
+}
+
 TEST_F(FarmCli, SigtermDropsTheClaimAndStatusShowsTheFrameMissing) {
   const pid_t pid = spawn(render_args({"--spp", "4096", "--res", "48x48", "--threads", "1", "--no-trajectories"}), "w");
   // Wait until frame 0 is claimed and recorded as rendering, then stop the worker.
