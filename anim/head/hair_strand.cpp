@@ -38,9 +38,12 @@ SkinPoint SkinGrid::nearest(const Vec3& p) const {
   if (cells_.empty()) return best;
   const int c[3] = {cell(p.x), cell(p.y), cell(p.z)};
   // Every point within r cells of p lies in the block of cells c ± r, so a nearest point
-  // at most r·kCell away is final; otherwise widen (the block's shell only).
-  auto visit = [&](const std::vector<std::uint32_t>& triangles) {
-    for (std::uint32_t t : triangles) {
+  // at most r·kCell away is final; otherwise widen. Each pass visits only the new shell of
+  // the block, clipped to the occupied cells, so a far query costs rings, not volumes.
+  auto visit = [&](int i, int j, int k) {
+    const auto it = cells_.find(key(i, j, k));
+    if (it == cells_.end()) return;
+    for (std::uint32_t t : it->second) {
       const Vec3 a = vertex(skin_, skin_.triangles[3 * t]), b = vertex(skin_, skin_.triangles[3 * t + 1]),
                  d = vertex(skin_, skin_.triangles[3 * t + 2]);
       const Vec3 w = closest_point_barycentric(p, a, b, d);
@@ -50,15 +53,20 @@ SkinPoint SkinGrid::nearest(const Vec3& p) const {
     }
   };
   for (int r = 1;; ++r) {
-    // The first pass is the whole 3×3×3 block, later ones its new shell.
-    for (int i = c[0] - r; i <= c[0] + r; ++i)
-      for (int j = c[1] - r; j <= c[1] + r; ++j)
-        for (int k = c[2] - r; k <= c[2] + r; ++k) {
-          const int ring = std::max({std::abs(i - c[0]), std::abs(j - c[1]), std::abs(k - c[2])});
-          if (ring != r && !(r == 1 && ring == 0)) continue;
-          auto it = cells_.find(key(i, j, k));
-          if (it != cells_.end()) visit(it->second);
+    const int i0 = std::max(c[0] - r, lo_[0]), i1 = std::min(c[0] + r, hi_[0]);
+    const int j0 = std::max(c[1] - r, lo_[1]), j1 = std::min(c[1] + r, hi_[1]);
+    const int k0 = std::max(c[2] - r, lo_[2]), k1 = std::min(c[2] + r, hi_[2]);
+    // The first pass is the whole 3×3×3 block; later ones its faces: full k rows where i or
+    // j is on the shell, else only the two k ends.
+    for (int i = i0; i <= i1; ++i)
+      for (int j = j0; j <= j1; ++j) {
+        if (r == 1 || std::abs(i - c[0]) == r || std::abs(j - c[1]) == r) {
+          for (int k = k0; k <= k1; ++k) visit(i, j, k);
+        } else {
+          if (c[2] - r >= lo_[2]) visit(i, j, c[2] - r);
+          if (c[2] + r <= hi_[2]) visit(i, j, c[2] + r);
         }
+      }
     if (best.distance <= r * kCell) return best;
     // Past every occupied cell: nothing nearer can come.
     if (c[0] - r < lo_[0] && c[0] + r > hi_[0] && c[1] - r < lo_[1] && c[1] + r > hi_[1] && c[2] - r < lo_[2] &&

@@ -222,7 +222,8 @@ void walk_over_skin(const hair::SkinGrid& grid, const Vec3& root, Vec3 normal, c
     along = normalize(along * std::cos(turn) + side * std::sin(turn));
     if (k == 0) *first_dir = along;
     const hair::SkinPoint at = grid.nearest(p + along * (len / 3));
-    p = at.point, normal = grid.normal_at(at);
+    if (std::isfinite(at.distance)) p = at.point, normal = grid.normal_at(at);  // no skin: keep the unsnapped walk
+    else p = p + along * (len / 3);
     controls[k] = p + normal * (2 * radius + lift * len * (0.035 + 0.02 * k)) - root;
   }
 }

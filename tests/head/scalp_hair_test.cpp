@@ -282,7 +282,8 @@ TEST(ScalpHair, GroomBitsArePinnedIctHead) {
 
 // The one skin locator every groom uses (hair::SkinGrid) answers as a linear scan over all
 // skin triangles in index order does (the brows' and lashes' locator before it): the
-// same triangle and the same barycentric bits, for points on, near and 3 cm off the skin.
+// same triangle and the same barycentric bits, for points on, near, 3 cm and 30 cm off the
+// skin (far points visit only the occupied part of each ring: milliseconds, not minutes).
 TEST(ScalpHair, SkinGridIsTheLinearScan) {
   fa::FacePipeline face(facefarm::test::builtin_face_spec(1), {});
   const fa::FrameGeometry g = face.geometry_for_pose({});
@@ -291,7 +292,7 @@ TEST(ScalpHair, SkinGridIsTheLinearScan) {
   fa::hair::Jitter jitter{7};
   std::size_t checked = 0, same = 0;
   for (std::size_t v = 0; v < skin.vertex_count(); v += skin.vertex_count() / 300) {
-    const double reach = checked % 3 == 0 ? 0.002 : checked % 3 == 1 ? 0.012 : 0.03;
+    const double reach = checked % 4 == 0 ? 0.002 : checked % 4 == 1 ? 0.012 : checked % 4 == 2 ? 0.03 : 0.3;
     const Vec3 q = point(skin.positions, 3 * v) +
                    Vec3{jitter.in(-reach, reach), jitter.in(-reach, reach), jitter.in(-reach, reach)};
     double best = std::numeric_limits<double>::infinity();
@@ -313,6 +314,10 @@ TEST(ScalpHair, SkinGridIsTheLinearScan) {
   std::printf("%zu of %zu nearest skin points the linear scan's\n", same, checked);
   EXPECT_GT(checked, 250u);
   EXPECT_EQ(same, checked);
+  // A mesh without skin triangles: no point, an infinite distance (callers keep their own).
+  fa::FrameMesh bare = skin;
+  std::fill(bare.parts.begin(), bare.parts.end(), fa::SurfacePart::Teeth);
+  EXPECT_TRUE(std::isinf(fa::hair::SkinGrid(bare).nearest(Vec3{0, 0, 0}).distance));
 }
 
 // The front hairline is no helmet edge. Over the forehead (8 columns of 8 mm across the
