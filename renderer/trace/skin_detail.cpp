@@ -9,16 +9,17 @@
 namespace facefarm {
 
 namespace {
-// The relief with the three noise layers' last lattice cells kept in `cells`.
-float pore_height(const Vec3f& p, float scale_m, NoiseCell cells[3]) {
-  const Vec3f q = p * (1.0f / scale_m);
-  // Pores: narrow pits where a fine noise peaks; fine wrinkles and a coarse mottle.
-  const float fine = gradient_noise(q * 2.3f, 101, &cells[0]);
-  const float pit = std::max(0.0f, fine - 0.25f) * 1.8f;
-  const float wrinkle = gradient_noise(Vec3f{q.x * 0.6f, q.y * 0.6f, q.z * 1.8f}, 103, &cells[1]);
-  const float mottle = gradient_noise(q * 0.25f, 107, &cells[2]);
-  return std::clamp(-pit + 0.35f * wrinkle + 0.25f * mottle, -1.0f, 1.0f);
-}
+// The relief's three noise layers, one definition for the height and for the bump's
+// gradient: pores (narrow pits where a fine noise peaks), fine wrinkles stretched along
+// the face's z, and a coarse mottle. Frequencies per feature size, weights of the height.
+struct PoreLayers {
+  static constexpr float kFineFrequency = 2.3f, kPitFloor = 0.25f, kPitGain = 1.8f;
+  static constexpr float kWrinkleAcross = 0.6f, kWrinkleAlong = 1.8f, kWrinkleWeight = 0.35f;
+  static constexpr float kMottleFrequency = 0.25f, kMottleWeight = 0.25f;
+  static constexpr std::uint32_t kFineSeed = 101, kWrinkleSeed = 103, kMottleSeed = 107;
+  static float pit(float fine) { return std::max(0.0f, fine - kPitFloor) * kPitGain; }
+  static Vec3f wrinkle_point(const Vec3f& q) { return Vec3f{q.x * kWrinkleAcross, q.y * kWrinkleAcross, q.z * kWrinkleAlong}; }
+};
 }  // namespace
 
 Vec3f perturb_normal_by_wrinkles(const Vec3f& ns, const Vec3f& p_face, const anim::WrinkleField& field,
@@ -36,8 +37,12 @@ Vec3f perturb_normal_by_wrinkles(const Vec3f& ns, const Vec3f& p_face, const ani
 }
 
 float pore_height(const Vec3f& p, float scale_m) {
-  NoiseCell cells[3];
-  return pore_height(p, scale_m, cells);
+  using L = PoreLayers;
+  const Vec3f q = p * (1.0f / scale_m);
+  const float pit = L::pit(gradient_noise(q * L::kFineFrequency, L::kFineSeed));
+  const float wrinkle = gradient_noise(L::wrinkle_point(q), L::kWrinkleSeed);
+  const float mottle = gradient_noise(q * L::kMottleFrequency, L::kMottleSeed);
+  return std::clamp(-pit + L::kWrinkleWeight * wrinkle + L::kMottleWeight * mottle, -1.0f, 1.0f);
 }
 
 Vec3f perturb_normal(const Vec3f& ns, const Vec3f& p, float amplitude, float scale_m) {
@@ -50,18 +55,20 @@ Vec3f perturb_normal(const Vec3f& ns, const Vec3f& p, float amplitude, float sca
   // The wrinkle and mottle layers are 4–40 × wider than that step: linear across it, so
   // one evaluation with the exact gradient gives their four values. Only the fine layer
   // (and its pits) is evaluated at the four points, which mostly share a lattice cell.
+  using L = PoreLayers;
   const float inv_scale = 1.0f / scale_m;
   const Vec3f q = p * inv_scale;
   Vec3f g_wrinkle, g_mottle;
-  const float wrinkle = gradient_noise_with_gradient(Vec3f{q.x * 0.6f, q.y * 0.6f, q.z * 1.8f}, 103, &g_wrinkle);
-  const float mottle = gradient_noise_with_gradient(q * 0.25f, 107, &g_mottle);
-  const float smooth = 0.35f * wrinkle + 0.25f * mottle;
-  const Vec3f g_smooth =
-      (g_wrinkle * Vec3f{0.35f * 0.6f, 0.35f * 0.6f, 0.35f * 1.8f} + g_mottle * (0.25f * 0.25f)) * (inv_scale * e);
+  const float wrinkle = gradient_noise_with_gradient(L::wrinkle_point(q), L::kWrinkleSeed, &g_wrinkle);
+  const float mottle = gradient_noise_with_gradient(q * L::kMottleFrequency, L::kMottleSeed, &g_mottle);
+  const float smooth = L::kWrinkleWeight * wrinkle + L::kMottleWeight * mottle;
+  const Vec3f g_smooth = (g_wrinkle * Vec3f{L::kWrinkleWeight * L::kWrinkleAcross, L::kWrinkleWeight * L::kWrinkleAcross,
+                                            L::kWrinkleWeight * L::kWrinkleAlong} +
+                          g_mottle * (L::kMottleWeight * L::kMottleFrequency)) *
+                         (inv_scale * e);
   NoiseCell cell;
   const auto height = [&](const Vec3f& x, float smooth_change) {
-    const float fine = gradient_noise(x * inv_scale * 2.3f, 101, &cell);
-    const float pit = std::max(0.0f, fine - 0.25f) * 1.8f;
+    const float pit = L::pit(gradient_noise(x * inv_scale * L::kFineFrequency, L::kFineSeed, &cell));
     return std::clamp(-pit + smooth + smooth_change, -1.0f, 1.0f);
   };
   const float st = dot(g_smooth, t), sb = dot(g_smooth, b);
