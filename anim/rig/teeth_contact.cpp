@@ -34,8 +34,12 @@ TeethContact paint_teeth_contact(const FaceModel& model, const FrameMesh& rest_s
   Vec3 lo{1e9, 1e9, 1e9}, hi{-1e9, -1e9, -1e9};
   for (std::size_t i = 0; i < teeth.size(); ++i) {
     const FrameMesh& m = teeth[i];
+    // Only crowns that move as one piece: a Skinned or JawBlend row deforms, so its rest
+    // surface carried by the jaw is not where it is in the frame.
+    const CageMesh::Motion motion = model.meshes[teeth_mesh[i]].motion;
+    if (motion != CageMesh::Motion::Rigid && motion != CageMesh::Motion::Jaw) continue;
     TeethContact::Row row;
-    row.on_jaw = model.meshes[teeth_mesh[i]].motion != CageMesh::Motion::Rigid;
+    row.on_jaw = motion == CageMesh::Motion::Jaw;
     auto at = [&](std::uint32_t v) { return Vec3{m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]}; };
     for (std::size_t t = 0; t < m.triangle_count(); ++t) {
       if (m.parts[t] != SurfacePart::Teeth) continue;

@@ -1,15 +1,15 @@
 #pragma once
-// Lips slide over the teeth (issue 8, the review's "lips vs teeth"): the scanned AUs pull
+// Lips rest on the teeth (issue 8, the review's "lips vs teeth"): the scanned AUs pull
 // the lips back around the teeth arch (a smile's corners ~9 mm), and translating bones
-// know nothing of the teeth, so the skinned lips dip into the crowns (ICT joy: the upper
-// teeth 0.41 mm, the lower 0.15 mm into the lips' limit surface). After refinement, per
-// frame, each skin/lip vertex of the limit surface found inside a teeth row's crown
-// (within kTeethReach of its surface) is put on the surface, kTeethClearance in front
-// along the outward normal, and the sheet round it follows. The lip rests on the teeth
-// instead of entering them. (A vertex carried right past a crown's thin incisal edge is
-// left where it is: stopping such vertices too gained nothing in the apex tests.) The upper rows stay with the skull, the lower rows
-// are met in the jaw's frame. The pipeline gives it the lower rows only (face_pipeline.cpp:
-// on the upper crowns of ICT joy the vertices put back moved the crossing, not removed it).
+// know nothing of the teeth, so the skinned lips dip into the crowns (ICT joy: the lower
+// teeth 0.15 mm into the lips' limit surface). After refinement, per frame, each skin/lip
+// vertex of the limit surface found inside a row's crown (within kTeethReach of its
+// surface) is put on the surface, kTeethClearance in front along the outward normal, and
+// the sheet round it follows. A vertex carried right past a crown's thin incisal edge is
+// left where it is. Rows are the crowns that move as one piece: a Rigid row is met in
+// the skull's frame, a Jaw row in the jaw's; deforming rows (Skinned, JawBlend) are not
+// taken. The pipeline passes the Jaw rows only (face_pipeline.cpp: on the upper crowns of
+// ICT joy the vertices put back moved the crossing instead of removing it).
 #include <cstdint>
 #include <unordered_map>
 #include <vector>
@@ -25,7 +25,7 @@ inline constexpr int kTeethSpreadRings = 3;
 
 struct TeethContact {
   struct Row {
-    bool on_jaw = false;              // false: stays with the skull; true: moves with the jaw
+    bool on_jaw = false;              // false: a Rigid row, stays with the skull; true: a Jaw row
     std::vector<Vec3> a, b, c, n;     // rest limit triangles (metres, face frame), outward unit normal
     std::unordered_map<std::int64_t, std::vector<int>> cells;  // 4 mm cells -> triangles within kTeethReach
   };
