@@ -184,7 +184,7 @@ float skin_thickness(const EmbreeScene& scene, unsigned geometry, const Vec3f& p
   SurfaceHit hit;
   ++*rays;
   if (!scene.intersect_geometry(Ray{p, -ng, INFINITY, time}, geometry, &hit, tnear)) return INFINITY;
-  // An opening's cap (walk_caps.h), or the mesh met from outside: a hole.
+  // An opening's cap (the body continues past it: thick), or the mesh met from outside.
   return hit.geometry == geometry && dot(-ng, hit.ng) > 0 ? hit.t : INFINITY;
 }
 
@@ -227,6 +227,11 @@ inline Lanes exp_lanes(Lanes x) {
 // 1 / (norm · (ν − μ)) with norm = 2π ln((ν + 1)/(ν − 1)): a constant of the medium,
 // so a walk takes the logarithm once per channel instead of once per channel and step.
 inline double dwivedi_norm(double nu) { return 2.0 * M_PI * std::log((nu + 1) / (nu - 1)); }
+
+// Mirrorings at caps within one flight before the walk is given up: a flight meets a
+// cap's fan at most a few times (its triangles are the cut's one surface); more means a
+// numerical trap between two cap triangles.
+constexpr int kMaxCapMirrors = 16;
 }  // namespace
 
 float exp_lanes_for_test(float x) { return exp_lanes(splat(x))[0]; }
@@ -266,14 +271,27 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
     const float sigma_hero = guided ? sigma_t[hero] * (1.0f - mu * inv_nu[hero]) : sigma_t[hero];
     const float t = -std::log1p(-u) / sigma_hero;
     // Rays end at the sampled distance (short rays are cheap). The mesh and the caps
-    // over its openings (walk_caps.h) bound the volume: reaching a cap, the walk leaves
-    // through a hole; meeting the mesh from outside, it already had (lost either way).
+    // over its openings (walk_caps.h) bound the volume. A cap is a cut through a body
+    // that continues: the flight goes on mirrored in the cap's plane for the rest of its
+    // length (the walk in the mirror image of the medium, folded back), so nothing is
+    // lost there. Meeting the mesh from outside, the walk had leaked: lost.
     ++*rays;
-    const bool met = scene.intersect_geometry(Ray{pos, dir, t, time}, geometry, &hit, tnear);
+    bool met = scene.intersect_geometry(Ray{pos, dir, t, time}, geometry, &hit, tnear);
     tnear = 0;
-    if (met && (hit.geometry != geometry || dot(dir, hit.ng) <= 0)) return false;
-    const bool leaves = met && hit.t <= t;
-    const Lanes d = splat(leaves ? hit.t : t);
+    Vec3f end = pos, end_dir = dir;  // where the folded flight is and which way it runs
+    float folded = 0;                // its length before the last cap
+    for (int mirrors = 0; met && hit.geometry != geometry; ++mirrors) {
+      if (mirrors == kMaxCapMirrors) return false;
+      folded += hit.t;
+      end = hit.p;
+      end_dir = end_dir - hit.ng * (2.0f * dot(end_dir, hit.ng));
+      ++*rays;
+      met = scene.intersect_geometry(Ray{end, end_dir, t - folded, time}, geometry, &hit,
+                                     4e-6f * std::max({1.0f, std::fabs(end.x), std::fabs(end.y), std::fabs(end.z)}));
+    }
+    if (met && dot(end_dir, hit.ng) <= 0) return false;
+    const bool leaves = met && folded + hit.t <= t;
+    const Lanes d = splat(leaves ? folded + hit.t : t);
     // This step's factors per channel: the flight (scattering at d, or passing d to the
     // boundary) times, after the entry, the direction's density.
     const Lanes transmittance = exp_lanes(-sigma_t * d);
@@ -312,7 +330,7 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
       if (unit_float(seed, counter++) >= survive) return false;
       f /= splat(survive);
     }
-    pos = pos + dir * t;
+    pos = end + end_dir * (t - folded);
     const Point2f ud{unit_float(seed, counter), unit_float(seed ^ 0x9e3779b97f4a7c15ull, counter)};
     ++counter;
     guided = unit_float(seed ^ 0x5bd1e995ull, counter) < kGuidedFraction;

@@ -17,10 +17,11 @@
 // are the guided/classical mixture, so the estimate stays unbiased (its mean never
 // exceeds the energy that entered) while walks get shorter; a single walk's weight can
 // then exceed that bound.
-// Open meshes: the openings (the neck, the eye sockets, the mouth) are capped for walk
-// rays only (walk_caps.h); a walk ray that reaches a cap, or meets the mesh from
-// outside, left through a hole: the walk ends with zero weight there, so a hole only
-// ever loses light, and a walk still inside is never taken for one that left.
+// Open meshes: the openings (an imported head's neck cut) are capped for walk rays only
+// (walk_caps.h). A cap is a cut through a body that continues, not a hole: a flight that
+// reaches it goes on mirrored in the cap's plane (the medium's mirror image stands in for
+// the body past the cut), so no light is lost there. A walk ray that meets the mesh from
+// outside had leaked: it ends with zero weight.
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -64,7 +65,8 @@ SubsurfaceMedium skin_medium(const Rgbf& base, const Rgbf& mean_free_path_m, flo
 
 // The skin's thickness at surface point `p` (metres): how far a ray into the mesh of
 // `geometry` along the inward geometric normal −ng runs before it leaves the mesh;
-// INFINITY when it leaves through a hole. One ray, counted in *rays.
+// INFINITY when it reaches an opening's cap (the body continues past it). One ray,
+// counted in *rays.
 float skin_thickness(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, const Vec3f& ng,
                      std::uint64_t* rays, float time = 0);
 
@@ -88,7 +90,7 @@ float exp_lanes_for_test(float x);
 // geometry `geometry`, only that geometry bounding the volume. u_entry: the 2D sample of
 // the cosine-weighted entry direction; u_channel ∈ [0, 1): the hero channel; seed: the
 // stream of the remaining random numbers. False when the walk ends inside (absorbed,
-// abandoned) or leaves through a hole. *rays counts the rays traced; time: the
+// abandoned) or leaks out of the mesh. *rays counts the rays traced; time: the
 // shutter time of the path (motion blur), the mesh as it is then.
 bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, const Vec3f& ng,
                  const SubsurfaceMedium& medium, Point2f u_entry, float u_channel, std::uint64_t seed,

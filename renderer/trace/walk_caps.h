@@ -1,10 +1,10 @@
 #pragma once
 // Caps over the openings of a mesh that a subsurface walk runs inside (an imported head
-// is open at the neck, the eye sockets and the mouth). A cap is a fan of triangles from
-// each boundary loop's vertices to the loop's centroid, so the mesh and its caps bound a
-// closed volume: a walk ray that reaches a cap has reached an opening, and one that is
-// still inside can be told from one that left by its nearest hit alone (no ray to the
-// boundary, which from inside the head escapes through the other openings). Caps are
+// is open at the neck). A cap is a fan of triangles from each boundary loop's vertices to
+// the loop's centroid, so the mesh and its caps bound a closed volume: a walk ray that
+// reaches a cap has reached a cut through the body, where the walk mirrors (skin.h), and
+// one that is still inside can be told from one that left by its nearest hit alone (no
+// ray to the boundary, which from inside the head escapes through the openings). Caps are
 // seen only by walk rays (Embree ray mask kWalkCapMask); camera, bounce and shadow rays
 // never meet them. They follow the deforming mesh: their vertices are mesh vertices and
 // the loops' centroids, recomputed per frame.

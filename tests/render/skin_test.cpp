@@ -24,20 +24,23 @@ struct WalkStats {
   float max_weight = 0;
 };
 
-// n walks entering at the origin of the top face (z = 0, normal +Z); f(exit) for each
-// walk that leaves the volume.
+// n walks entering at `entry` (metres) through a face of outward normal `normal` (by
+// default the origin of the top face, z = 0, normal +Z); f(exit) for each walk that
+// leaves the volume.
 template <typename F>
-void for_each_walk(const EmbreeScene& scene, const SubsurfaceMedium& medium, int n, std::uint64_t key, F f) {
+void for_each_walk(const EmbreeScene& scene, const SubsurfaceMedium& medium, int n, std::uint64_t key, F f,
+                   const Vec3f& entry = {0, 0, 0}, const Vec3f& normal = {0, 0, 1}) {
   std::uint64_t rays = 0;
   for (int i = 0; i < n; ++i) {
     WalkExit exit;
     const Point2f u = test::hashed_pair(key, static_cast<std::uint64_t>(i));
     const float uc = test::hashed_float(key + 1, static_cast<std::uint64_t>(i));
-    if (random_walk(scene, 0, {0, 0, 0}, {0, 0, 1}, medium, u, uc, hash_values(key, i), &exit, &rays)) f(exit);
+    if (random_walk(scene, 0, entry, normal, medium, u, uc, hash_values(key, i), &exit, &rays)) f(exit);
   }
 }
 
-WalkStats run_walks(const EmbreeScene& scene, const SubsurfaceMedium& medium, int n, std::uint64_t key) {
+WalkStats run_walks(const EmbreeScene& scene, const SubsurfaceMedium& medium, int n, std::uint64_t key,
+                    const Vec3f& entry = {0, 0, 0}, const Vec3f& normal = {0, 0, 1}) {
   double sum[3] = {}, sum2[3] = {};
   WalkStats s;
   for_each_walk(scene, medium, n, key, [&](const WalkExit& exit) {
@@ -46,7 +49,7 @@ WalkStats run_walks(const EmbreeScene& scene, const SubsurfaceMedium& medium, in
       sum2[c] += double(exit.weight[c]) * exit.weight[c];
       s.max_weight = std::max(s.max_weight, exit.weight[c]);
     }
-  });
+  }, entry, normal);
   for (int c = 0; c < 3; ++c) {
     s.mean[c] = static_cast<float>(sum[c] / n);
     s.sigma[c] = static_cast<float>(std::sqrt(std::max(0.0, sum2[c] / n - sqr(s.mean[c])) / n));
@@ -139,8 +142,9 @@ TEST(SkinWalk, ChromaticMediumMatchesEveryChannel) {
 }
 
 // Energy never exceeds 1: a non-absorbing medium returns at most all of it; a thin
-// slab (2 mean free paths) reflects and transmits at most all of it; a slab open at the
-// bottom (walks leave through the hole) reflects no more than the closed thick one.
+// slab (2 mean free paths) reflects and transmits at most all of it; a slab cut open at
+// the bottom (a cap: the body continues past the cut, walks_caps.h) returns at most all
+// of it too, and loses nothing through the cut.
 TEST(SkinWalk, EnergyNeverExceedsOne) {
   EmbreeScene thick;
   scene_of(skin_box({-1, -1, -1}, {1, 1, 0}), thick);
@@ -154,15 +158,49 @@ TEST(SkinWalk, EnergyNeverExceedsOne) {
   EXPECT_LE(t.mean.x, 1.0f + 4 * t.sigma.x);
   EXPECT_GT(t.mean.x, 0.9f);  // reflected plus transmitted: nothing is absorbed
 
-  EmbreeScene open, closed;
+  EmbreeScene open;
   scene_of(skin_box({-1, -1, -2e-3f}, {1, 1, 0}, true), open);
-  scene_of(skin_box({-1, -1, -2e-3f}, {1, 1, 0}), closed);
-  const SubsurfaceMedium medium = skin_medium(Rgbf(0.9f), Rgbf(1e-3f));
-  const WalkStats o = run_walks(open, medium, 20000, 13);
-  const WalkStats c = run_walks(closed, medium, 20000, 14);
-  const WalkStats semi = run_walks(thick, medium, 20000, 15);
-  EXPECT_LE(o.mean.x, semi.mean.x + 4 * (o.sigma.x + semi.sigma.x));
-  EXPECT_LT(o.mean.x, 0.9f * c.mean.x);  // walks through the hole are lost, not reflected
+  const WalkStats o = run_walks(open, skin_medium(Rgbf(1.0f), Rgbf(1e-3f)), 20000, 13);
+  EXPECT_LE(o.mean.x, 1.0f + 4 * o.sigma.x);
+  EXPECT_GT(o.mean.x, 0.9f);  // nothing is absorbed, and nothing leaves through the cut
+}
+
+// A cut is a mirror of the medium: a slab 2 mm thick cut open at the bottom reflects
+// what a closed slab twice as thick returns through both faces (unfolded at the cut, a
+// walk that reflects there is a walk in the mirror image; an exit through the image's
+// bottom face is one through the cut slab's top). 2 m wide: the sides play no part.
+TEST(SkinWalk, CutSlabReflectsAsTheSlabUnfoldedAtTheCut) {
+  EmbreeScene cut, unfolded;
+  scene_of(skin_box({-1, -1, -2e-3f}, {1, 1, 0}, true), cut);
+  scene_of(skin_box({-1, -1, -4e-3f}, {1, 1, 0}), unfolded);
+  const SubsurfaceMedium medium = skin_medium({0.62f, 0.43f, 0.34f}, Rgbf{1.2e-3f, 0.5e-3f, 0.25e-3f});
+  const WalkStats o = run_walks(cut, medium, 40000, 31);
+  const WalkStats c = run_walks(unfolded, medium, 40000, 32);
+  std::printf("cut 2 mm R %.4f±%.4f G %.4f±%.4f B %.4f±%.4f; closed 4 mm (R+T) R %.4f±%.4f G %.4f±%.4f B %.4f±%.4f\n",
+              o.mean.x, o.sigma.x, o.mean.y, o.sigma.y, o.mean.z, o.sigma.z, c.mean.x, c.sigma.x, c.mean.y, c.sigma.y,
+              c.mean.z, c.sigma.z);
+  for (int ch = 0; ch < 3; ++ch)
+    EXPECT_NEAR(o.mean[ch], c.mean[ch], 4 * (o.sigma[ch] + c.sigma[ch])) << "channel " << ch;
+}
+
+// The colour next to a cut is the colour away from it (the cyan rim along the ICT neck,
+// docs/skin.md): walks entering a side face of a 40 × 40 × 60 mm box cut open at the
+// bottom, 0.5 mm above the cut and 30 mm above it, come back with the same red/blue
+// ratio within 3 % and the same reflectance within 4σ. (The box's other edges are ≥ 20 mm
+// away: in a 20 mm box the point 10 mm from its top reflects 0.9 % more red than one
+// 19.5 mm from it, 800,000 walks each, where the nearer top edge lets more light out.)
+TEST(SkinWalk, CutEdgeKeepsTheSkinsColour) {
+  EmbreeScene box;
+  scene_of(skin_box({-0.02f, -0.02f, -0.06f}, {0.02f, 0.02f, 0}, true), box);
+  const SubsurfaceMedium medium = skin_medium({0.62f, 0.43f, 0.34f}, Rgbf{1.2e-3f, 0.5e-3f, 0.25e-3f});
+  const WalkStats edge = run_walks(box, medium, 40000, 41, {0.02f, 0.001f, -0.0595f}, {1, 0, 0});
+  const WalkStats far = run_walks(box, medium, 40000, 42, {0.02f, 0.001f, -0.03f}, {1, 0, 0});
+  const double edge_ratio = edge.mean.x / edge.mean.z, far_ratio = far.mean.x / far.mean.z;
+  std::printf("0.5 mm above the cut R %.4f G %.4f B %.4f (R/B %.4f); 30 mm above R %.4f G %.4f B %.4f (R/B %.4f)\n",
+              edge.mean.x, edge.mean.y, edge.mean.z, edge_ratio, far.mean.x, far.mean.y, far.mean.z, far_ratio);
+  EXPECT_NEAR(edge_ratio / far_ratio, 1.0, 0.03);
+  for (int ch = 0; ch < 3; ++ch)
+    EXPECT_NEAR(edge.mean[ch], far.mean[ch], 4 * (edge.sigma[ch] + far.sigma[ch])) << "channel " << ch;
 }
 
 // An opening far from where light enters changes nothing: a 20 mm box open at the
