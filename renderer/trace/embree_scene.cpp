@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -360,10 +361,15 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     const bool walked = std::any_of(m.materials.begin(), m.materials.end(), [&](int mi) {
       return static_cast<std::size_t>(mi) < subsurface_materials_.size() && subsurface_materials_[mi];
     });
+    // (A deforming mesh without rest positions is not welded, and says so: welded in this
+    // frame's pose, its caps would depend on the frame, FrameRenderer.ExactTies...)
     const std::span<const float> rest = !in.reference_positions.empty() ? std::span<const float>(in.reference_positions)
                                         : !in.deforming                 ? std::span<const float>(in.positions)
                                                                         : std::span<const float>();
-    if (walked && m.caps.build(device_, scene_, find_walk_caps(in.triangles, m.vertex_count, rest), in.positions,
+    const WalkCaps found = walked ? find_walk_caps(in.triangles, m.vertex_count, rest) : WalkCaps{};
+    m.name = in.name;
+    m.cap_problems = found.problems;
+    if (walked && m.caps.build(device_, scene_, found, in.positions,
                                moved ? std::span<const float>(moved->positions) : std::span<const float>(),
                                in.deforming)) {
       if (mesh_of_cap_.size() <= m.caps.id) mesh_of_cap_.resize(m.caps.id + 1, -1);
@@ -375,6 +381,37 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
   rtcCommitScene(scene_);
   check_errors("building the scene");
   update_bounds();
+  check_walk_caps();
+}
+
+// A cap's fan must not cross its own mesh (a slit or arched loop): a segment from the
+// loop's centroid to each loop vertex, short of the vertex by 0.1 %, meets no triangle of
+// the mesh. Then one warning line per mesh whose caps are not clean.
+void EmbreeScene::check_walk_caps() {
+  walk_cap_warnings_.clear();
+  for (Mesh& m : meshes_) {
+    const WalkCaps& caps = m.caps.caps;
+    if (m.caps.geometry) {
+      const std::size_t ring = caps.loop_vertices.size();
+      for (std::size_t l = 0; l < caps.loop_count(); ++l) {
+        const float* c = m.caps.vertices + 4 * (ring + l);
+        const Vec3f centroid{c[0], c[1], c[2]};
+        bool crosses = false;
+        for (std::uint32_t i = caps.loop_begin[l]; i < caps.loop_begin[l + 1] && !crosses; ++i) {
+          const float* v = m.caps.vertices + 4 * std::size_t{i};
+          const Vec3f to = Vec3f{v[0], v[1], v[2]} - centroid;
+          const float length = std::sqrt(length_squared(to));
+          SurfaceHit hit;
+          crosses = length > 0 && intersect(Ray{centroid, to / length, 0.999f * length}, &hit) && hit.geometry == m.id;
+        }
+        m.cap_problems.crossing_loops += crosses;
+      }
+    }
+    const std::string problems = m.cap_problems.describe();
+    if (problems.empty()) continue;
+    walk_cap_warnings_.push_back(fmt::format("mesh '{}': skin walk caps: {}", m.name, problems));
+    std::fprintf(stderr, "facefarm: warning: %s\n", walk_cap_warnings_.back().c_str());
+  }
 }
 
 void EmbreeScene::build_curves(const anim::FrameGeometry& geometry, const anim::FrameGeometry* close,

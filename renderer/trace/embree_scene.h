@@ -105,6 +105,9 @@ class EmbreeScene {
   // Centre of the triangles of a part over all meshes (e.g. the pupils, for autofocus);
   // false if no triangle has that part.
   bool part_centroid(anim::SurfacePart part, Vec3f* centre) const;
+  // What the last build found wrong with walked meshes' caps, one line per mesh (also
+  // printed as warnings): e.g. "mesh 'skin': skin walk caps: 1 open boundary chain ...".
+  const std::vector<std::string>& walk_cap_warnings() const { return walk_cap_warnings_; }
 
  private:
   struct Mesh {
@@ -123,6 +126,8 @@ class EmbreeScene {
     std::size_t vertex_count = 0;
     std::vector<anim::SurfacePart> parts;
     WalkCapGeometry caps;  // over the openings of a subsurface mesh (walk rays only)
+    WalkCapProblems cap_problems;
+    std::string name;
   };
   // Hair strands: one round cubic Bézier geometry per CurveSet (x y z r per point).
   struct Curves {
@@ -145,6 +150,7 @@ class EmbreeScene {
   void release_meshes();
   void check_errors(const char* what);
   void update_bounds();
+  void check_walk_caps();  // fills walk_cap_warnings_ and prints them
   // Keeps a mesh's wrinkles only when one is active this frame (no cost otherwise).
   static void set_wrinkles(Mesh& m, const anim::FrameMesh& in);
   // Closest hit in (0, ray.tmax), on `only` if it is a geometry id (else on any).
@@ -156,6 +162,7 @@ class EmbreeScene {
   std::vector<Curves> curves_;
   std::vector<int> mesh_of_geometry_;  // Embree geometry id -> index in meshes_, or -2 - curve index
   std::vector<bool> shadow_transparent_materials_, subsurface_materials_;
+  std::vector<std::string> walk_cap_warnings_;
   std::vector<int> mesh_of_cap_;  // Embree geometry id -> index in meshes_ of the mesh it caps, or -1
   std::vector<std::vector<char>> transparent_geometry_;  // [geometry id][primitive]: 1 = shadow-transparent
   bool has_transparent_ = false;

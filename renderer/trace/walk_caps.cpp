@@ -1,6 +1,9 @@
 #include "renderer/trace/walk_caps.h"
 
+#include "renderer/core/math.h"
+
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <cstring>
 
@@ -50,6 +53,7 @@ WalkCaps find_walk_caps(std::span<const std::uint32_t> triangles, std::size_t ve
   std::vector<std::pair<std::uint32_t, std::uint32_t>> open = open_edges(vertex_count, triangles);
   if (open.empty()) return caps;
   const std::span<const float> positions = weld_positions.size() == 3 * vertex_count ? weld_positions : std::span<const float>();
+  caps.problems.unwelded = positions.empty();
   std::vector<std::uint32_t> ends;
   if (!positions.empty())
     for (const auto& [a, b] : open) ends.insert(ends.end(), {a, b});
@@ -82,9 +86,54 @@ WalkCaps find_walk_caps(std::span<const std::uint32_t> triangles, std::size_t ve
   }
   if (boundary.empty()) return caps;
   std::sort(boundary.begin(), boundary.end());
-  // Chain the boundary edges into loops: from an edge's end, an unused boundary edge that
-  // starts there.
+  const auto first_from = [&](std::uint32_t v) {
+    return std::lower_bound(boundary.begin(), boundary.end(), std::make_pair(v, 0u));
+  };
+  // Pinch vertices (more than one boundary edge leaves them) and the triangles round them,
+  // by welded corners (their normals give the turn round the vertex).
+  std::vector<std::uint32_t> pinches;
+  for (std::size_t e = 1; e < boundary.size(); ++e)
+    if (boundary[e].first == boundary[e - 1].first && (pinches.empty() || pinches.back() != boundary[e].first))
+      pinches.push_back(boundary[e].first);
+  caps.problems.pinch_vertices = pinches.size();
+  std::vector<std::pair<std::uint32_t, std::array<std::uint32_t, 3>>> fan;  // (pinch vertex, triangle)
+  if (!pinches.empty())
+    for (std::size_t t = 0; t + 2 < triangles.size(); t += 3) {
+      const std::array<std::uint32_t, 3> c{welded(triangles[t]), welded(triangles[t + 1]), welded(triangles[t + 2])};
+      for (const std::uint32_t v : c)
+        if (std::binary_search(pinches.begin(), pinches.end(), v)) fan.emplace_back(v, c);
+    }
+  std::sort(fan.begin(), fan.end());
   std::vector<char> used(boundary.size(), 0);
+
+  // From boundary edge u → v (the mesh on its left seen from outside, the hole on its
+  // right), the hole's next edge leaves v where a turn about the surface normal at v,
+  // from v → u through the hole, first meets an unused boundary edge; boundary.size() if none.
+  const auto point = [&](std::uint32_t v) {
+    return Vec3f{positions[3 * std::size_t{v}], positions[3 * std::size_t{v} + 1], positions[3 * std::size_t{v} + 2]};
+  };
+  const auto next_across_hole = [&](std::uint32_t u, std::uint32_t v) {
+    const auto begin = std::lower_bound(fan.begin(), fan.end(), v, [](const auto& f, std::uint32_t x) { return f.first < x; });
+    Vec3f n{0, 0, 0};
+    for (auto t = begin; t != fan.end() && t->first == v; ++t) {
+      const Vec3f a = point(t->second[0]);
+      n = n + cross(point(t->second[1]) - a, point(t->second[2]) - a);
+    }
+    const Vec3f back = point(u) - point(v);
+    std::size_t best = boundary.size();
+    double best_turn = 0;
+    for (auto it = first_from(v); it != boundary.end() && it->first == v; ++it) {
+      const auto e = static_cast<std::size_t>(it - boundary.begin());
+      if (used[e]) continue;
+      const Vec3f out = point(it->second) - point(v);
+      double turn = std::atan2(double(dot(cross(back, out), n)), double(dot(back, out)));
+      if (turn <= 0) turn += 2 * M_PI;
+      if (best == boundary.size() || turn < best_turn) best = e, best_turn = turn;
+    }
+    return best;
+  };
+  // Chain the boundary edges into loops: from an edge's end, the unused boundary edge that
+  // starts there (at a pinch, the one across the same hole).
   for (std::size_t first = 0; first < boundary.size(); ++first) {
     if (used[first]) continue;
     caps.loop_begin.push_back(static_cast<std::uint32_t>(caps.loop_vertices.size()));
@@ -92,15 +141,16 @@ WalkCaps find_walk_caps(std::span<const std::uint32_t> triangles, std::size_t ve
     for (;;) {
       used[e] = 1;
       caps.loop_vertices.push_back(boundary[e].first);
-      const std::uint32_t next_vertex = boundary[e].second;
-      std::size_t next = boundary.size();
-      for (auto it = std::lower_bound(boundary.begin(), boundary.end(), std::make_pair(next_vertex, 0u));
-           it != boundary.end() && it->first == next_vertex; ++it)
-        if (!used[static_cast<std::size_t>(it - boundary.begin())]) {
-          next = static_cast<std::size_t>(it - boundary.begin());
-          break;
-        }
-      if (next == boundary.size()) break;  // back at the start (or an open chain: capped as it is)
+      const auto [from, next_vertex] = boundary[e];
+      std::size_t next = !positions.empty() && std::binary_search(pinches.begin(), pinches.end(), next_vertex)
+                             ? next_across_hole(from, next_vertex)
+                             : boundary.size();
+      for (auto it = first_from(next_vertex); next == boundary.size() && it != boundary.end() && it->first == next_vertex; ++it)
+        if (!used[static_cast<std::size_t>(it - boundary.begin())]) next = static_cast<std::size_t>(it - boundary.begin());
+      if (next == boundary.size()) {
+        if (next_vertex != boundary[first].first) ++caps.problems.open_chains;  // capped across its gap
+        break;
+      }
       e = next;
     }
   }
@@ -110,11 +160,31 @@ WalkCaps find_walk_caps(std::span<const std::uint32_t> triangles, std::size_t ve
   for (std::size_t l = 0; l + 1 < caps.loop_begin.size(); ++l) {
     const std::uint32_t b = caps.loop_begin[l], e = caps.loop_begin[l + 1];
     const auto centroid = static_cast<std::uint32_t>(caps.loop_vertices.size() + l);
-    if (e - b < 3) continue;
+    if (e - b < 3) {
+      ++caps.problems.short_loops;
+      continue;
+    }
     for (std::uint32_t i = b; i < e; ++i) caps.triangles.insert(caps.triangles.end(), {i + 1 < e ? i + 1 : b, i, centroid});
   }
-  if (caps.triangles.empty()) return WalkCaps{};
+  if (caps.triangles.empty()) {
+    WalkCaps none;
+    none.problems = caps.problems;
+    return none;
+  }
   return caps;
+}
+
+std::string WalkCapProblems::describe() const {
+  std::string s;
+  const auto add = [&](std::size_t n, const char* one, const char* many) {
+    if (n > 0) s += (s.empty() ? "" : "; ") + std::to_string(n) + " " + (n == 1 ? one : many);
+  };
+  if (unwelded) s = "no rest positions to weld by (a deforming mesh needs reference_positions): every normal or UV seam is an opening";
+  add(open_chains, "open boundary chain (capped across its gap)", "open boundary chains (capped across their gaps)");
+  add(short_loops, "boundary loop of fewer than 3 edges (left open)", "boundary loops of fewer than 3 edges (left open)");
+  add(crossing_loops, "cap whose fan from the loop's centroid crosses the mesh (walks crossing it are lost)",
+      "caps whose fans from their loops' centroids cross the mesh (walks crossing them are lost)");
+  return s;
 }
 
 void place_walk_cap_vertices(const WalkCaps& caps, std::span<const float> positions, float* out) {

@@ -10,6 +10,7 @@
 // the loops' centroids, recomputed per frame.
 #include <cstdint>
 #include <span>
+#include <string>
 #include <vector>
 
 #include <embree3/rtcore.h>
@@ -18,6 +19,19 @@ namespace facefarm {
 
 // Ray mask bits: every geometry answers kSceneMask; caps answer only kWalkCapMask.
 constexpr unsigned kSceneMask = 1u, kWalkCapMask = 2u;
+
+// What the caps of one mesh could not close as they should, for a one-line warning: a
+// walk that leaks through such a gap is lost (skin.h), so the skin darkens there.
+struct WalkCapProblems {
+  std::size_t pinch_vertices = 0;  // vertices where two loops meet (each loop capped on its own)
+  std::size_t open_chains = 0;     // boundary chains that do not close (capped across their gap)
+  std::size_t short_loops = 0;     // loops of fewer than 3 edges (left open)
+  bool unwelded = false;           // no weld positions (a deforming mesh without rest positions): every seam opens
+  std::size_t crossing_loops = 0;  // loops whose centroid fan crosses the mesh (found by the scene)
+  // "" when nothing is wrong (pinch vertices alone are not: they are capped right);
+  // otherwise what was found, e.g. "2 open boundary chains (capped across their gaps)".
+  std::string describe() const;
+};
 
 // The openings of one triangle mesh as cap triangles.
 struct WalkCaps {
@@ -28,6 +42,7 @@ struct WalkCaps {
   std::vector<std::uint32_t> loop_vertices;
   std::vector<std::uint32_t> loop_begin;
   std::vector<std::uint32_t> triangles;  // 3 cap vertex indices each, wound outward like the mesh
+  WalkCapProblems problems;
   std::size_t loop_count() const { return loop_begin.empty() ? 0 : loop_begin.size() - 1; }
   std::size_t vertex_count() const { return loop_vertices.size() + loop_count(); }
 };
@@ -38,7 +53,10 @@ struct WalkCaps {
 // none) are one point, so a mesh split at normal or UV seams is closed where its faces
 // meet. Weld by positions that never change (a static mesh's, a deforming one's rest
 // pose), so the caps depend on the mesh alone, not on the frame that built the scene.
-// Empty for a closed mesh.
+// Where two loops share a vertex (a pinch) each loop goes on along the next boundary edge
+// round the vertex across its own hole (turning about the surface normal there), so each
+// hole gets its own cap.
+// No triangles for a closed mesh (problems may still say why, e.g. only short loops).
 WalkCaps find_walk_caps(std::span<const std::uint32_t> triangles, std::size_t vertex_count,
                         std::span<const float> weld_positions);
 

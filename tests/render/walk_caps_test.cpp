@@ -3,6 +3,7 @@
 // a deforming mesh.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "render_test_util.h"
@@ -106,6 +107,114 @@ TEST(WalkCaps, CapFollowsTheDeformingMesh) {
   ASSERT_TRUE(scene.intersect_geometry(Ray{{0.002f, 0.001f, -0.005f}, {0, 0, -1}}, 0, &hit));
   EXPECT_NE(hit.geometry, 0u);
   EXPECT_NEAR(hit.p.z, -1.5f * kDepth, 1e-6);
+}
+
+// A box of 2 × 2 quads per face (CCW from outside, every face its own vertices: welded by
+// position), the bottom's cells listed in `holes` (i along +y, j along +x) left out.
+anim::FrameGeometry gridded_box(std::initializer_list<std::pair<int, int>> holes) {
+  anim::FrameMesh m;
+  m.name = "slab";
+  m.deforming = false;
+  const float x0 = -kHalf, x1 = kHalf, z0 = -kDepth, z1 = 0, w = 2 * kHalf;
+  auto face = [&](Vec3f a, Vec3f u, Vec3f v, bool bottom) {
+    for (int i = 0; i < 2; ++i)
+      for (int j = 0; j < 2; ++j) {
+        if (bottom && std::find(holes.begin(), holes.end(), std::make_pair(i, j)) != holes.end()) continue;
+        const Vec3f c = a + u * (0.5f * i) + v * (0.5f * j);
+        const auto base = static_cast<std::uint32_t>(m.positions.size() / 3);
+        for (const Vec3f& p : {c, c + u * 0.5f, c + u * 0.5f + v * 0.5f, c + v * 0.5f})
+          m.positions.insert(m.positions.end(), {p.x, p.y, p.z});
+        m.triangles.insert(m.triangles.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+        m.parts.insert(m.parts.end(), 2, anim::SurfacePart::Skin);
+      }
+  };
+  face({x0, x0, z1}, {w, 0, 0}, {0, w, 0}, false);            // top +z
+  face({x0, x0, z0}, {0, w, 0}, {w, 0, 0}, true);             // bottom
+  face({x0, x0, z0}, {w, 0, 0}, {0, 0, kDepth}, false);       // -y
+  face({x1, x1, z0}, {-w, 0, 0}, {0, 0, kDepth}, false);      // +y
+  face({x0, x1, z0}, {0, -w, 0}, {0, 0, kDepth}, false);      // -x
+  face({x1, x0, z0}, {0, w, 0}, {0, 0, kDepth}, false);       // +x
+  m.normals.assign(m.positions.size(), 0.0f);
+  anim::FrameGeometry g;
+  g.meshes.push_back(std::move(m));
+  return g;
+}
+
+// Two square holes in the bottom that meet at its centre (a pinch vertex): each is a loop
+// of its own with its own centroid. Chained by lowest index the two were one figure-8
+// loop whose single centroid, the pinch vertex itself, fanned across both holes; chained
+// by the triangle fan (each loop staying in one sheet) each loop ran half round each hole.
+TEST(WalkCaps, TwoHolesSharingAVertexGetOneCapEach) {
+  const anim::FrameGeometry g = gridded_box({{0, 0}, {1, 1}});
+  const WalkCaps caps = caps_of(g);
+  ASSERT_EQ(caps.loop_count(), 2u);
+  EXPECT_EQ(caps.problems.pinch_vertices, 1u);
+  EXPECT_EQ(caps.problems.describe(), "");
+  std::vector<float> placed(4 * caps.vertex_count());
+  place_walk_cap_vertices(caps, g.meshes[0].positions, placed.data());
+  for (std::size_t l = 0; l < 2; ++l) {
+    EXPECT_EQ(caps.loop_begin[l + 1] - caps.loop_begin[l], 4u) << "loop " << l;
+    const Vec3f c = cap_vertex(caps, placed, static_cast<std::uint32_t>(caps.loop_vertices.size() + l));
+    EXPECT_NEAR(std::fabs(c.x), kHalf / 2, 1e-7) << "loop " << l;  // a hole's centre, ±5 mm
+    EXPECT_NEAR(c.x, c.y, 1e-7) << "loop " << l;
+  }
+  // A walk ray down through each hole's centre meets that hole's cap.
+  EmbreeScene scene;
+  build(scene, g);
+  for (const float s : {-1.0f, 1.0f}) {
+    SurfaceHit hit;
+    ASSERT_TRUE(scene.intersect_geometry(Ray{{s * kHalf / 2, s * kHalf / 2, -0.005f}, {0, 0, -1}}, 0, &hit));
+    EXPECT_NE(hit.geometry, 0u);
+    EXPECT_NEAR(hit.p.z, -kDepth, 1e-6);
+  }
+  EXPECT_TRUE(scene.walk_cap_warnings().empty());
+}
+
+// What caps cannot close is said in one line naming the mesh: boundary chains that do
+// not close, a mesh without positions to weld by (a deforming one without rest
+// positions), a fan that crosses the mesh.
+TEST(WalkCaps, ProblemsAreNamedInOneLine) {
+  // Two triangles sharing edge 0 → 1 the same way round (one is flipped): two open
+  // chains of two edges each.
+  const std::vector<std::uint32_t> flipped{0, 1, 2, 0, 1, 3};
+  const std::vector<float> four{0, 0, 0, 1, 0, 0, 0, 1, 0, 0, -1, 0};
+  const WalkCaps chains = find_walk_caps(flipped, 4, four);
+  EXPECT_EQ(chains.problems.open_chains, 2u);
+  EXPECT_EQ(chains.problems.describe(),
+            "2 open boundary chains (capped across their gaps); 2 boundary loops of fewer than 3 edges (left open)");
+  const anim::FrameMesh box = skin_box({-kHalf, -kHalf, -kDepth}, {kHalf, kHalf, 0}, true).meshes[0];
+  EXPECT_TRUE(find_walk_caps(box.triangles, box.vertex_count(), {}).problems.unwelded);
+
+  // A deforming walked mesh without rest positions is not welded (welded in the building
+  // frame's pose its caps would depend on the frame): one warning line.
+  anim::FrameGeometry deforming = skin_box({-kHalf, -kHalf, -kDepth}, {kHalf, kHalf, 0}, true);
+  deforming.meshes[0].deforming = true;
+  EmbreeScene scene;
+  build(scene, deforming);
+  ASSERT_EQ(scene.walk_cap_warnings().size(), 1u);
+  EXPECT_EQ(scene.walk_cap_warnings()[0],
+            "mesh 'slab': skin walk caps: no rest positions to weld by (a deforming mesh needs reference_positions): "
+            "every normal or UV seam is an opening");
+
+  // A closed cube of the same mesh around the bottom's centroid: the fan crosses it.
+  anim::FrameGeometry crossed = skin_box({-kHalf, -kHalf, -kDepth}, {kHalf, kHalf, 0}, true);
+  const anim::FrameMesh cube = skin_box({-0.002f, -0.002f, -kDepth - 0.002f}, {0.002f, 0.002f, -kDepth + 0.002f}).meshes[0];
+  anim::FrameMesh& m = crossed.meshes[0];
+  const auto offset = static_cast<std::uint32_t>(m.vertex_count());
+  m.positions.insert(m.positions.end(), cube.positions.begin(), cube.positions.end());
+  m.normals.insert(m.normals.end(), cube.normals.begin(), cube.normals.end());
+  for (const std::uint32_t v : cube.triangles) m.triangles.push_back(v + offset);
+  m.parts.insert(m.parts.end(), cube.parts.begin(), cube.parts.end());
+  EmbreeScene crossing;
+  build(crossing, crossed);
+  ASSERT_EQ(crossing.walk_cap_warnings().size(), 1u);
+  EXPECT_EQ(crossing.walk_cap_warnings()[0],
+            "mesh 'slab': skin walk caps: 1 cap whose fan from the loop's centroid crosses the mesh (walks crossing it "
+            "are lost)");
+  // The clean open box says nothing.
+  EmbreeScene clean;
+  build(clean, skin_box({-kHalf, -kHalf, -kDepth}, {kHalf, kHalf, 0}, true));
+  EXPECT_TRUE(clean.walk_cap_warnings().empty());
 }
 
 }  // namespace
