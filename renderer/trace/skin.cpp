@@ -1,6 +1,7 @@
 #include "renderer/trace/skin.h"
 
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -236,6 +237,12 @@ constexpr int kMaxCapMirrors = 16;
 
 float exp_lanes_for_test(float x) { return exp_lanes(splat(x))[0]; }
 
+namespace {
+std::atomic<std::uint64_t> leaked_walks{0};
+}  // namespace
+
+std::uint64_t leaked_walk_count() { return leaked_walks.load(std::memory_order_relaxed); }
+
 bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, const Vec3f& ng,
                  const SubsurfaceMedium& medium, Point2f u_entry, float u_channel, std::uint64_t seed,
                  WalkExit* exit, std::uint64_t* rays, float time) {
@@ -264,6 +271,7 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
   std::uint64_t counter = 0;
   constexpr float kIsotropic = 1.0f / (4.0f * kPi);
   bool first = true, guided = false;
+  int misses = 0;  // flights in a row that met nothing
   SurfaceHit hit;  // written by a step's query only where it meets the boundary
   for (int step = 0; step < kMaxWalkSteps; ++step) {
     const float mu = dot(dir, ng);
@@ -289,8 +297,25 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
       met = scene.intersect_geometry(Ray{end, end_dir, t - folded, time}, geometry, &hit,
                                      4e-6f * std::max({1.0f, std::fabs(end.x), std::fabs(end.y), std::fabs(end.z)}));
     }
-    if (met && dot(end_dir, hit.ng) <= 0) return false;
+    if (met && dot(end_dir, hit.ng) <= 0) {
+      leaked_walks.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
     const bool leaves = met && folded + hit.t <= t;
+    // Inside a capped mesh a run of misses is normal; outside it (leaked through a gap the
+    // caps leave) every flight misses. Every kLeakProbeSteps misses in a row, the flight
+    // runs on to infinity: it must meet the mesh or a cap from inside.
+    misses = met ? 0 : misses + 1;
+    if (misses == kLeakProbeSteps) {
+      misses = 0;
+      SurfaceHit probe;
+      ++*rays;
+      if (!scene.intersect_geometry(Ray{end, end_dir, INFINITY, time}, geometry, &probe, t - folded) ||
+          dot(end_dir, probe.ng) <= 0) {
+        leaked_walks.fetch_add(1, std::memory_order_relaxed);
+        return false;
+      }
+    }
     const Lanes d = splat(leaves ? folded + hit.t : t);
     // This step's factors per channel: the flight (scattering at d, or passing d to the
     // boundary) times, after the entry, the direction's density.

@@ -81,6 +81,13 @@ struct WalkExit {
 constexpr double kGuidedFraction = 0.5;
 // Longest walk (scattering events) before it is abandoned with zero weight.
 constexpr int kMaxWalkSteps = 65536;
+// After this many flights in a row that met nothing, a walk checks it is still inside
+// (its last flight's ray run on to infinity must meet the mesh or a cap from inside);
+// one that leaked through a gap the caps do not close ends there, counted.
+constexpr int kLeakProbeSteps = 16;
+// Walks ended as leaked since the process started (all threads): by the check above, or
+// by meeting the mesh from outside.
+std::uint64_t leaked_walk_count();
 
 // e^x as the walk evaluates its flights (a polynomial in single precision, all channels
 // at once; x ≤ 0, clamped at −87); exposed for the accuracy test.

@@ -221,6 +221,29 @@ TEST(SkinWalk, DistantOpeningReflectsAsTheClosedMesh) {
     EXPECT_NEAR(o.mean[ch], c.mean[ch], 4 * (o.sigma[ch] + c.sigma[ch])) << "channel " << ch;
 }
 
+// A walk that has leaked out of its mesh (through a gap no cap closes) meets nothing
+// again: it must stop within a bounded number of rays, not wander until kMaxWalkSteps.
+// Walks started 10 mm above a closed box, heading up and away from it, in a
+// non-absorbing medium (no Russian roulette): each ends within kLeakProbeSteps + 2 rays
+// and is counted as leaked.
+TEST(SkinWalk, LeakedWalkStopsWithinABoundedNumberOfRays) {
+  EmbreeScene box;
+  scene_of(skin_box({-0.01f, -0.01f, -0.02f}, {0.01f, 0.01f, 0}), box);
+  const SubsurfaceMedium medium = skin_medium(Rgbf(1.0f), Rgbf(1e-3f));
+  const std::uint64_t leaked_before = leaked_walk_count();
+  std::uint64_t most = 0;
+  for (int i = 0; i < 100; ++i) {
+    WalkExit exit;
+    std::uint64_t rays = 0;
+    EXPECT_FALSE(random_walk(box, 0, {0, 0, 0.01f}, {0, 0, -1}, medium, test::hashed_pair(61, i),
+                             test::hashed_float(62, i), hash_values(63, i), &exit, &rays));
+    most = std::max(most, rays);
+  }
+  std::printf("most rays of a leaked walk: %llu\n", static_cast<unsigned long long>(most));
+  EXPECT_LE(most, static_cast<std::uint64_t>(kLeakProbeSteps + 2));
+  EXPECT_EQ(leaked_walk_count() - leaked_before, 100u);
+}
+
 // Reflected and transmitted parts of walks entering the top face (z = 0) of a slab of
 // thickness `depth` (exits through the bottom face, z = -depth, are transmitted).
 struct SplitStats {
