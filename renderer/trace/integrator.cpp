@@ -94,6 +94,9 @@ struct Integrator::NeeRandom {
     const float x = get_1d();
     return {x, get_1d()};
   }
+  // Where this NEE call is in its sample (pixel, sample, dimension; a walk exit's stream),
+  // drawing nothing: the shadow roulette's key.
+  std::uint64_t key() const { return sampler ? sampler->sample_key() : hash_values(seed, counter, 0x4b4559u); }
 };
 
 // Where a subsurface walk leaves the skin: a Lambertian surface of albedo 1 (the walk's
@@ -228,7 +231,8 @@ Rgbf Integrator::direct_light(const NeeVertex& v, NeeRandom& random, float time,
   Rgbf sum;
   if (sample_all_lights_) {
     // Every emitter, one point each; the shadow rays of the faint ones by roulette, its
-    // random number hashed from the vertex (the sampler's dimensions are fixed).
+    // random number hashed from the vertex and the sample (pixel, sample index,
+    // dimension), drawing no dimension (the sampler's layout is fixed).
     NeeCandidate candidates[kSampleAllLightsLimit];
     float share[kSampleAllLightsLimit];
     std::size_t n = 0;
@@ -246,8 +250,8 @@ Rgbf Integrator::direct_light(const NeeVertex& v, NeeRandom& random, float time,
       }
       using std::bit_cast;
       const float u = u32_to_unit_float(static_cast<std::uint32_t>(
-          hash_values(bit_cast<std::uint32_t>(v.p.x), bit_cast<std::uint32_t>(v.p.y), bit_cast<std::uint32_t>(v.p.z),
-                      candidates[k].light, 0x52524e45u) >> 32));
+          hash_values(random.key(), bit_cast<std::uint32_t>(v.p.x), bit_cast<std::uint32_t>(v.p.y),
+                      bit_cast<std::uint32_t>(v.p.z), candidates[k].light, 0x52524e45u) >> 32));
       if (u < keep) sum += add(candidates[k], 1.0f / keep);
     }
   } else {

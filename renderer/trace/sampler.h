@@ -12,6 +12,7 @@
 // or tile order, and a pixel's first N samples do not depend on how many follow.
 #include <cstdint>
 
+#include "renderer/core/rng.h"
 #include "renderer/core/sampling.h"
 
 namespace facefarm {
@@ -33,6 +34,9 @@ class PixelSampler {
   int dimension() const { return dimension_; }
   // Jumps to a fixed dimension (each path vertex starts at its own offset).
   void set_dimension(int d) { dimension_ = d; }
+  // This sample's own key (frame, pixel, sample index) and the dimension it has reached:
+  // for a choice that must differ between samples without drawing a dimension.
+  std::uint64_t sample_key() const { return hash_values(pixel_key_, sample_index_, std::uint32_t(dimension_)); }
 
  private:
   // The shuffled Sobol index and the point-scramble keys of the next request, which

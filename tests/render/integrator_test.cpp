@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
@@ -15,6 +16,11 @@
 #include <fmt/format.h>
 
 #include "render_test_util.h"
+#include "renderer/trace/embree_scene.h"
+#include "renderer/trace/environment.h"
+#include "renderer/trace/integrator.h"
+#include "renderer/trace/lights.h"
+#include "renderer/trace/sampler.h"
 
 namespace facefarm {
 namespace {
@@ -330,6 +336,81 @@ TEST(Integrator, TwoLightsAddUpWithAndWithoutMis) {
     report(std::string("rect + sphere mis=") + (mis ? "on" : "off"), m, expected);
     EXPECT_NEAR(m.mean, expected, 4 * m.sigma + 5e-4 * expected) << "mis=" << mis;
   }
+}
+
+// The shadow-ray roulette decides per sample, not per point: the same camera ray (no
+// filter, no lens) hits the same floor point in every sample of one pixel, lit by the
+// rect light and the sphere light of the test above (the sphere ≈ 7 % of the total, so
+// its shadow ray is kept with probability ≈ 0.7). Hashed from the position alone, every
+// sample made the same choice and the pixel converged to the key alone or to the key plus
+// the sphere over its keep probability. Now the choice varies between samples, and the
+// point's mean with both lights is the mean with each light alone, summed.
+TEST(Integrator, ShadowRouletteDecidesPerSampleNotPerPoint) {
+  EmbreeScene scene;
+  scene.set_geometry(test::single(floor_quad(2)), [](const anim::FrameMesh&, anim::SurfacePart) { return 0; });
+  std::vector<Material> materials(1);
+  materials[0].bsdf.albedo = Rgbf(0.5f);
+  EnvironmentSpec none;
+  none.type = "none";
+  const Environment environment(none);
+  LightSpec rect;
+  rect.type = "rect";
+  rect.position = {0, 0, 0.5};
+  rect.look_at = {0, 0, 0};
+  rect.width_m = rect.height_m = 0.6;
+  rect.intensity = 3;
+  LightSpec sphere;
+  sphere.type = "sphere";
+  sphere.position = {0.4, 0, 0.3};
+  sphere.radius_m = 0.1;
+  sphere.intensity = 3;
+  constexpr int kSamples = 4096;
+  struct PointMean {
+    double mean = 0, sigma = 0;
+    int sphere_rays = 0;  // samples that traced one shadow ray more than the fewest
+    std::vector<double> values;
+  };
+  auto at_point = [&](const std::vector<LightSpec>& specs) {
+    std::vector<AreaLight> lights;
+    for (const LightSpec& l : specs) lights.emplace_back(l);
+    const Integrator integrator(scene, lights, environment, materials, PathSettings{});
+    std::vector<double> values;
+    std::vector<std::uint64_t> rays_of;
+    for (int i = 0; i < kSamples; ++i) {
+      PixelSampler sampler(7, 0, 3, 5, i);
+      sampler.set_dimension(kCameraDimensions);
+      PrimaryHit primary;
+      std::uint64_t rays = 0;
+      values.push_back(integrator.trace(Ray{{0.05f, 0.02f, 1.0f}, {0, 0, -1}}, sampler, &primary, &rays).y);
+      rays_of.push_back(rays);
+    }
+    PointMean m;
+    double sum2 = 0;
+    for (const double v : values) m.mean += v, sum2 += v * v;
+    m.mean /= kSamples;
+    m.sigma = std::sqrt(std::max(0.0, sum2 / kSamples - m.mean * m.mean) / kSamples);
+    const std::uint64_t fewest = *std::min_element(rays_of.begin(), rays_of.end());
+    for (const std::uint64_t r : rays_of) m.sphere_rays += r > fewest;
+    m.values = std::move(values);
+    return m;
+  };
+  const PointMean both = at_point({rect, sphere}), key = at_point({rect}), faint = at_point({sphere});
+  // The sphere's share as both − key per sample: the key's light point is the first
+  // dimensions in both, so most of the key's noise cancels.
+  double added = 0, added2 = 0;
+  for (int i = 0; i < kSamples; ++i) {
+    const double d = both.values[i] - key.values[i];
+    added += d;
+    added2 += d * d;
+  }
+  added /= kSamples;
+  const double added_sigma = std::sqrt(std::max(0.0, added2 / kSamples - added * added) / kSamples);
+  std::printf("  one point: both %.5f, key %.5f; both - key %.5f ± %.5f against the sphere alone %.5f ± %.5f; "
+              "its shadow ray in %d of %d samples\n",
+              both.mean, key.mean, added, added_sigma, faint.mean, faint.sigma, both.sphere_rays, kSamples);
+  EXPECT_GT(both.sphere_rays, kSamples / 4);
+  EXPECT_LT(both.sphere_rays, kSamples - kSamples / 20);
+  EXPECT_NEAR(added, faint.mean, 4 * (added_sigma + faint.sigma));
 }
 
 // Environment-map lighting of the same floor: a lat-long map that varies only with
