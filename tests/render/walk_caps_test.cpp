@@ -7,6 +7,8 @@
 #include <cmath>
 
 #include "render_test_util.h"
+#include "anim/rig/face_pipeline.h"
+#include "tests/rig/rig_test_util.h"
 #include "renderer/trace/embree_scene.h"
 #include "renderer/trace/walk_caps.h"
 
@@ -215,6 +217,28 @@ TEST(WalkCaps, ProblemsAreNamedInOneLine) {
   EmbreeScene clean;
   build(clean, skin_box({-kHalf, -kHalf, -kDepth}, {kHalf, kHalf, 0}, true));
   EXPECT_TRUE(clean.walk_cap_warnings().empty());
+}
+
+// The real heads: the ICT skin (mesh 0, welded in its rest pose as the scene does) has
+// one opening, the neck, 216 vertices at level 2, and nothing to warn about; the
+// built-in head is closed.
+TEST(WalkCaps, IctSkinHasOneNeckLoopAndTheBuiltInHeadNone) {
+  for (const bool ict : {false, true}) {
+    if (ict && !test::have_ict()) GTEST_SKIP() << "ICT-FaceKit head not found at " << test::ict_obj();
+    anim::FacePipeline p(ict ? test::ict_face_spec(2) : test::builtin_face_spec(2), {});
+    const anim::FrameGeometry g = p.geometry_for_pose(anim::BonePose{});
+    const anim::FrameMesh& skin = g.meshes[0];
+    const WalkCaps caps = find_walk_caps(skin.triangles, skin.vertex_count(),
+                                         skin.reference_positions.empty() ? skin.positions : skin.reference_positions);
+    EXPECT_EQ(caps.problems.describe(), "") << (ict ? "ICT" : "built-in");
+    if (!ict) {
+      EXPECT_EQ(caps.loop_count(), 0u);
+      continue;
+    }
+    ASSERT_EQ(caps.loop_count(), 1u);
+    EXPECT_EQ(caps.loop_vertices.size(), 216u);
+    EXPECT_EQ(caps.problems.pinch_vertices, 0u);
+  }
 }
 
 }  // namespace
