@@ -384,29 +384,14 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
   check_walk_caps();
 }
 
-// A cap's fan must not cross its own mesh (a slit or arched loop): a segment from the
-// loop's centroid to each loop vertex, short of the vertex by 0.1 %, meets no triangle of
-// the mesh. Then one warning line per mesh whose caps are not clean.
+// One warning line per walked mesh whose caps are not clean (walk_caps.h).
 void EmbreeScene::check_walk_caps() {
   walk_cap_warnings_.clear();
   for (Mesh& m : meshes_) {
-    const WalkCaps& caps = m.caps.caps;
-    if (m.caps.geometry) {
-      const std::size_t ring = caps.loop_vertices.size();
-      for (std::size_t l = 0; l < caps.loop_count(); ++l) {
-        const float* c = m.caps.vertices + 4 * (ring + l);
-        const Vec3f centroid{c[0], c[1], c[2]};
-        bool crosses = false;
-        for (std::uint32_t i = caps.loop_begin[l]; i < caps.loop_begin[l + 1] && !crosses; ++i) {
-          const float* v = m.caps.vertices + 4 * std::size_t{i};
-          const Vec3f to = Vec3f{v[0], v[1], v[2]} - centroid;
-          const float length = std::sqrt(length_squared(to));
-          SurfaceHit hit;
-          crosses = length > 0 && intersect(Ray{centroid, to / length, 0.999f * length}, &hit) && hit.geometry == m.id;
-        }
-        m.cap_problems.crossing_loops += crosses;
-      }
-    }
+    if (m.caps.geometry)
+      m.cap_problems.crossing_loops += count_crossing_cap_fans(m.caps, m.id, [&](const Ray& ray, SurfaceHit* hit) {
+        return intersect(ray, hit);
+      });
     const std::string problems = m.cap_problems.describe();
     if (problems.empty()) continue;
     walk_cap_warnings_.push_back(fmt::format("mesh '{}': skin walk caps: {}", m.name, problems));

@@ -1,6 +1,7 @@
 #include "renderer/trace/walk_caps.h"
 
 #include "renderer/core/math.h"
+#include "renderer/trace/embree_scene.h"
 
 #include <algorithm>
 #include <cmath>
@@ -202,6 +203,28 @@ void place_walk_cap_vertices(const WalkCaps& caps, std::span<const float> positi
     for (int k = 0; k < 3; ++k) centroid[k] = static_cast<float>(c[k] / std::max<std::uint32_t>(1, e - b));
     centroid[3] = 0;
   }
+}
+
+std::size_t count_crossing_cap_fans(const WalkCapGeometry& caps, unsigned mesh_geometry,
+                                    const std::function<bool(const Ray&, SurfaceHit*)>& intersect) {
+  const WalkCaps& c = caps.caps;
+  const std::size_t ring = c.loop_vertices.size();
+  const auto at = [&](std::size_t i) {
+    return Vec3f{caps.vertices[4 * i], caps.vertices[4 * i + 1], caps.vertices[4 * i + 2]};
+  };
+  std::size_t crossing = 0;
+  for (std::size_t l = 0; l < c.loop_count(); ++l) {
+    const Vec3f centroid = at(ring + l);
+    bool crosses = false;
+    for (std::uint32_t i = c.loop_begin[l]; i < c.loop_begin[l + 1] && !crosses; ++i) {
+      const Vec3f to = at(i) - centroid;
+      const float length = std::sqrt(length_squared(to));
+      SurfaceHit hit;
+      crosses = length > 0 && intersect(Ray{centroid, to / length, 0.999f * length}, &hit) && hit.geometry == mesh_geometry;
+    }
+    crossing += crosses;
+  }
+  return crossing;
 }
 
 bool WalkCapGeometry::build(RTCDevice device, RTCScene scene, WalkCaps mesh_caps, std::span<const float> positions,

@@ -9,6 +9,7 @@
 // never meet them. They follow the deforming mesh: their vertices are mesh vertices and
 // the loops' centroids, recomputed per frame.
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <vector>
@@ -63,6 +64,16 @@ WalkCaps find_walk_caps(std::span<const std::uint32_t> triangles, std::size_t ve
 // Writes the caps' vertices for mesh positions `positions` (xyz per vertex) into `out`
 // (Embree's layout: xyz + pad per cap vertex, caps.vertex_count() of them).
 void place_walk_cap_vertices(const WalkCaps& caps, std::span<const float> positions, float* out);
+
+struct Ray;
+struct SurfaceHit;
+struct WalkCapGeometry;
+// Loops whose fan crosses their own mesh (a slit or arched loop): a segment from the
+// loop's centroid to a loop vertex, short of the vertex by 0.1 %, meets a triangle of
+// Embree geometry `mesh_geometry`. `intersect` is the scene's closest hit for camera rays
+// (caps unseen), placed caps (their vertices) in metres, world space.
+std::size_t count_crossing_cap_fans(const WalkCapGeometry& caps, unsigned mesh_geometry,
+                                    const std::function<bool(const Ray&, SurfaceHit*)>& intersect);
 
 // The Embree triangle geometry of one mesh's caps (mask kWalkCapMask), attached to
 // `scene`; `close_positions` (may be empty) is the shutter-close pose of a moving mesh.
