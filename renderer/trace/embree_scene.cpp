@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 
@@ -360,10 +361,15 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
     const bool walked = std::any_of(m.materials.begin(), m.materials.end(), [&](int mi) {
       return static_cast<std::size_t>(mi) < subsurface_materials_.size() && subsurface_materials_[mi];
     });
+    // (A deforming mesh without rest positions is not welded, and says so: welded in this
+    // frame's pose, its caps would depend on the frame, FrameRenderer.ExactTies...)
     const std::span<const float> rest = !in.reference_positions.empty() ? std::span<const float>(in.reference_positions)
                                         : !in.deforming                 ? std::span<const float>(in.positions)
                                                                         : std::span<const float>();
-    if (walked && m.caps.build(device_, scene_, find_walk_caps(in.triangles, m.vertex_count, rest), in.positions,
+    const WalkCaps found = walked ? find_walk_caps(in.triangles, m.vertex_count, rest) : WalkCaps{};
+    m.name = in.name;
+    m.cap_problems = found.problems;
+    if (walked && m.caps.build(device_, scene_, found, in.positions,
                                moved ? std::span<const float>(moved->positions) : std::span<const float>(),
                                in.deforming)) {
       if (mesh_of_cap_.size() <= m.caps.id) mesh_of_cap_.resize(m.caps.id + 1, -1);
@@ -375,6 +381,22 @@ void EmbreeScene::rebuild(const anim::FrameGeometry& geometry, const anim::Frame
   rtcCommitScene(scene_);
   check_errors("building the scene");
   update_bounds();
+  check_walk_caps();
+}
+
+// One warning line per walked mesh whose caps are not clean (walk_caps.h).
+void EmbreeScene::check_walk_caps() {
+  walk_cap_warnings_.clear();
+  for (Mesh& m : meshes_) {
+    if (m.caps.geometry)
+      m.cap_problems.crossing_loops += count_crossing_cap_fans(m.caps, m.id, [&](const Ray& ray, SurfaceHit* hit) {
+        return intersect(ray, hit);
+      });
+    const std::string problems = m.cap_problems.describe();
+    if (problems.empty()) continue;
+    walk_cap_warnings_.push_back(fmt::format("mesh '{}': skin walk caps: {}", m.name, problems));
+    std::fprintf(stderr, "facefarm: warning: %s\n", walk_cap_warnings_.back().c_str());
+  }
 }
 
 void EmbreeScene::build_curves(const anim::FrameGeometry& geometry, const anim::FrameGeometry* close,

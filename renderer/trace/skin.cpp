@@ -1,6 +1,7 @@
 #include "renderer/trace/skin.h"
 
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <vector>
@@ -184,7 +185,7 @@ float skin_thickness(const EmbreeScene& scene, unsigned geometry, const Vec3f& p
   SurfaceHit hit;
   ++*rays;
   if (!scene.intersect_geometry(Ray{p, -ng, INFINITY, time}, geometry, &hit, tnear)) return INFINITY;
-  // An opening's cap (walk_caps.h), or the mesh met from outside: a hole.
+  // An opening's cap (the body continues past it: thick), or the mesh met from outside.
   return hit.geometry == geometry && dot(-ng, hit.ng) > 0 ? hit.t : INFINITY;
 }
 
@@ -227,9 +228,20 @@ inline Lanes exp_lanes(Lanes x) {
 // 1 / (norm · (ν − μ)) with norm = 2π ln((ν + 1)/(ν − 1)): a constant of the medium,
 // so a walk takes the logarithm once per channel instead of once per channel and step.
 inline double dwivedi_norm(double nu) { return 2.0 * M_PI * std::log((nu + 1) / (nu - 1)); }
+
+// Mirrorings at caps within one flight before the walk is given up: a flight meets a
+// cap's fan at most a few times (its triangles are the cut's one surface); more means a
+// numerical trap between two cap triangles.
+constexpr int kMaxCapMirrors = 16;
 }  // namespace
 
 float exp_lanes_for_test(float x) { return exp_lanes(splat(x))[0]; }
+
+namespace {
+std::atomic<std::uint64_t> leaked_walks{0};
+}  // namespace
+
+std::uint64_t leaked_walk_count() { return leaked_walks.load(std::memory_order_relaxed); }
 
 bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, const Vec3f& ng,
                  const SubsurfaceMedium& medium, Point2f u_entry, float u_channel, std::uint64_t seed,
@@ -259,6 +271,7 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
   std::uint64_t counter = 0;
   constexpr float kIsotropic = 1.0f / (4.0f * kPi);
   bool first = true, guided = false;
+  int misses = 0;  // flights in a row that met nothing
   SurfaceHit hit;  // written by a step's query only where it meets the boundary
   for (int step = 0; step < kMaxWalkSteps; ++step) {
     const float mu = dot(dir, ng);
@@ -266,14 +279,44 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
     const float sigma_hero = guided ? sigma_t[hero] * (1.0f - mu * inv_nu[hero]) : sigma_t[hero];
     const float t = -std::log1p(-u) / sigma_hero;
     // Rays end at the sampled distance (short rays are cheap). The mesh and the caps
-    // over its openings (walk_caps.h) bound the volume: reaching a cap, the walk leaves
-    // through a hole; meeting the mesh from outside, it already had (lost either way).
+    // over its openings (walk_caps.h) bound the volume. A cap is a cut through a body
+    // that continues: the flight goes on mirrored in the cap's plane for the rest of its
+    // length (the walk in the mirror image of the medium, folded back), so nothing is
+    // lost there. Meeting the mesh from outside, the walk had leaked: lost.
     ++*rays;
-    const bool met = scene.intersect_geometry(Ray{pos, dir, t, time}, geometry, &hit, tnear);
+    bool met = scene.intersect_geometry(Ray{pos, dir, t, time}, geometry, &hit, tnear);
     tnear = 0;
-    if (met && (hit.geometry != geometry || dot(dir, hit.ng) <= 0)) return false;
-    const bool leaves = met && hit.t <= t;
-    const Lanes d = splat(leaves ? hit.t : t);
+    Vec3f end = pos, end_dir = dir;  // where the folded flight is and which way it runs
+    float folded = 0;                // its length before the last cap
+    for (int mirrors = 0; met && hit.geometry != geometry; ++mirrors) {
+      if (mirrors == kMaxCapMirrors) return false;
+      folded += hit.t;
+      end = hit.p;
+      end_dir = end_dir - hit.ng * (2.0f * dot(end_dir, hit.ng));
+      ++*rays;
+      met = scene.intersect_geometry(Ray{end, end_dir, t - folded, time}, geometry, &hit,
+                                     4e-6f * std::max({1.0f, std::fabs(end.x), std::fabs(end.y), std::fabs(end.z)}));
+    }
+    if (met && dot(end_dir, hit.ng) <= 0) {
+      leaked_walks.fetch_add(1, std::memory_order_relaxed);
+      return false;
+    }
+    const bool leaves = met && folded + hit.t <= t;
+    // Inside a capped mesh a run of misses is normal; outside it (leaked through a gap the
+    // caps leave) every flight misses. Every kLeakProbeSteps misses in a row, the flight
+    // runs on to infinity: it must meet the mesh or a cap from inside.
+    misses = met ? 0 : misses + 1;
+    if (misses == kLeakProbeSteps) {
+      misses = 0;
+      SurfaceHit probe;
+      ++*rays;
+      if (!scene.intersect_geometry(Ray{end, end_dir, INFINITY, time}, geometry, &probe, t - folded) ||
+          dot(end_dir, probe.ng) <= 0) {
+        leaked_walks.fetch_add(1, std::memory_order_relaxed);
+        return false;
+      }
+    }
+    const Lanes d = splat(leaves ? folded + hit.t : t);
     // This step's factors per channel: the flight (scattering at d, or passing d to the
     // boundary) times, after the entry, the direction's density.
     const Lanes transmittance = exp_lanes(-sigma_t * d);
@@ -312,7 +355,7 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
       if (unit_float(seed, counter++) >= survive) return false;
       f /= splat(survive);
     }
-    pos = pos + dir * t;
+    pos = end + end_dir * (t - folded);
     const Point2f ud{unit_float(seed, counter), unit_float(seed ^ 0x9e3779b97f4a7c15ull, counter)};
     ++counter;
     guided = unit_float(seed ^ 0x5bd1e995ull, counter) < kGuidedFraction;
