@@ -94,19 +94,27 @@ Vec3f vertex_at(const float* open, const float* close, std::uint32_t i, float ti
   return a * (1.0f - time) + b * time;
 }
 
+// Where barycentrics (u, v) of triangle `tri` of an Embree vertex buffer lie at `time`,
+// and the triangle's unit geometric normal (CCW side): the one formula every hit uses.
+void triangle_point(const float* open, const float* close, const std::uint32_t* tri, float time, float u, float v,
+                    Vec3f* p, Vec3f* ng) {
+  const Vec3f p0 = vertex_at(open, close, tri[0], time), p1 = vertex_at(open, close, tri[1], time),
+              p2 = vertex_at(open, close, tri[2], time);
+  *p = p0 * (1.0f - u - v) + p1 * u + p2 * v;  // more accurate than origin + t * dir far from the origin
+  *ng = normalize(cross(p1 - p0, p2 - p0));
+}
+
 // A walk ray's hit on a cap (an opening): where and which way it faces; the cap has no
 // material, colours or shading normal of its own.
-void cap_hit(const WalkCapGeometry& caps, const Ray& ray, const RTCRayHit& rh, SurfaceHit* hit) {
-  auto vertex = [&](std::uint32_t i) { return vertex_at(caps.vertices, caps.vertices_close, i, ray.time); };
-  const std::uint32_t* tri = caps.caps.triangles.data() + 3 * std::size_t{rh.hit.primID};
-  const Vec3f p0 = vertex(tri[0]), p1 = vertex(tri[1]), p2 = vertex(tri[2]);
+void cap_hit(const WalkCapGeometry& caps, const Ray& ray, const RTCHit& h, float t, SurfaceHit* hit) {
   *hit = SurfaceHit{};
-  hit->t = rh.ray.tfar;
-  hit->p = p0 * (1.0f - rh.hit.u - rh.hit.v) + p1 * rh.hit.u + p2 * rh.hit.v;
-  hit->ng = hit->ns = normalize(cross(p1 - p0, p2 - p0));
+  hit->t = t;
+  triangle_point(caps.vertices, caps.vertices_close, caps.caps.triangles.data() + 3 * std::size_t{h.primID}, ray.time,
+                 h.u, h.v, &hit->p, &hit->ng);
+  hit->ns = hit->ng;
   hit->p_reference = hit->p;
-  hit->geometry = rh.hit.geomID;
-  hit->primitive = rh.hit.primID;
+  hit->geometry = h.geomID;
+  hit->primitive = h.primID;
 }
 }  // namespace
 
@@ -448,72 +456,110 @@ bool EmbreeScene::intersect_geometry(const Ray& ray, unsigned geometry, SurfaceH
 }
 
 bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, SurfaceHit* hit) const {
+  RTCRayHit rh;
+  if (!nearest(ray, only, walk_caps_of(only), tnear, &rh)) return false;
+  resolve(ray, rh.hit, rh.ray.tfar, hit);
+  return true;
+}
+
+unsigned EmbreeScene::walk_caps_of(unsigned geometry) const {
+  if (geometry >= mesh_of_geometry_.size() || mesh_of_geometry_[geometry] < 0) return RTC_INVALID_GEOMETRY_ID;
+  return meshes_[static_cast<std::size_t>(mesh_of_geometry_[geometry])].caps.id;
+}
+
+bool EmbreeScene::intersect_walk(const Ray& ray, unsigned geometry, unsigned caps, float tnear, WalkHit* hit) const {
+  RTCRayHit rh;
+  if (!nearest(ray, geometry, caps, tnear, &rh)) return false;
+  // Only the walk's mesh and its caps answer a walk ray (the filter passes the others).
+  const Mesh& m = meshes_[static_cast<std::size_t>(mesh_of_geometry_[geometry])];
+  const bool on_cap = rh.hit.geomID != geometry;
+  const float* open = on_cap ? m.caps.vertices : m.vertices;
+  const float* close = on_cap ? m.caps.vertices_close : m.vertices_close;
+  const std::uint32_t* tri = (on_cap ? m.caps.caps.triangles.data() : m.triangles.data()) + 3 * std::size_t{rh.hit.primID};
+  // A moving mesh is where it was at the ray's time (linear between the time steps).
+  const float time = on_cap ? ray.time : m.vertices_close ? ray.time : 0.0f;
+  triangle_point(open, close, tri, time, rh.hit.u, rh.hit.v, &hit->p, &hit->ng);
+  hit->t = rh.ray.tfar;
+  hit->geometry = rh.hit.geomID;
+  hit->primitive = rh.hit.primID;
+  hit->u = rh.hit.u;
+  hit->v = rh.hit.v;
+  return true;
+}
+
+void EmbreeScene::resolve_walk_hit(const Ray& ray, const WalkHit& hit, SurfaceHit* out) const {
+  RTCHit h{};
+  h.geomID = hit.geometry;
+  h.primID = hit.primitive;
+  h.u = hit.u;
+  h.v = hit.v;
+  resolve(ray, h, hit.t, out);
+}
+
+bool EmbreeScene::nearest(const Ray& ray, unsigned only, unsigned only_cap, float tnear, RTCRayHit* rh) const {
   if (meshes_.empty() && curves_.empty()) return false;
   ClosestContext closest;
   rtcInitIntersectContext(&closest.context);
   closest.context.filter = &keep_nearest_lowest_id;
   closest.only = only;
   const bool walk = only != RTC_INVALID_GEOMETRY_ID;
-  if (walk && only < mesh_of_geometry_.size() && mesh_of_geometry_[only] >= 0)
-    closest.only_cap = meshes_[static_cast<std::size_t>(mesh_of_geometry_[only])].caps.id;
+  closest.only_cap = only_cap;
   closest.skip_geometry = ray.skip_geometry;
   closest.skip_primitive = ray.skip_primitive;
-  RTCRayHit rh;
-  rh.ray.org_x = ray.origin.x; rh.ray.org_y = ray.origin.y; rh.ray.org_z = ray.origin.z;
-  rh.ray.dir_x = ray.dir.x; rh.ray.dir_y = ray.dir.y; rh.ray.dir_z = ray.dir.z;
-  rh.ray.tnear = tnear;
-  rh.ray.tfar = ray.tmax;
-  rh.ray.time = ray.time;
-  rh.ray.mask = walk ? kSceneMask | kWalkCapMask : kSceneMask;  // caps: walk rays only
-  rh.ray.id = 0;
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rh->ray.org_x = ray.origin.x; rh->ray.org_y = ray.origin.y; rh->ray.org_z = ray.origin.z;
+  rh->ray.dir_x = ray.dir.x; rh->ray.dir_y = ray.dir.y; rh->ray.dir_z = ray.dir.z;
+  rh->ray.tnear = tnear;
+  rh->ray.tfar = ray.tmax;
+  rh->ray.time = ray.time;
+  rh->ray.mask = walk ? kSceneMask | kWalkCapMask : kSceneMask;  // caps: walk rays only
+  rh->ray.id = 0;
+  rh->ray.flags = 0;
+  rh->hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh->hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
   if (query_log_) query_log_->push_back({ray.origin, ray.dir, tnear, ray.tmax, ray.time, false, only});
-  rtcIntersect1(scene_, &closest.context, &rh);
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
-  if (rh.hit.geomID < mesh_of_cap_.size() && mesh_of_cap_[rh.hit.geomID] >= 0) {
-    cap_hit(meshes_[static_cast<std::size_t>(mesh_of_cap_[rh.hit.geomID])].caps, ray, rh, hit);
-    return true;
-  }
+  rtcIntersect1(scene_, &closest.context, rh);
+  return rh->hit.geomID != RTC_INVALID_GEOMETRY_ID;
+}
 
-  if (mesh_of_geometry_[rh.hit.geomID] <= -2) {
+void EmbreeScene::resolve(const Ray& ray, const RTCHit& h, float t, SurfaceHit* hit) const {
+  if (h.geomID < mesh_of_cap_.size() && mesh_of_cap_[h.geomID] >= 0) {
+    cap_hit(meshes_[static_cast<std::size_t>(mesh_of_cap_[h.geomID])].caps, ray, h, t, hit);
+    return;
+  }
+  if (mesh_of_geometry_[h.geomID] <= -2) {
     // A hair strand: the tube's normal from Embree, the tangent from the curve.
-    const Curves& c = curves_[static_cast<std::size_t>(-2 - mesh_of_geometry_[rh.hit.geomID])];
-    hit->t = rh.ray.tfar;
-    hit->p = ray.origin + ray.dir * rh.ray.tfar;
-    hit->tangent = curve_tangent(c, rh.hit.primID, rh.hit.u, c.points_close ? ray.time : 0.0f);
-    Vec3f n = Vec3f{rh.hit.Ng_x, rh.hit.Ng_y, rh.hit.Ng_z};
+    const Curves& c = curves_[static_cast<std::size_t>(-2 - mesh_of_geometry_[h.geomID])];
+    hit->t = t;
+    hit->p = ray.origin + ray.dir * t;
+    hit->tangent = curve_tangent(c, h.primID, h.u, c.points_close ? ray.time : 0.0f);
+    Vec3f n = Vec3f{h.Ng_x, h.Ng_y, h.Ng_z};
     n = length_squared(n) > 0 ? normalize(n) : -ray.dir;
     hit->ng = hit->ns = n;
     hit->material = c.material;
     hit->has_vertex_colour = false;
     hit->albedo_scale = Rgbf(1.0f);
     hit->wrinkles = nullptr;
-    hit->geometry = rh.hit.geomID;
-    hit->primitive = rh.hit.primID;
+    hit->geometry = h.geomID;
+    hit->primitive = h.primID;
     hit->hair = true;
-    return true;
+    return;
   }
   hit->hair = false;
-  const Mesh& m = meshes_[mesh_of_geometry_[rh.hit.geomID]];
-  const std::uint32_t prim = rh.hit.primID;
-  const std::uint32_t i0 = m.triangles[3 * prim], i1 = m.triangles[3 * prim + 1], i2 = m.triangles[3 * prim + 2];
-  const float u = rh.hit.u, v = rh.hit.v, w = 1.0f - u - v;
+  const Mesh& m = meshes_[mesh_of_geometry_[h.geomID]];
+  const std::uint32_t prim = h.primID;
+  const std::uint32_t* tri = m.triangles.data() + 3 * std::size_t{prim};
+  const std::uint32_t i0 = tri[0], i1 = tri[1], i2 = tri[2];
+  const float u = h.u, v = h.v, w = 1.0f - u - v;
   // A moving mesh is where it was at the ray's time (linear between the time steps).
   const float time = m.vertices_close ? ray.time : 0.0f;
-  auto vertex = [&](std::uint32_t i) { return vertex_at(m.vertices, m.vertices_close, i, time); };
   auto normal = [&](std::uint32_t i) {
     const Vec3f a{m.normals[3 * i], m.normals[3 * i + 1], m.normals[3 * i + 2]};
     if (time == 0.0f) return a;
     const Vec3f b{m.normals_close[3 * i], m.normals_close[3 * i + 1], m.normals_close[3 * i + 2]};
     return a * (1.0f - time) + b * time;
   };
-  const Vec3f p0 = vertex(i0), p1 = vertex(i1), p2 = vertex(i2);
-  hit->t = rh.ray.tfar;
-  // Barycentric position (more accurate than origin + t * dir far from the origin).
-  hit->p = p0 * w + p1 * u + p2 * v;
-  hit->ng = normalize(cross(p1 - p0, p2 - p0));
+  hit->t = t;
+  triangle_point(m.vertices, m.vertices_close, tri, time, u, v, &hit->p, &hit->ng);
   Vec3f ns = normalize(normal(i0) * w + normal(i1) * u + normal(i2) * v);
   if (!(dot(ns, ns) > 0.5f)) ns = hit->ng;
   hit->ns = ns;
@@ -538,9 +584,8 @@ bool EmbreeScene::closest_hit(const Ray& ray, unsigned only, float tnear, Surfac
     hit->wrinkle_activation = m.wrinkle_activation.data();
     hit->wrinkle_origin = m.wrinkle_origin;
   }
-  hit->geometry = rh.hit.geomID;
+  hit->geometry = h.geomID;
   hit->primitive = prim;
-  return true;
 }
 
 void EmbreeScene::set_wrinkles(Mesh& m, const anim::FrameMesh& in) {

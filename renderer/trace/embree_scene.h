@@ -42,6 +42,17 @@ struct SurfaceHit {
   Vec3f tangent;
 };
 
+// A walk segment's nearest boundary hit before its resolution into a SurfaceHit: what
+// the subsurface walk tests at every step (world space, metres). resolve_walk_hit turns
+// the one where the walk leaves into the SurfaceHit intersect_geometry would give.
+struct WalkHit {
+  float t = 0;
+  Vec3f p;   // hit position (barycentric, as SurfaceHit::p)
+  Vec3f ng;  // unit geometric normal, outward (CCW side)
+  unsigned geometry = 0, primitive = 0;
+  float u = 0, v = 0;  // Embree's barycentric coordinates in the triangle
+};
+
 // One ray query as the renderer issued it (benchmarks replay them through bare Embree).
 struct TracedQuery {
   Vec3f origin, dir;  // world, metres; dir unit
@@ -77,6 +88,15 @@ class EmbreeScene {
   // `geometry`, and only t, p, ng = ns and primitive are set): the subsurface walk's
   // boundary; hits before tnear are skipped. Thread-safe.
   bool intersect_geometry(const Ray& ray, unsigned geometry, SurfaceHit* hit, float tnear = 0) const;
+  // The same query for a walk's steps, unresolved: `caps` = walk_caps_of(geometry), looked
+  // up once per walk. A walk step that meets nothing (most do) costs the traversal alone.
+  bool intersect_walk(const Ray& ray, unsigned geometry, unsigned caps, float tnear, WalkHit* hit) const;
+  // The Embree geometry of the caps over mesh `geometry`'s openings, or
+  // RTC_INVALID_GEOMETRY_ID (a closed mesh, or not a mesh).
+  unsigned walk_caps_of(unsigned geometry) const;
+  // What intersect_geometry gives for the query intersect_walk answered with `hit`
+  // (`ray` is that query's; only its time and direction are read).
+  void resolve_walk_hit(const Ray& ray, const WalkHit& hit, SurfaceHit* out) const;
   // Any hit in (0, tmax) that is not on a shadow-transparent triangle nor on primitive
   // (skip_geometry, skip_primitive) (the strand a ray leaves from); thread-safe.
   // *crossed_transparent (if given) tells whether the segment passed through one.
@@ -149,6 +169,11 @@ class EmbreeScene {
   static void set_wrinkles(Mesh& m, const anim::FrameMesh& in);
   // Closest hit in (0, ray.tmax), on `only` if it is a geometry id (else on any).
   bool closest_hit(const Ray& ray, unsigned only, float tnear, SurfaceHit* hit) const;
+  // The Embree query of closest_hit: on `only` and its caps `only_cap` (walk rays), or on
+  // any geometry (only = RTC_INVALID_GEOMETRY_ID); false when nothing is met.
+  bool nearest(const Ray& ray, unsigned only, unsigned only_cap, float tnear, RTCRayHit* rh) const;
+  // The SurfaceHit of Embree hit `h` at distance t along `ray`.
+  void resolve(const Ray& ray, const RTCHit& h, float t, SurfaceHit* hit) const;
 
   RTCDevice device_ = nullptr;
   RTCScene scene_ = nullptr;

@@ -173,6 +173,8 @@ SubsurfaceMedium skin_medium(const Rgbf& base, const Rgbf& mean_free_path_m, flo
     const double w = std::clamp(static_cast<double>(m.omega[c]), 1e-3, 0.999);
     const double nu = 1.0 / std::sqrt(1.0 - std::pow(w, 2.44294 - 0.0215813 * w + 0.578637 / w));
     m.dwivedi_nu[c] = static_cast<float>(std::max(nu, 1.0001));
+    const double nu_f = m.dwivedi_nu[c];
+    m.dwivedi_norm[static_cast<std::size_t>(c)] = 2.0 * M_PI * std::log((nu_f + 1) / (nu_f - 1));
   }
   return m;
 }
@@ -181,9 +183,10 @@ float skin_thickness(const EmbreeScene& scene, unsigned geometry, const Vec3f& p
                      std::uint64_t* rays, float time) {
   // The same start as a walk's first flight: on the surface, past the entry triangle.
   const float tnear = 4e-6f * std::max({1.0f, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
-  SurfaceHit hit;
+  WalkHit hit;
   ++*rays;
-  if (!scene.intersect_geometry(Ray{p, -ng, INFINITY, time}, geometry, &hit, tnear)) return INFINITY;
+  if (!scene.intersect_walk(Ray{p, -ng, INFINITY, time}, geometry, scene.walk_caps_of(geometry), tnear, &hit))
+    return INFINITY;
   // An opening's cap (walk_caps.h), or the mesh met from outside: a hole.
   return hit.geometry == geometry && dot(-ng, hit.ng) > 0 ? hit.t : INFINITY;
 }
@@ -222,11 +225,6 @@ inline Lanes exp_lanes(Lanes x) {
   std::memcpy(&scale, &exponent, sizeof scale);
   return p * scale;
 }
-
-// Dwivedi's direction density about the guide axis (per steradian) at cosine mu is
-// 1 / (norm · (ν − μ)) with norm = 2π ln((ν + 1)/(ν − 1)): a constant of the medium,
-// so a walk takes the logarithm once per channel instead of once per channel and step.
-inline double dwivedi_norm(double nu) { return 2.0 * M_PI * std::log((nu + 1) / (nu - 1)); }
 }  // namespace
 
 float exp_lanes_for_test(float x) { return exp_lanes(splat(x))[0]; }
@@ -249,8 +247,7 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
   // (Dwivedi: direction about the entry normal, distance with σt·(1 − μ/ν)), with
   // probability kGuidedFraction; the density is that mixture.
   const Lanes sigma_t = lanes_of(medium.sigma_t), omega = lanes_of(medium.omega), nu = lanes_of(medium.dwivedi_nu);
-  std::array<double, 3> norm3;
-  for (int c = 0; c < 3; ++c) norm3[c] = dwivedi_norm(medium.dwivedi_nu[c]);
+  const std::array<double, 3>& norm3 = medium.dwivedi_norm;
   const Lanes norm{float(norm3[0]), float(norm3[1]), float(norm3[2]), float(norm3[0])};
   const Lanes inv_nu = splat(1.0f) / nu;
   const double hero_nu = medium.dwivedi_nu[hero];
@@ -259,7 +256,8 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
   std::uint64_t counter = 0;
   constexpr float kIsotropic = 1.0f / (4.0f * kPi);
   bool first = true, guided = false;
-  SurfaceHit hit;  // written by a step's query only where it meets the boundary
+  const unsigned caps = scene.walk_caps_of(geometry);
+  WalkHit hit;  // written by a step's query only where it meets the boundary
   for (int step = 0; step < kMaxWalkSteps; ++step) {
     const float mu = dot(dir, ng);
     const float u = unit_float(seed, counter++);
@@ -269,7 +267,7 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
     // over its openings (walk_caps.h) bound the volume: reaching a cap, the walk leaves
     // through a hole; meeting the mesh from outside, it already had (lost either way).
     ++*rays;
-    const bool met = scene.intersect_geometry(Ray{pos, dir, t, time}, geometry, &hit, tnear);
+    const bool met = scene.intersect_walk(Ray{pos, dir, t, time}, geometry, caps, tnear, &hit);
     tnear = 0;
     if (met && (hit.geometry != geometry || dot(dir, hit.ng) <= 0)) return false;
     const bool leaves = met && hit.t <= t;
@@ -293,8 +291,8 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
     if (leaves) {
       const float mean = (pdf[0] + pdf[1] + pdf[2]) / 3;
       exit->weight = Rgbf{f[0] / mean, f[1] / mean, f[2] / mean};
-      if (dot(hit.ns, hit.ng) <= 0) hit.ns = hit.ng;
-      exit->hit = hit;
+      scene.resolve_walk_hit(Ray{pos, dir, t, time}, hit, &exit->hit);
+      if (dot(exit->hit.ns, exit->hit.ng) <= 0) exit->hit.ns = exit->hit.ng;
       exit->steps = step;
       return is_finite(exit->weight);
     }

@@ -21,6 +21,7 @@
 // rays only (walk_caps.h); a walk ray that reaches a cap, or meets the mesh from
 // outside, left through a hole: the walk ends with zero weight there, so a hole only
 // ever loses light, and a walk still inside is never taken for one that left.
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -55,6 +56,9 @@ struct SubsurfaceMedium {
   Rgbf sigma_t;  // extinction per metre, per channel
   Rgbf omega;    // single-scattering albedo per channel
   Rgbf dwivedi_nu;  // diffusion eigenvalue ν > 1 per channel (Dwivedi-guided sampling)
+  // 2π ln((ν + 1)/(ν − 1)) per channel: the normalisation of Dwivedi's direction density
+  // (per steradian, 1 / (norm · (ν − μ))), once per medium rather than once per walk.
+  std::array<double, 3> dwivedi_norm{};
 };
 // The medium that renders base colour `base` (reflectances in [0, 1]) with mean free
 // paths `mean_free_path_m` (metres, per channel, > 0) on skin `thickness_m` thick
