@@ -225,9 +225,65 @@ inline Lanes exp_lanes(Lanes x) {
   std::memcpy(&scale, &exponent, sizeof scale);
   return p * scale;
 }
+
+// −ln(1 − u) for u ∈ [0, 1): a flight's optical depth from its uniform number. Cephes'
+// logf (1 − u = 2^e·m, m ∈ [√½, √2), a degree-8 polynomial in m − 1; 1 − u is exact for
+// the walk's 24-bit numbers), relative error < 3·10⁻⁷; a third of log1pf's instructions.
+inline float flight_depth(float u) {
+  const float x = 1.0f - u;
+  std::int32_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  int e = ((bits >> 23) & 0xff) - 126;  // x = 2^e · m with m ∈ [0.5, 1)
+  bits = (bits & 0x007fffff) | 0x3f000000;
+  float m;
+  std::memcpy(&m, &bits, sizeof m);
+  if (m < 0.707106781186547524f) {
+    --e;
+    m = m + m - 1.0f;
+  } else {
+    m = m - 1.0f;
+  }
+  const float z = m * m;
+  float y = 7.0376836292e-2f;
+  y = y * m - 1.1514610310e-1f;
+  y = y * m + 1.1676998740e-1f;
+  y = y * m - 1.2420140846e-1f;
+  y = y * m + 1.4249322787e-1f;
+  y = y * m - 1.6668057665e-1f;
+  y = y * m + 2.0000714765e-1f;
+  y = y * m - 2.4999993993e-1f;
+  y = y * m + 3.3333331174e-1f;
+  y = y * m * z;
+  const float fe = static_cast<float>(e);
+  y += -2.12194440e-4f * fe - 0.5f * z;
+  return -(m + y + 0.693359375f * fe);
+}
+
+// (sin 2πv, cos 2πv) for v ∈ [0, 1): a quarter turn chosen by rounding 4v, Cephes'
+// sinf/cosf polynomials on the rest (|angle| ≤ π/4), absolute error < 2·10⁻⁷ — the
+// walk's azimuths, without a call of sincosf.
+inline void sincos_turn(float v, float* s, float* c) {
+  const float x = 4.0f * v;
+  const float q = (x + 12582912.0f) - 12582912.0f;  // round to nearest (1.5·2²³ trick)
+  const float a = (x - q) * 1.57079632679489662f, a2 = a * a;
+  const float sa = a + a * a2 * ((-1.9515295891e-4f * a2 + 8.3321608736e-3f) * a2 - 1.6666654611e-1f);
+  const float ca = 1.0f - 0.5f * a2 + a2 * a2 * ((2.443315711809948e-5f * a2 - 1.388731625493765e-3f) * a2 + 4.166664568298827e-2f);
+  switch (static_cast<int>(q) & 3) {
+    case 0: *s = sa; *c = ca; break;
+    case 1: *s = ca; *c = -sa; break;
+    case 2: *s = -sa; *c = -ca; break;
+    default: *s = -ca; *c = sa; break;
+  }
+}
 }  // namespace
 
 float exp_lanes_for_test(float x) { return exp_lanes(splat(x))[0]; }
+float flight_depth_for_test(float u) { return flight_depth(u); }
+Vec3f sincos_turn_for_test(float v) {
+  float s, c;
+  sincos_turn(v, &s, &c);
+  return {s, c, 0.0f};
+}
 
 bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, const Vec3f& ng,
                  const SubsurfaceMedium& medium, Point2f u_entry, float u_channel, std::uint64_t seed,
@@ -253,16 +309,19 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
   const double hero_nu = medium.dwivedi_nu[hero];
   const double hero_log = norm3[hero] / (2.0 * M_PI);  // ln((ν+1)/(ν−1)) of the hero channel
   Lanes f = splat(1.0f), pdf = splat(1.0f);
-  std::uint64_t counter = 0;
   constexpr float kIsotropic = 1.0f / (4.0f * kPi);
   bool first = true, guided = false;
   const unsigned caps = scene.walk_caps_of(geometry);
   WalkHit hit;  // written by a step's query only where it meets the boundary
   for (int step = 0; step < kMaxWalkSteps; ++step) {
     const float mu = dot(dir, ng);
-    const float u = unit_float(seed, counter++);
+    // A step's random numbers from two hashes of (seed, step), each giving two 24-bit
+    // numbers: this one the flight's distance and the next direction's kind, the second
+    // (below) the next direction.
+    const std::uint64_t flight_hash = hash_values(seed, step);
+    const float u = u32_to_unit_float(static_cast<std::uint32_t>(flight_hash >> 32));
     const float sigma_hero = guided ? sigma_t[hero] * (1.0f - mu * inv_nu[hero]) : sigma_t[hero];
-    const float t = -std::log1p(-u) / sigma_hero;
+    const float t = flight_depth(u) / sigma_hero;
     // Rays end at the sampled distance (short rays are cheap). The mesh and the caps
     // over its openings (walk_caps.h) bound the volume: reaching a cap, the walk leaves
     // through a hole; meeting the mesh from outside, it already had (lost either way).
@@ -307,21 +366,27 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
     // Russian roulette once every channel's weight is small (unbiased).
     if (largest < 0.05f) {
       const float survive = largest / 0.05f;
-      if (unit_float(seed, counter++) >= survive) return false;
+      if (unit_float(seed ^ 0x5bd1e995ull, step) >= survive) return false;
       f /= splat(survive);
     }
     pos = pos + dir * t;
-    const Point2f ud{unit_float(seed, counter), unit_float(seed ^ 0x9e3779b97f4a7c15ull, counter)};
-    ++counter;
-    guided = unit_float(seed ^ 0x5bd1e995ull, counter) < kGuidedFraction;
+    const std::uint64_t direction_hash = hash_values(seed ^ 0x9e3779b97f4a7c15ull, step);
+    const Point2f ud{u32_to_unit_float(static_cast<std::uint32_t>(direction_hash >> 32)),
+                     u32_to_unit_float(static_cast<std::uint32_t>(direction_hash))};
+    guided = u32_to_unit_float(static_cast<std::uint32_t>(flight_hash)) < kGuidedFraction;
+    float sin_phi, cos_phi;  // the azimuth is uniform either way
+    sincos_turn(ud.y, &sin_phi, &cos_phi);
     if (guided) {
-      // μ from Dwivedi's density by inversion, the azimuth uniform.
+      // μ from Dwivedi's density by inversion.
       // ((ν−1)/(ν+1))^u as exp(−u·ln((ν+1)/(ν−1))), the logarithm the walk has in norm.
-      const double m = std::clamp(hero_nu - (hero_nu + 1) * std::exp(static_cast<float>(-ud.x * hero_log)), -1.0, 1.0);
-      const float sin_m = static_cast<float>(std::sqrt(std::max(0.0, 1 - m * m))), phi = 2 * kPi * ud.y;
-      dir = normalize(guide.to_world(Vec3f{sin_m * std::cos(phi), sin_m * std::sin(phi), float(m)}));
+      const float decay = exp_lanes(splat(static_cast<float>(-ud.x * hero_log)))[0];
+      const double m = std::clamp(hero_nu - (hero_nu + 1) * decay, -1.0, 1.0);
+      const float sin_m = static_cast<float>(std::sqrt(std::max(0.0, 1 - m * m)));
+      dir = normalize(guide.to_world(Vec3f{sin_m * cos_phi, sin_m * sin_phi, float(m)}));
     } else {
-      dir = square_to_uniform_sphere(ud);
+      // Uniform on the sphere: z uniform in [−1, 1].
+      const float z = 1.0f - 2.0f * ud.x, r = std::sqrt(std::max(0.0f, 1.0f - z * z));
+      dir = Vec3f{r * cos_phi, r * sin_phi, z};
     }
   }
   return false;

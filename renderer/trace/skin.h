@@ -87,6 +87,10 @@ constexpr int kMaxWalkSteps = 65536;
 // e^x as the walk evaluates its flights (a polynomial in single precision, all channels
 // at once; x ≤ 0, clamped at −87); exposed for the accuracy test.
 float exp_lanes_for_test(float x);
+// −ln(1 − u), the walk's flight depth from u ∈ [0, 1) (a polynomial logarithm), and
+// (sin 2πv, cos 2πv, 0), its azimuths (polynomials); exposed for the accuracy tests.
+float flight_depth_for_test(float u);
+Vec3f sincos_turn_for_test(float v);
 
 // A walk from surface point `p` (outward geometric normal `ng`) into the mesh of Embree
 // geometry `geometry`, only that geometry bounding the volume. u_entry: the 2D sample of

@@ -106,6 +106,34 @@ TEST(SkinWalk, FlightExponentialMatchesExp) {
   EXPECT_LT(exp_lanes_for_test(-1000.0f), 2e-38f);
 }
 
+// The walk's flight depth −ln(1 − u): within 3·10⁻⁷ of it (relative) over every 24-bit
+// number the walk draws, 0 at u = 0 and 24 ln 2 at the largest.
+TEST(SkinWalk, FlightDepthMatchesLog1p) {
+  EXPECT_EQ(flight_depth_for_test(0.0f), 0.0f);
+  double worst = 0;
+  for (std::uint32_t k = 1; k < (1u << 24); k += 7) {
+    const float u = static_cast<float>(k) * (1.0f / 16777216.0f);
+    const double exact = -std::log1p(-static_cast<double>(u));
+    worst = std::max(worst, std::fabs(flight_depth_for_test(u) - exact) / exact);
+  }
+  EXPECT_LT(worst, 3e-7);
+  EXPECT_NEAR(flight_depth_for_test(1.0f - 1.0f / 16777216.0f), 24 * std::log(2.0), 1e-5);
+}
+
+// The walk's azimuths: (sin 2πv, cos 2πv) within 3·10⁻⁷ over [0, 1), on the unit circle.
+TEST(SkinWalk, AzimuthMatchesSinCos) {
+  double worst = 0, worst_norm = 0;
+  for (int i = 0; i < 1000000; ++i) {
+    const float v = static_cast<float>(i) / 1000000.0f;
+    const Vec3f sc = sincos_turn_for_test(v);
+    const double phi = 2 * M_PI * static_cast<double>(v);
+    worst = std::max({worst, std::fabs(sc.x - std::sin(phi)), std::fabs(sc.y - std::cos(phi))});
+    worst_norm = std::max(worst_norm, std::fabs(static_cast<double>(sc.x) * sc.x + static_cast<double>(sc.y) * sc.y - 1));
+  }
+  EXPECT_LT(worst, 3e-7);
+  EXPECT_LT(worst_norm, 1e-6);
+}
+
 // A slab 1000 mean free paths thick and 2000 wide: semi-infinite for the walk.
 TEST(SkinWalk, ThickSlabReflectanceMatchesBaseColour) {
   EmbreeScene scene;
