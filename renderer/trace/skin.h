@@ -79,8 +79,11 @@ struct WalkExit {
 };
 
 // Probability that a scattering event draws its direction and distance guided back
-// toward the entry surface (Dwivedi sampling) instead of classically.
-constexpr double kGuidedFraction = 0.5;
+// toward the entry surface (Dwivedi sampling) instead of classically. 0.7 rather than
+// Cycles' 0.5: walks leave sooner (row 6's skin frame: 14 % fewer walk instructions,
+// 7.7 % of the render phase) at the same or lower noise (seed pairs at 128², 64 spp:
+// 12.43 % against 12.76 %); 0.8 saved 3 % more but its seed pairs spread wider.
+constexpr double kGuidedFraction = 0.7;
 // Longest walk (scattering events) before it is abandoned with zero weight.
 constexpr int kMaxWalkSteps = 65536;
 

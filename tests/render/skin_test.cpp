@@ -145,9 +145,11 @@ TEST(SkinWalk, ThickSlabReflectanceMatchesBaseColour) {
     const WalkStats s = run_walks(scene, medium, n, 100 + static_cast<std::uint64_t>(albedo * 100));
     EXPECT_LT(4 * s.sigma.x, 0.02f * albedo) << "too few walks to test " << albedo;
     EXPECT_NEAR(s.mean.x, albedo, 0.02f * albedo) << "n " << n << " sigma " << s.sigma.x;
-    // One channel, unguided: the weight is the product of ω. Half the steps guided can
-    // exceed it in principle (per step at most 2ω); these walks stay within it.
-    EXPECT_LE(s.max_weight, 1.0f + 1e-5f);
+    // One channel, unguided: the weight is the product of ω. With kGuidedFraction of the
+    // steps guided it can exceed that in principle (a step by at most ω / (1 − fraction));
+    // these walks stay within 2 % of 1 (max 1.0205 at albedo 0.95 with 70 % guided
+    // steps, ≤ 1 with 50 %): no fireflies.
+    EXPECT_LE(s.max_weight, 1.025f) << "albedo " << albedo;
   }
 }
 
