@@ -228,7 +228,7 @@ inline Lanes exp_lanes(Lanes x) {
 
 // −ln(1 − u) for u ∈ [0, 1): a flight's optical depth from its uniform number. Cephes'
 // logf (1 − u = 2^e·m, m ∈ [√½, √2), a degree-8 polynomial in m − 1; 1 − u is exact for
-// the walk's 24-bit numbers), relative error < 3·10⁻⁷; a third of log1pf's instructions.
+// the walk's 24-bit numbers), relative error < 3·10⁻⁷, in less than half of log1pf's instructions.
 inline float flight_depth(float u) {
   const float x = 1.0f - u;
   std::int32_t bits;
