@@ -22,6 +22,7 @@
 // reaches it goes on mirrored in the cap's plane (the medium's mirror image stands in for
 // the body past the cut), so no light is lost there. A walk ray that meets the mesh from
 // outside had leaked: it ends with zero weight.
+#include <array>
 #include <cstdint>
 #include <span>
 #include <vector>
@@ -56,6 +57,9 @@ struct SubsurfaceMedium {
   Rgbf sigma_t;  // extinction per metre, per channel
   Rgbf omega;    // single-scattering albedo per channel
   Rgbf dwivedi_nu;  // diffusion eigenvalue ν > 1 per channel (Dwivedi-guided sampling)
+  // 2π ln((ν + 1)/(ν − 1)) per channel: the normalisation of Dwivedi's direction density
+  // (per steradian, 1 / (norm · (ν − μ))), once per medium rather than once per walk.
+  std::array<double, 3> dwivedi_norm{};
 };
 // The medium that renders base colour `base` (reflectances in [0, 1]) with mean free
 // paths `mean_free_path_m` (metres, per channel, > 0) on skin `thickness_m` thick
@@ -77,8 +81,11 @@ struct WalkExit {
 };
 
 // Probability that a scattering event draws its direction and distance guided back
-// toward the entry surface (Dwivedi sampling) instead of classically.
-constexpr double kGuidedFraction = 0.5;
+// toward the entry surface (Dwivedi sampling) instead of classically. 0.7 rather than
+// Cycles' 0.5: walks leave sooner (row 6's skin frame: 14 % fewer walk instructions,
+// 7.7 % of the render phase) at the same or lower noise (seed pairs at 128², 64 spp:
+// 12.43 % against 12.76 %); 0.8 saved 3 % more but its seed pairs spread wider.
+constexpr double kGuidedFraction = 0.7;
 // Longest walk (scattering events) before it is abandoned with zero weight.
 constexpr int kMaxWalkSteps = 65536;
 // After this many flights in a row that met nothing, a walk checks it is still inside
@@ -92,6 +99,10 @@ std::uint64_t leaked_walk_count();
 // e^x as the walk evaluates its flights (a polynomial in single precision, all channels
 // at once; x ≤ 0, clamped at −87); exposed for the accuracy test.
 float exp_lanes_for_test(float x);
+// −ln(1 − u), the walk's flight depth from u ∈ [0, 1) (a polynomial logarithm), and
+// (sin 2πv, cos 2πv, 0), its azimuths (polynomials); exposed for the accuracy tests.
+float flight_depth_for_test(float u);
+Vec3f sincos_turn_for_test(float v);
 
 // A walk from surface point `p` (outward geometric normal `ng`) into the mesh of Embree
 // geometry `geometry`, only that geometry bounding the volume. u_entry: the 2D sample of
