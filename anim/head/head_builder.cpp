@@ -523,18 +523,9 @@ FaceModel build_default_head(const IdentitySpec& identity) {
   const int lo_mid = nearest_in_row(g.row_lid_lo0, s.eye_x, g.col_en, g.col_ex);
   set_pair("upperlid.l", g.row_lid_up0, up_mid);
   set_pair("lowerlid.l", g.row_lid_lo0, lo_mid);
-  // Brows: over the medial and lateral thirds of the eye. The head on the brow row; the
-  // tail on the row nearest the head's height, so the rest brow runs level as the scan's
-  // does (ICT: the tail 0.8 mm under the head). On the row below, the tail sat 5.8 mm
-  // under the head and every symmetric brow drop kept an inner-high, worried slant
-  // (tests/head/upper_face_test.cpp).
-  const int brow_head_col = nearest_in_row(g.row_brow, s.en_x + 0.002, 0, 20);
-  set_pair("brow.inner.l", g.row_brow, brow_head_col);
-  const int brow_tail_col = nearest_in_row(g.row_brow, s.ex_x + 0.002, 0, 24);
-  set_pair("brow.outer.l",
-           nearest_in_column(brow_tail_col, grid_limit(g.row_brow, brow_head_col).z - 0.0008, g.row_brow - 1,
-                             g.row_brow + 2),
-           brow_tail_col);
+  // Brows: on the brow row, over the medial and lateral thirds of the eye.
+  set_pair("brow.inner.l", g.row_brow, nearest_in_row(g.row_brow, s.en_x + 0.002, 0, 20));
+  set_pair("brow.outer.l", g.row_brow - 1, nearest_in_row(g.row_brow - 1, s.ex_x + 0.002, 0, 24));
   // Cheeks: over the zygoma below the eye, and lateral to the nasolabial fold.
   {
     const int j1 = nearest_in_row(g.row_lid_lo0 - 5, s.eye_x + 0.004, 0, 24);

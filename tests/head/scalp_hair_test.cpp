@@ -257,10 +257,7 @@ std::uint64_t curve_hash(const fa::CurveSet& c) {
 // merged: the same values; on f49ab7b's head they were 3d88f31a7ac6ff22 / b0e7ad18d6b672a6);
 // the scalp as grown with the hairline ramp, wobble, clumps, the fringe kept off the
 // temples and the wobble faded out at the back midline (its f49ab7b values
-// 66547d257a3797fe / 59ba11c2047c6b11 held through the locator's change). Built-in values
-// since the rest brow's tail moved up a cage row (expr10; were f5b970b9e8cb98f5 /
-// bb6b1db6e8ee89b4 / e8c02a78559195ee): the brows follow their landmarks, the lashes'
-// jitter stream follows the brows' count and the bare band round the brows moved.
+// 66547d257a3797fe / 59ba11c2047c6b11 held through the locator's change).
 void expect_groom_hashes(const fa::FaceSpec& spec, const char* head, const char* brows, const char* lashes,
                          const char* scalp) {
   fa::FacePipeline face(scalped(spec), {});
@@ -274,8 +271,8 @@ void expect_groom_hashes(const fa::FaceSpec& spec, const char* head, const char*
   }
 }
 TEST(ScalpHair, GroomBitsArePinnedBuiltinHead) {
-  expect_groom_hashes(facefarm::test::builtin_face_spec(1), "built-in", "437759a256c4b387", "88565fbdf65d01b4",
-                      "89f8e41f3a805650");
+  expect_groom_hashes(facefarm::test::builtin_face_spec(1), "built-in", "f5b970b9e8cb98f5", "bb6b1db6e8ee89b4",
+                      "e8c02a78559195ee");
 }
 TEST(ScalpHair, GroomBitsArePinnedIctHead) {
   FACEFARM_REQUIRE_ICT();

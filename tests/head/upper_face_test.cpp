@@ -7,7 +7,6 @@
 #include <cstdio>
 
 #include "anim/head/head_builder.h"
-#include "anim/model/bones.h"
 #include "anim/rig/face_pipeline.h"
 #include "tests/head/head_sections.h"
 #include "tests/head/ict_head.h"
@@ -80,33 +79,6 @@ TEST(UpperFace, NoPitOrDownFacingBandFromTheLidToTheBrow) {
   EXPECT_LT(pupil.steepest, 0.0040);
   EXPECT_LT(inner.steepest, 0.0070);
   EXPECT_GT(pupil.least, -0.0005) << "a pit over the upper lid";
-}
-
-// The brow's tail height above (+) or below (-) its head: brow.outer.z - brow.inner.z of
-// the subject's left brow, metres (on the ICT head scaled to the built-in's 63 mm
-// inter-pupillary distance).
-double brow_tail_rise(const FaceModel& m) {
-  const double scale = 0.063 / length(m.eye_centre_l - m.eye_centre_r);
-  return (m.landmarks[*bone_index("brow.outer.l")].z - m.landmarks[*bone_index("brow.inner.l")].z) * scale;
-}
-
-// The scan's brow runs level from head to tail (its tail 0.8 mm under its head); the
-// built-in rest brow sloped 5.8 mm down laterally (the tail landmark one cage row under
-// the head's), so every symmetric brow drop kept an inner-high, worried slant (issue 8:
-// anger read fearful). Within 1 mm of the scan's.
-constexpr double kIctBrowTailRise = -0.0008;
-TEST(UpperFace, IctScanBrowRunsLevel) {
-  FACEFARM_REQUIRE_ICT();
-  FacePipeline p(facefarm::test::ict_face_spec(0), {});
-  const double rise = brow_tail_rise(p.model());
-  std::printf("ICT brow tail rise %+.2f mm\n", rise * 1e3);
-  EXPECT_NEAR(rise, kIctBrowTailRise, 0.0002);
-}
-
-TEST(UpperFace, RestBrowRunsLevelAsTheScansDoes) {
-  const double rise = brow_tail_rise(build_default_head(IdentitySpec{}));
-  std::printf("built-in brow tail rise %+.2f mm (scan %+.2f)\n", rise * 1e3, kIctBrowTailRise * 1e3);
-  EXPECT_NEAR(rise, kIctBrowTailRise, 0.0010);
 }
 
 }  // namespace

@@ -189,10 +189,7 @@ TEST(ApexIntersections, IctGumsRideOnTheLowerTeeth) {
 // The nose carry (anim/rig/nose_carry.h, on by default; set here as the test is about it) keeps the raised upper lip's skin
 // from crushing into the nose base: skin crossings elsewhere (pairs deeper than 0.1 mm),
 // without -> with it: built-in anger alpha 1 78 pairs 0.72 mm -> 9 / 0.14 mm, disgust 15 /
-// 0.44 -> 7 / 0.15 mm; ICT anger 107 / 0.31 -> 0, disgust 112 / 0.35 -> 0. The built-in
-// bound is 0.20 mm since the rest brow's tail moved up a cage row (expr10): anger's
-// deepest crossing elsewhere is then 0.19 mm (5 pairs), at the inner eye corner
-// (17, -7, 2 mm) where the lowered inner brow drags the canthus, not at the nose base.
+// 0.44 -> 7 / 0.15 mm; ICT anger 107 / 0.31 -> 0, disgust 112 / 0.35 -> 0.
 TEST(ApexIntersections, NoseCarryKeepsTheUpperLipOutOfTheNoseBase) {
   for (const bool ict : {false, true}) {
     if (ict && !ft::have_ict()) continue;
@@ -203,7 +200,7 @@ TEST(ApexIntersections, NoseCarryKeepsTheUpperLipOutOfTheNoseBase) {
       const ApexIntersections x = measure(p, ft::apex_pose(e, 1.0));
       const std::string at = std::string(ict ? "ict " : "builtin ") + e;
       if (ict) EXPECT_EQ(x.skin_elsewhere.pairs, 0) << at << ": " << x.skin_elsewhere.deepest_m * 1e3 << " mm";
-      else EXPECT_LE(x.skin_elsewhere.deepest_m * 1e3, 0.20) << at << ", " << x.skin_elsewhere.pairs << " pairs";
+      else EXPECT_LE(x.skin_elsewhere.deepest_m * 1e3, 0.16) << at << ", " << x.skin_elsewhere.pairs << " pairs";
     }
   }
 }
