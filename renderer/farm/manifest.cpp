@@ -152,7 +152,10 @@ Manifest read_manifest(const std::filesystem::path& file) {
     f.finished_at = fr.get<std::string>("finished_at", "an ISO 8601 time");
     f.started_at = fr.get<std::string>("started_at", "an ISO 8601 time", false);
     f.scene_hash = fr.get<std::string>("scene_hash", "a string", false);
+    // Older manifests name only the last writer's version: each frame inherits it, so it is
+    // kept per frame when this manifest is rewritten (a later resume still knows it).
     f.facefarm_version = fr.get<std::string>("facefarm_version", "a string", false);
+    if (f.facefarm_version.empty()) f.facefarm_version = m.facefarm_version;
     f.error = fr.get<std::string>("error", "a string", false);
     m.frames[number] = f;
   }

@@ -182,6 +182,25 @@ TEST_F(FarmCli, ResumeNamesFramesOfAnotherVersionOnEveryResume) {
   }
 }
 
+// A manifest from before frames recorded their version (only the header names one): its
+// frames keep that version through the first resume's rewrite, so the second still warns.
+TEST_F(FarmCli, ResumeNamesFramesOfAnOlderManifestWithoutPerFrameVersions) {
+  ASSERT_EQ(run(render_args({"--no-trajectories", "--frames", "0-1"})), 0);
+  {
+    std::string text = slurp(manifest_path(shot()));
+    text = std::regex_replace(text, std::regex(R"(,\s*"facefarm_version": "[^"]*")"), "");
+    text = std::regex_replace(text, std::regex(R"("facefarm_version": "[^"]*")"), R"("facefarm_version": "0.0.1")");
+    ASSERT_EQ(text.find("facefarm_version"), text.rfind("facefarm_version")) << "one version left, the header's";
+    std::ofstream(manifest_path(shot())) << text;
+  }
+  const std::regex warning(R"(facefarm: warning: [^\n]*tiny: frames 0-1 are kept from a run of facefarm 0.0.1 [^\n]*\n)");
+  for (const char* frames : {"0-2", "0-3"}) {
+    ASSERT_EQ(run(render_args({"--no-trajectories", "--frames", frames})), 0);
+    const std::string err = slurp(dir_ / "run.err");
+    EXPECT_TRUE(std::regex_search(err, warning)) << "resume of " << frames << ":\n" << err;
+  }
+}
+
 TEST_F(FarmCli, SigtermDropsTheClaimAndStatusShowsTheFrameMissing) {
   const pid_t pid = spawn(render_args({"--spp", "4096", "--res", "48x48", "--threads", "1", "--no-trajectories"}), "w");
   // Wait until frame 0 is claimed and recorded as rendering, then stop the worker.
