@@ -358,7 +358,10 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
       leaked_walks.fetch_add(1, std::memory_order_relaxed);
       return false;
     }
-    const bool leaves = met && folded + hit.t <= t;
+    // A hit is within the (folded) flight by the query's tmax: compared again as
+    // folded + t it could miss by an ulp and scatter the walk on the boundary.
+    const bool leaves = met;
+    const float rest = std::max(0.0f, t - folded);  // the flight's length after the last cap
     // Inside a capped mesh a run of misses is normal; outside it (leaked through a gap the
     // caps leave) every flight misses. Every kLeakProbeSteps misses in a row, the flight
     // runs on to infinity: it must meet the mesh or a cap from inside.
@@ -367,7 +370,12 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
       misses = 0;
       WalkHit probe;
       ++*rays;
-      if (!scene.intersect_walk(Ray{end, end_dir, INFINITY, time}, geometry, caps, t - folded, &probe) ||
+      // From the flight's end; after a mirror never nearer than the mirrored segment
+      // started (the cap it left must not answer).
+      const float probe_near =
+          folded > 0 ? std::max(rest, 4e-6f * std::max({1.0f, std::fabs(end.x), std::fabs(end.y), std::fabs(end.z)}))
+                     : rest;
+      if (!scene.intersect_walk(Ray{end, end_dir, INFINITY, time}, geometry, caps, probe_near, &probe) ||
           dot(end_dir, probe.ng) <= 0) {
         leaked_walks.fetch_add(1, std::memory_order_relaxed);
         return false;
@@ -412,7 +420,7 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
       if (unit_float(seed ^ 0x5bd1e995ull, step) >= survive) return false;
       f /= splat(survive);
     }
-    pos = end + end_dir * (t - folded);
+    pos = end + end_dir * rest;
     const std::uint64_t direction_hash = hash_values(seed ^ 0x9e3779b97f4a7c15ull, step);
     const Point2f ud{u32_to_unit_float(static_cast<std::uint32_t>(direction_hash >> 32)),
                      u32_to_unit_float(static_cast<std::uint32_t>(direction_hash))};

@@ -12,8 +12,8 @@
 // The extinction per channel is 1 / mean free path (σt = 1/ℓ). Each walk samples its
 // free-flight distances with one channel chosen uniformly (hero channel) and weights
 // every channel by the balance heuristic over the whole path's densities (unguided, a
-// channel's weight is bounded by 3·ω^n). After the entry flight, half of the steps are
-// Dwivedi-guided back toward the entry surface (Křivánek & d'Eon 2014): the densities
+// channel's weight is bounded by 3·ω^n). After the entry flight, kGuidedFraction (70 %) of the
+// steps are Dwivedi-guided back toward the entry surface (Křivánek & d'Eon 2014): the densities
 // are the guided/classical mixture, so the estimate stays unbiased (its mean never
 // exceeds the energy that entered) while walks get shorter; a single walk's weight can
 // then exceed that bound.
