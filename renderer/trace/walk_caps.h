@@ -3,8 +3,10 @@
 // is open at the neck). A cap is a fan of triangles from each boundary loop's vertices to
 // the loop's centroid, so the mesh and its caps bound a closed volume: a walk ray that
 // reaches a cap has reached a cut through the body, where the walk mirrors (skin.h), and
-// one that is still inside can be told from one that left by its nearest hit alone (no
-// ray to the boundary, which from inside the head escapes through the openings). Caps are
+// one that is still inside can be told from one that left by its nearest hit (a ray run to
+// infinity, skin.h's leak probe, meets the mesh or a cap from inside only while the caps
+// close the mesh; with a gap they leave open, a walk still inside can be taken as leaked
+// through it — the warnings below name such gaps). Caps are
 // seen only by walk rays (Embree ray mask kWalkCapMask); camera, bounce and shadow rays
 // never meet them. They follow the deforming mesh: their vertices are mesh vertices and
 // the loops' centroids, recomputed per frame.
