@@ -180,10 +180,18 @@ SubsurfaceMedium skin_medium(const Rgbf& base, const Rgbf& mean_free_path_m, flo
   return m;
 }
 
+namespace {
+// How far a walk ray starting on a surface point p skips, so it cannot meet the triangle
+// it starts on again (metres, relative to p's magnitude: float spacing grows with it).
+float walk_start_offset(const Vec3f& p) {
+  return 4e-6f * std::max({1.0f, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+}
+}  // namespace
+
 float skin_thickness(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, const Vec3f& ng,
                      std::uint64_t* rays, float time) {
   // The same start as a walk's first flight: on the surface, past the entry triangle.
-  const float tnear = 4e-6f * std::max({1.0f, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+  const float tnear = walk_start_offset(p);
   WalkHit hit;
   ++*rays;
   if (!scene.intersect_walk(Ray{p, -ng, INFINITY, time}, geometry, scene.walk_caps_of(geometry), tnear, &hit))
@@ -307,7 +315,7 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
   // The first flight starts on the surface itself (an offset origin would start every
   // walk a fixed depth below it, losing a few per cent of the single scattering); it
   // skips only the entry triangle's own hit, within the float spacing there.
-  float tnear = 4e-6f * std::max({1.0f, std::fabs(p.x), std::fabs(p.y), std::fabs(p.z)});
+  float tnear = walk_start_offset(p);
   const int hero = std::min(2, static_cast<int>(u_channel * 3.0f));
   // Path contribution f and the density p of the path under each channel's sampling,
   // both up to a common factor (renormalised every step). After the entry flight each
@@ -352,7 +360,7 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
       end_dir = end_dir - hit.ng * (2.0f * dot(end_dir, hit.ng));
       ++*rays;
       met = scene.intersect_walk(Ray{end, end_dir, t - folded, time}, geometry, caps,
-                                 4e-6f * std::max({1.0f, std::fabs(end.x), std::fabs(end.y), std::fabs(end.z)}), &hit);
+                                 walk_start_offset(end), &hit);
     }
     if (met && dot(end_dir, hit.ng) <= 0) {
       leaked_walks.fetch_add(1, std::memory_order_relaxed);
@@ -373,7 +381,7 @@ bool random_walk(const EmbreeScene& scene, unsigned geometry, const Vec3f& p, co
       // From the flight's end; after a mirror never nearer than the mirrored segment
       // started (the cap it left must not answer).
       const float probe_near =
-          folded > 0 ? std::max(rest, 4e-6f * std::max({1.0f, std::fabs(end.x), std::fabs(end.y), std::fabs(end.z)}))
+          folded > 0 ? std::max(rest, walk_start_offset(end))
                      : rest;
       if (!scene.intersect_walk(Ray{end, end_dir, INFINITY, time}, geometry, caps, probe_near, &probe) ||
           dot(end_dir, probe.ng) <= 0) {
