@@ -98,8 +98,8 @@ void warn_about_frames_kept_from_another_run(const std::filesystem::path& dir, c
   } catch (const std::exception&) {
     return;  // update_manifest replaces an unreadable manifest with its own warning
   }
-  // Each frame's own version (the header's is the last writer's; older manifests have
-  // only that one), so a second resume still names the old frames.
+  // Each frame's own version (the header's is the last writer's; read_manifest gives the
+  // frames of older manifests the header's), so a second resume still names the old frames.
   std::vector<int> other_scene, other_version;
   std::string old_version;
   for (int f : kept) {
@@ -107,7 +107,7 @@ void warn_about_frames_kept_from_another_run(const std::filesystem::path& dir, c
     if (it == previous.frames.end()) continue;
     const ManifestFrame& frame = it->second;
     if (!frame.scene_hash.empty() && frame.scene_hash != scene.source_hash) other_scene.push_back(f);
-    const std::string& version = frame.facefarm_version.empty() ? previous.facefarm_version : frame.facefarm_version;
+    const std::string& version = frame.facefarm_version;
     if (version != FACEFARM_VERSION) {
       other_version.push_back(f);
       if (old_version.empty()) old_version = version;
