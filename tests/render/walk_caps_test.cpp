@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <vector>
 
 #include "render_test_util.h"
 #include "anim/rig/face_pipeline.h"
@@ -67,6 +69,13 @@ TEST(WalkCaps, OpenBottomIsOneLoopWoundOutward) {
 void build(EmbreeScene& scene, const anim::FrameGeometry& g) {
   scene.set_subsurface_materials({true});
   scene.set_geometry(g, [](const anim::FrameMesh&, anim::SurfacePart) { return 0; });
+}
+
+// The cap warnings a scene of `g` reports at build.
+std::vector<std::string> cap_warnings_of(const anim::FrameGeometry& g) {
+  EmbreeScene scene;
+  build(scene, g);
+  return scene.walk_cap_warnings();
 }
 
 TEST(WalkCaps, OnlyWalkRaysMeetTheCap) {
@@ -191,10 +200,9 @@ TEST(WalkCaps, ProblemsAreNamedInOneLine) {
   // frame's pose its caps would depend on the frame): one warning line.
   anim::FrameGeometry deforming = skin_box({-kHalf, -kHalf, -kDepth}, {kHalf, kHalf, 0}, true);
   deforming.meshes[0].deforming = true;
-  EmbreeScene scene;
-  build(scene, deforming);
-  ASSERT_EQ(scene.walk_cap_warnings().size(), 1u);
-  EXPECT_EQ(scene.walk_cap_warnings()[0],
+  const std::vector<std::string> unwelded = cap_warnings_of(deforming);
+  ASSERT_EQ(unwelded.size(), 1u);
+  EXPECT_EQ(unwelded[0],
             "mesh 'slab': skin walk caps: no rest positions to weld by (a deforming mesh needs reference_positions): "
             "every normal or UV seam is an opening");
 
@@ -207,16 +215,13 @@ TEST(WalkCaps, ProblemsAreNamedInOneLine) {
   m.normals.insert(m.normals.end(), cube.normals.begin(), cube.normals.end());
   for (const std::uint32_t v : cube.triangles) m.triangles.push_back(v + offset);
   m.parts.insert(m.parts.end(), cube.parts.begin(), cube.parts.end());
-  EmbreeScene crossing;
-  build(crossing, crossed);
-  ASSERT_EQ(crossing.walk_cap_warnings().size(), 1u);
-  EXPECT_EQ(crossing.walk_cap_warnings()[0],
+  const std::vector<std::string> crossing = cap_warnings_of(crossed);
+  ASSERT_EQ(crossing.size(), 1u);
+  EXPECT_EQ(crossing[0],
             "mesh 'slab': skin walk caps: 1 cap whose fan from the loop's centroid crosses the mesh (walks crossing it "
             "are lost)");
   // The clean open box says nothing.
-  EmbreeScene clean;
-  build(clean, skin_box({-kHalf, -kHalf, -kDepth}, {kHalf, kHalf, 0}, true));
-  EXPECT_TRUE(clean.walk_cap_warnings().empty());
+  EXPECT_TRUE(cap_warnings_of(skin_box({-kHalf, -kHalf, -kDepth}, {kHalf, kHalf, 0}, true)).empty());
 }
 
 // The real heads: the ICT skin (mesh 0, welded in its rest pose as the scene does) has
