@@ -217,6 +217,14 @@ RenderStats render_and_write_frame(const SceneSpec& scene, const RenderJobOption
   RenderStats stats;
   Image image = renderer.render(f, on_tiles, &stats);
   poll();  // last poll: from here the frame is written whole
+  // Light lost through an opening the caps leave: said once per frame when it is more than
+  // one walk per 1000 camera samples (a closed or well-capped head loses ~1 in 10^5, e.g.
+  // 27 walks in an ICT frame of 10^6 samples: counted in the metadata, not worth a line).
+  if (stats.leaked_walks * 1000 > stats.camera_samples)
+    std::fprintf(stderr, "facefarm: warning: frame %d: %llu subsurface walks (%.1f per 1000 camera samples) left "
+                 "their mesh through an opening no cap closes: their light is missing (see the skin walk caps "
+                 "warning)\n", f, static_cast<unsigned long long>(stats.leaked_walks),
+                 1000.0 * static_cast<double>(stats.leaked_walks) / static_cast<double>(std::max<std::uint64_t>(1, stats.camera_samples)));
 
   const anim::TimelineSample s = face.sample(t);
   ExrOptions exr;
@@ -237,6 +245,7 @@ RenderStats render_and_write_frame(const SceneSpec& scene, const RenderJobOption
       {"facefarm:seed", std::to_string(scene.render.seed)},
       {"facefarm:spp", std::to_string(scene.render.spp)},
       {"facefarm:nonfinite_samples", std::to_string(stats.nonfinite_samples)},
+      {"facefarm:leaked_walks", std::to_string(stats.leaked_walks)},
       {"facefarm:render_seconds", fmt::format("{:.3f}", stats.seconds)},
       {"facefarm:command_line", options.command_line},
   };

@@ -18,6 +18,7 @@
 #include "renderer/trace/integrator.h"
 #include "renderer/trace/lights.h"
 #include "renderer/trace/sampler.h"
+#include "renderer/trace/skin.h"
 #include "renderer/trace/skin_slab.h"
 
 namespace facefarm {
@@ -165,6 +166,7 @@ void FrameRenderer::set_motion_geometry(const anim::FrameGeometry& open, const a
 
 Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderStats* stats) {
   const auto start = std::chrono::steady_clock::now();
+  const std::uint64_t leaked_before = leaked_walk_count();
   Impl& im = *impl_;
   const RenderSpec& rs = im.scene.render;
   const int width = rs.width, height = rs.height, spp = rs.spp;
@@ -397,6 +399,7 @@ Image FrameRenderer::render(int frame, const RenderProgress& progress, RenderSta
     stats->camera_samples = camera_samples.load();
     stats->rays = total_rays.load();
     stats->nonfinite_samples = nonfinite.load();
+    stats->leaked_walks = leaked_walk_count() - leaked_before;
     stats->seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     stats->focus_distance_m = camera.focus_distance();
     stats->refit = im.last_refit;

@@ -20,6 +20,10 @@ struct RenderStats {
   std::uint64_t camera_samples = 0;
   std::uint64_t rays = 0;            // all rays traced (camera, bounce, shadow)
   std::uint64_t nonfinite_samples = 0;  // NaN/Inf samples discarded (never accumulated)
+  // Subsurface walks lost because they left their mesh through an opening no walk cap
+  // closes (the energy they carried is missing from the image; the mesh's cap warnings
+  // at scene build say where). Counted process-wide, so exact while one frame renders.
+  std::uint64_t leaked_walks = 0;
   double seconds = 0;                // wall time of render()
   double focus_distance_m = 0;       // the focus distance used (after autofocus)
   bool refit = false;                // the last set_geometry() refit instead of rebuilding

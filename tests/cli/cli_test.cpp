@@ -147,6 +147,7 @@ TEST_F(Cli, TinyRenderWritesSequenceWithMetadataAndResumes) {
   EXPECT_EQ(spec.get_string_attribute("facefarm:time"), "0.500000");
   EXPECT_EQ(spec.get_string_attribute("facefarm:spp"), "2");
   EXPECT_EQ(spec.get_string_attribute("facefarm:seed"), "1");
+  EXPECT_EQ(spec.get_string_attribute("facefarm:leaked_walks"), "0");
   EXPECT_EQ(spec.get_string_attribute("facefarm:version"), FACEFARM_VERSION);
   EXPECT_EQ(spec.get_string_attribute("facefarm:scene_hash").size(), 16u);
   EXPECT_NE(spec.get_string_attribute("facefarm:command_line").find("render"), std::string::npos);

@@ -56,6 +56,31 @@ TEST(FrameRenderer, HeadIsLitAndBackgroundIsTheEnvironment) {
   EXPECT_EQ(stats.camera_samples, 48u * 32u * 4u);
   EXPECT_GT(stats.rays, stats.camera_samples);
   EXPECT_EQ(stats.nonfinite_samples, 0u);
+  EXPECT_EQ(stats.leaked_walks, 0u);  // the built-in head is closed
+}
+
+// Walks that leave a skin mesh through an opening no cap closes are lost light: the frame
+// says how many. A 2 mm skin slab seen from above, open underneath: welded (caps built)
+// nothing leaks; deforming without rest positions (left unwelded, so uncapped) the walks
+// reaching the open bottom leave and are counted.
+TEST(FrameRenderer, CountsWalksLostThroughAnUncappedOpening) {
+  SceneSpec s = parse_scene("", "slab.toml", ".", {"render.resolution=[16,16]", "render.spp=4"});
+  s.camera.position = {0, -0.03, 0.03};
+  s.camera.look_at = {0, 0, 0};
+  auto leaked = [&](bool deforming) {
+    anim::FrameGeometry g = test::skin_box({-0.01f, -0.01f, -0.002f}, {0.01f, 0.01f, 0}, true);
+    g.meshes[0].deforming = deforming;
+    FrameRenderer r(s);
+    r.set_geometry(g);
+    RenderStats stats;
+    r.render(0, {}, &stats);
+    return stats.leaked_walks;
+  };
+  const std::uint64_t capped = leaked(false), uncapped = leaked(true);
+  std::printf("leaked walks: capped %llu, uncapped %llu\n", static_cast<unsigned long long>(capped),
+              static_cast<unsigned long long>(uncapped));
+  EXPECT_EQ(capped, 0u);
+  EXPECT_GT(uncapped, 16u);
 }
 
 // Progress: one call per tile, in order 1..total, total = ceil(w/16)·ceil(h/16).
