@@ -21,6 +21,7 @@
 #include "anim/rig/skinning.h"
 #include "anim/rig/subdivision.h"
 #include "anim/rig/teeth_contact.h"
+#include "anim/rig/tissue_slide.h"
 #include "anim/rig/wrinkles.h"
 #include "anim/model/timeline.h"
 
@@ -61,13 +62,16 @@ struct FacePipeline::Impl {
   LipContact lip_contact;                // lips stop at contact (issue 8, defect 4)
   NoseCarry nose_carry;                  // the nose base rises with the upper lip (issue 8)
   TeethContact teeth_contact;            // lips rest on the teeth, not in them (issue 8)
+  TissueSlide tissue_slide;              // squeezed skin slides instead of turning over (issue 8)
   std::vector<int> globe_clearance;      // refined skin vertices that may meet a globe
   std::vector<Vec3> scratch;
   std::vector<float> chin_tissue;        // skin vertices' share of the chin's soft-tissue motion
 
-  // What follows skinning on the skin cage (in scratch), in order: the nose base rises
-  // with the upper lip, lips stop at contact, lids slide on the globe, folds.
+  // What follows skinning on the skin cage (in scratch), in order: squeezed skin slides,
+  // the nose base rises with the upper lip, lips stop at contact, lids slide on the
+  // globe, folds.
   void correct_skin(const BonePose& pose) {
+    apply_tissue_slide(tissue_slide, model.meshes[0].positions, scratch);
     apply_nose_carry(nose_carry, model.meshes[0].positions, scratch);
     apply_lip_contact(lip_contact, model.meshes[0].positions, scratch);
     apply_lid_slide(lid_slide, scratch);
@@ -117,6 +121,7 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
   }
   if (I.model.meshes[0].motion == CageMesh::Motion::Skinned) {
     I.lip_contact = paint_lip_contact(I.model, *I.rig);
+    if (face.tissue_slide) I.tissue_slide = paint_tissue_slide(I.model, *I.rig);
     if (face.nose_carry) I.nose_carry = paint_nose_carry(I.model, *I.rig);
     I.lid_slide = paint_lid_slide(I.model);
     FrameMesh rest = I.subdividers[0].topology();

@@ -54,6 +54,10 @@ struct FaceSpec {
   // it a raised upper lip folds the philtrum (ICT anger/disgust 2394/2386 flipped triangles
   // there). Scene key face.nose_carry; false restores the old skinning.
   bool nose_carry = true;
+  // Squeezed lower-face skin slides with the tissue that pushes it (anim/rig/tissue_slide.h):
+  // without it fear's full lip stretch (20E) turns the skin beside the mouth corners over
+  // (built-in 99 flipped level-2 triangles). Scene key face.tissue_slide.
+  bool tissue_slide = true;
   std::string debug_weights_bone;   // non-empty: colour skin by this bone's weight
   Vec3 position{0, 0, 0};           // metres: where the head's origin sits in the world
   // Brows and lash line at full density by default: at 0.7 / 0.6 the brows were barely

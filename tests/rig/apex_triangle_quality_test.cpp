@@ -119,6 +119,42 @@ TEST(ApexTriangleQuality, IctHeadMouthCornersDoNotTear) {
   EXPECT_LE(w.stretched, 7000) << w.stretched_at;
 }
 
+// Fear with the full lip stretch (EMFACS 20 at the scans' maximum, the mouth AUs at E:
+// 1E 2C 4C 5E 7B 16E 20E 25E 26B): the corner pulled out and back 11 mm past the still
+// cheek turned the built-in skin beside and below the corners over (99 flipped, 1374
+// stretched at alpha 1; ICT 728 / 6160). With the tissue slide (anim/rig/tissue_slide.h)
+// 4 / 432 built-in, 0 / 4376 ICT; without it the fold is back.
+static facefarm::test::TriangleQuality fear_full_stretch_quality(fa::FaceSpec spec, bool slide, double alpha) {
+  spec.tissue_slide = slide;
+  fa::FacePipeline p(spec, {});
+  const fa::FrameMesh rest = p.geometry_for_pose(fa::BonePose{}).meshes[0];
+  const auto pose = facefarm::test::action_units_pose("1E 2C 4C 5E 7B 16E 20E 25E 26B", alpha);
+  const auto q = facefarm::test::triangle_quality(rest, p.geometry_for_pose(pose).meshes[0]);
+  std::cout << "fear 16E 20E 25E 26B alpha " << alpha << (slide ? "" : ", no tissue slide") << ": " << q.flipped
+            << " flipped, " << q.stretched << " stretched of " << q.compared << "\n";
+  return q;
+}
+
+TEST(ApexTriangleQuality, BuiltinFearFullLipStretchSlidesInsteadOfFolding) {
+  const auto spec = facefarm::test::builtin_face_spec(2);
+  const auto with = fear_full_stretch_quality(spec, true, 1.0);
+  EXPECT_LE(with.flipped, 6);
+  EXPECT_LE(with.stretched, 450);
+  EXPECT_LE(fear_full_stretch_quality(spec, true, 0.6).flipped, 3);
+  const auto without = fear_full_stretch_quality(spec, false, 1.0);
+  EXPECT_GT(without.flipped, 90);
+  EXPECT_GT(without.stretched, 1300);
+}
+
+TEST(ApexTriangleQuality, IctFearFullLipStretchSlidesInsteadOfFolding) {
+  FACEFARM_REQUIRE_ICT();
+  const auto spec = facefarm::test::ict_face_spec(2);
+  const auto with = fear_full_stretch_quality(spec, true, 1.0);
+  EXPECT_LE(with.flipped, 10);
+  EXPECT_LE(with.stretched, 4500);
+  EXPECT_GT(fear_full_stretch_quality(spec, false, 1.0).flipped, 700);
+}
+
 // Without the carry the raised upper lip folds the ICT philtrum (the defect it fixes).
 TEST(ApexTriangleQuality, IctHeadPhiltrumFoldsWithoutTheNoseCarry) {
   FACEFARM_REQUIRE_ICT();

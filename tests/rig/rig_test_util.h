@@ -59,6 +59,22 @@ inline anim::BonePose au_pose(const char* code) {
   return p;
 }
 
+// The apex pose of a list of AU codes of the built-in table ("16E 20E 25E") at intensity
+// alpha: their sum times alpha, as a timeline's apex is (face units).
+inline anim::BonePose action_units_pose(const std::string& codes, double alpha) {
+  anim::BonePose p;
+  std::size_t at = 0;
+  while (at < codes.size()) {
+    const std::size_t end = std::min(codes.find(' ', at), codes.size());
+    if (end > at) {
+      const auto d = anim::ActionUnitTable::builtin().action_unit(codes.substr(at, end - at));
+      for (int b = 0; b < anim::kBoneCount; ++b) p.offset[b] += d[b] * alpha;
+    }
+    at = end + 1;
+  }
+  return p;
+}
+
 // A built-in emotion's prototype at alpha 1: its AUs' sum (no timeline).
 inline anim::BonePose prototype_pose(const char* emotion) {
   const auto& aus = anim::ActionUnitTable::builtin();

@@ -324,6 +324,13 @@ TEST(SceneParser, NoseCarryIsABoolean) {
   EXPECT_EQ(error_of("[face]\nnose_carry = 1\n"), "s.toml:2:14: face.nose_carry: expected true or false, got 1");
 }
 
+// face.tissue_slide: a boolean that reaches the face spec, on by default.
+TEST(SceneParser, TissueSlideIsABoolean) {
+  EXPECT_TRUE(parse_scene("", "e.toml", ".").face.tissue_slide);
+  EXPECT_FALSE(parse_scene("[face]\ntissue_slide = false\n", "n.toml", ".").face.tissue_slide);
+  EXPECT_EQ(error_of("[face]\ntissue_slide = 1\n"), "s.toml:2:16: face.tissue_slide: expected true or false, got 1");
+}
+
 // render.skin_camera_walks: 3 by default (one walk per hero channel), 1 allowed, 2 refused.
 TEST(SceneParser, SkinCameraWalksIsOneOrThree) {
   EXPECT_EQ(parse_scene("", "e.toml", ".").render.skin_camera_walks, 3);
