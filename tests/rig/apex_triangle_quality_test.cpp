@@ -84,8 +84,8 @@ Worst skin_quality_without_nose_carry(fa::FaceSpec spec, const char* head) {
 // What the built-in head's apexes keep with or without the nose carry: a few flipped
 // triangles at most, none at the nose base, and a bound on the stretched ones.
 static void expect_builtin_head_quality(const Worst& w, int stretched_bound) {
-  // Worst 10 (surprise alpha 1). The fear buckle under the mouth corners (27 with fear's
-  // 20E, bound 30) is 5 since expr6's fear prototype (20D 16C 25D).
+  // Worst 12 (surprise alpha 1). The fear buckle beside the mouth corners (99 with fear's
+  // 16E 20E 25E 26B before the tissue slide) is 4 with it.
   EXPECT_LE(w.flipped, 12) << w.flipped_at;
   EXPECT_EQ(w.nose_base_flipped, 0) << w.nose_base_at;
   EXPECT_LE(w.stretched, stretched_bound) << w.stretched_at;
@@ -95,7 +95,8 @@ TEST(ApexTriangleQuality, BuiltinHeadSkinFoldsAtMostAFewTriangles) {
   const Worst w = skin_quality_over_apexes(facefarm::test::builtin_face_spec(2), "built-in");
   EXPECT_EQ(w.corner_flipped, 0) << w.corner_at;
   // With the nose carry anger alpha 1 521 -> 211, disgust 613 -> 308 stretched (the nose
-  // base no longer squashed under half its area); the worst is joy's 515 (517 without).
+  // base no longer squashed under half its area); the worst was joy's 515 (517 without),
+  // 150 with the tissue slide; now fear's 432 (the lips parting over the teeth, 20E).
   expect_builtin_head_quality(w, 550);
 }
 
