@@ -114,7 +114,8 @@ class ShapeSet {
     if (o.shapes.empty() || gltf_file) {
       if (o.shapes.empty() && head.morph_targets.empty())
         throw InputError(o.face.where, "face.mesh",
-                         "the head has no morph targets; give the expression shapes with --shapes DIR|FILE.gltf");
+                         "the head has no morph targets; give the expression shapes with " + o.shapes_field +
+                             " DIR|FILE.gltf");
       if (!o.shapes.empty()) {
         const ImportedMesh g = read_gltf(o.shapes);
         check_topology(g, o.shapes);
@@ -126,7 +127,8 @@ class ShapeSet {
                                  (o.shapes.empty() ? o.face.mesh_path : o.shapes).generic_string());
     } else {
       if (!std::filesystem::is_directory(o.shapes))
-        throw InputError({o.shapes.string(), 0, 0}, "--shapes", "expected a folder of OBJ shapes or a .gltf/.glb file");
+        throw InputError(o.shapes_where.file.empty() ? SourceLocation{o.shapes.string(), 0, 0} : o.shapes_where,
+                         o.shapes_field, "expected a folder of OBJ shapes or a .gltf/.glb file, got " + o.shapes.string());
       dir_ = o.shapes;
       int count = 0;
       for (const auto& e : std::filesystem::directory_iterator(dir_)) count += e.path().extension() == ".obj";
@@ -313,6 +315,24 @@ Calibration calibrate(const CalibrationOptions& o) {
   }
   std::sort(c.units.begin(), c.units.end(), [](const auto& a, const auto& b) { return a.number < b.number; });
   return c;
+}
+
+std::vector<ScannedActionUnit> scanned_action_units(const CalibrationOptions& o) {
+  const ShapeMapping mapping = o.mapping ? load_shape_mapping(*o.mapping) : ict_shape_mapping();
+  const ImportedMesh head = o.face.source == "gltf" ? read_gltf(o.face.mesh_path) : read_obj(o.face.mesh_path);
+  const AxisConversion axes = axis_conversion(o.face);
+  ShapeSet shapes(o, head);
+  std::vector<ScannedActionUnit> out;
+  for (const AuShapeEntry& e : mapping.entries) {
+    if (e.from_base) continue;
+    ScannedActionUnit u{e.number, e.sided, std::vector<Vec3>(head.positions.size())};
+    for (const auto& s : e.shapes) {
+      const ShapeDeltas& d = shapes.get(s.name, s.where);
+      for (std::size_t v = 0; v < d.size(); ++v) u.displacement_m[v] += axes.apply(d[v]) * s.weight;
+    }
+    out.push_back(std::move(u));
+  }
+  return out;
 }
 
 // ---------------------------------------------------------------------------------------

@@ -54,6 +54,9 @@ struct CalibrationOptions {
   std::optional<std::filesystem::path> base_table;  // default: the built-in AU table
   bool symmetrize = true;  // average each bone with its mirror image (scans are never exactly symmetric)
   std::string command_line;  // for the provenance header
+  // Where the shapes were given, for messages: the CLI's --shapes, or a scene key.
+  std::string shapes_field = "--shapes";
+  SourceLocation shapes_where;  // empty file: the shapes path itself
 };
 
 struct AuMeasurement {
@@ -77,6 +80,18 @@ struct Calibration {
   std::string shapes_description;             // "47 OBJ shapes in DIR" / "12 morph targets of FILE"
   std::string mapping_file, base_file;
 };
+
+// One measured AU of the mapping over the whole head: every vertex's scanned displacement
+// at intensity E, the weighted sum of its shapes (metres, face frame, the head file's
+// vertex order: ImportedMesh::positions, welded for glTF; not symmetrised).
+struct ScannedActionUnit {
+  int number = 0;
+  bool sided = true;
+  std::vector<Vec3> displacement_m;
+};
+// Every AU of the mapping that has shapes (from_base entries left out). Same loaders and
+// InputErrors as calibrate(): bad mapping, missing shape, unreadable file, topology mismatch.
+std::vector<ScannedActionUnit> scanned_action_units(const CalibrationOptions& options);
 
 // Measures every AU of the mapping. Throws InputError for a bad mapping, a shape the
 // mapping names but the set lacks, an unreadable shape file or a topology mismatch.

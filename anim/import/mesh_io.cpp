@@ -507,6 +507,7 @@ FaceModel import_face(const FaceSpec& spec) {
         owner_v[v] = c;
         local_v[v] = static_cast<int>(cm.positions.size());
         cm.positions.push_back(frame_pos[v]);
+        cm.source_vertices.push_back(v);
       }
       cm.face_indices.push_back(local_v[v]);
       if (!raw.face_uv_indices.empty()) {

@@ -34,6 +34,10 @@ struct CageMesh {
   // "mouth.seam.upper"/"mouth.seam.lower" (the lip rows meeting at the seam, corner to
   // corner) and "eye.l.margin.upper"/"eye.l.margin.lower" (and eye.r), canthus to canthus.
   std::map<std::string, std::vector<int>> vertex_sets;
+  // Imported heads only: each vertex's index in the file's vertex list (ImportedMesh::
+  // positions, welded for glTF), so per-vertex data of the file (expression shapes,
+  // morph targets) reaches the cage. Empty for the built-in head.
+  std::vector<int> source_vertices;
   Motion motion = Motion::Skinned;
   bool subdivide = true;               // false: render the cage's triangles as they are
 

@@ -16,6 +16,7 @@
 #include "anim/import/mesh_io.h"
 #include "anim/rig/rig.h"
 #include "anim/rig/rig_cache.h"
+#include "anim/rig/scan_correctives.h"
 #include "anim/rig/skin_colour.h"
 #include "anim/rig/skin_tint.h"
 #include "anim/rig/skinning.h"
@@ -61,14 +62,18 @@ struct FacePipeline::Impl {
   LipContact lip_contact;                // lips stop at contact (issue 8, defect 4)
   NoseCarry nose_carry;                  // the nose base rises with the upper lip (issue 8)
   TeethContact teeth_contact;            // lips rest on the teeth, not in them (issue 8)
+  ScanCorrectives scan_correctives;      // what the bones miss of the head's own scans (face.scan_correctives)
   std::vector<int> globe_clearance;      // refined skin vertices that may meet a globe
   std::vector<Vec3> scratch;
   std::vector<float> chin_tissue;        // skin vertices' share of the chin's soft-tissue motion
 
   // What follows skinning on the skin cage (in scratch), in order: the nose base rises
-  // with the upper lip, lips stop at contact, lids slide on the globe, folds.
+  // with the upper lip, the scan correctives, lips stop at contact, lids slide on the
+  // globe, folds. The contacts come after the correctives, so they hold whatever the
+  // scans add.
   void correct_skin(const BonePose& pose) {
     apply_nose_carry(nose_carry, model.meshes[0].positions, scratch);
+    apply_scan_correctives(scan_correctives, pose, scratch);
     apply_lip_contact(lip_contact, model.meshes[0].positions, scratch);
     apply_lid_slide(lid_slide, scratch);
     apply_folds(folds, pose, scratch);
@@ -145,14 +150,26 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
     I.place(rest);
     I.skin_reference = std::move(rest.positions);
   }
+  const ActionUnitTable aus = animation.action_units_table.empty() ? ActionUnitTable::builtin()
+                                                                   : ActionUnitTable::load(animation.action_units_table);
   // AU-driven folds, painted on the rest skin, scaled by face.folds.
   if (face.folds > 0 && I.model.meshes[0].motion == CageMesh::Motion::Skinned) {
-    const ActionUnitTable aus = animation.action_units_table.empty() ? ActionUnitTable::builtin()
-                                                                     : ActionUnitTable::load(animation.action_units_table);
     I.folds = paint_folds(I.model, aus);
     for (Fold& f : I.folds.folds)
       for (float& d : f.depth_m) d = static_cast<float>(d * face.folds);
     I.wrinkles = std::make_shared<const WrinkleField>(paint_wrinkles(I.model, aus, face.folds));
+  }
+  // Scan correctives against the rig's pose-only chain (skinning, nose carry, folds: the
+  // folds are added after the contacts but commute with the correctives), so a single
+  // AU at E reproduces its scan.
+  if (face.scan_correctives) {
+    if (I.model.meshes[0].motion != CageMesh::Motion::Skinned)
+      throw InputError(face.where, "face.scan_correctives", "needs a skinned skin mesh");
+    I.scan_correctives = build_scan_correctives(I.model, face, aus, [&I](const BonePose& pose, std::vector<Vec3>& skin) {
+      skin_mesh(I.model, *I.rig, 0, pose, I.skinning, skin);
+      apply_nose_carry(I.nose_carry, I.model.meshes[0].positions, skin);
+      apply_folds(I.folds, pose, skin);
+    });
   }
   // Painted brows and lid margins, once on the rest skin. The brows on the refined
   // surface itself: painted on the cage and refined, the built-in head's coarse cage

@@ -54,6 +54,14 @@ struct FaceSpec {
   // it a raised upper lip folds the philtrum (ICT anger/disgust 2394/2386 flipped triangles
   // there). Scene key face.nose_carry; false restores the old skinning.
   bool nose_carry = true;
+  // Scan correctives (anim/rig/scan_correctives.h): per AU with a scan, the scanned
+  // displacement minus the rig's, added by the AU's recovered activation. Imported heads
+  // whose expression shapes share their topology: a folder of NAME.obj or a .gltf/.glb
+  // (empty: the head's own glTF morph targets) and an AU -> shapes mapping (empty: ICT's).
+  bool scan_correctives = false;
+  std::filesystem::path expression_shapes;
+  SourceLocation expression_shapes_where;
+  std::filesystem::path expression_mapping;
   std::string debug_weights_bone;   // non-empty: colour skin by this bone's weight
   Vec3 position{0, 0, 0};           // metres: where the head's origin sits in the world
   // Brows and lash line at full density by default: at 0.7 / 0.6 the brows were barely

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "anim/calibrate/calibrate.h"
 #include "anim/core/hash.h"
 #include "anim/core/input_error.h"
 #include "anim/import/mesh_io.h"
@@ -33,6 +34,21 @@ std::map<std::string, fs::path> input_files(const SceneSpec& scene) {
   if (scene.face.source == "gltf") {
     const std::vector<fs::path> buffers = anim::gltf_external_buffers(scene.face.mesh_path);
     for (std::size_t i = 0; i < buffers.size(); ++i) files[fmt::format("face.mesh.buffers[{}]", i)] = buffers[i];
+  }
+  // The scan correctives' shapes shape every frame: the mapping and each shape it names.
+  const anim::FaceSpec& f = scene.face;
+  if (f.scan_correctives) {
+    if (!f.expression_mapping.empty()) files["face.expression_mapping"] = f.expression_mapping;
+    if (fs::is_directory(f.expression_shapes)) {
+      const anim::ShapeMapping mapping =
+          f.expression_mapping.empty() ? anim::ict_shape_mapping() : anim::load_shape_mapping(f.expression_mapping);
+      for (const auto& e : mapping.entries)
+        for (const auto& s : e.shapes)  // a missing one is the pipeline's located error, not a hash failure
+          if (fs::exists(f.expression_shapes / (s.name + ".obj")))
+            files["face.expression_shapes/" + s.name + ".obj"] = f.expression_shapes / (s.name + ".obj");
+    } else if (!f.expression_shapes.empty()) {
+      files["face.expression_shapes"] = f.expression_shapes;
+    }
   }
   return files;
 }

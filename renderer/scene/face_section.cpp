@@ -1,3 +1,5 @@
+#include <filesystem>
+
 #include "anim/model/bones.h"
 #include "anim/rig/frame_mesh.h"
 #include "renderer/scene/sections.h"
@@ -33,6 +35,18 @@ void parse_face_section(TomlReader& r, anim::FaceSpec& f) {
   f.brows = r.number("brows", f.brows, 0.0, 1.0);
   f.lid_margins = r.number("lid_margins", f.lid_margins, 0.0, 1.0);
   f.folds = r.number("folds", f.folds, 0.0, 2.0);
+  f.scan_correctives = r.boolean("scan_correctives", f.scan_correctives);
+  if (r.has("expression_shapes")) {
+    f.expression_shapes = r.path("expression_shapes", {}, false);
+    f.expression_shapes_where = r.location("expression_shapes");
+    if (!std::filesystem::exists(f.expression_shapes))
+      r.fail("expression_shapes", "expected a folder of NAME.obj shapes or a .gltf/.glb file, \"" +
+                                      f.expression_shapes.string() + "\" not found");
+  }
+  if (r.has("expression_mapping")) f.expression_mapping = r.path("expression_mapping", {}, true);
+  if (f.scan_correctives && f.source == "builtin")
+    r.fail("scan_correctives", "needs an imported head (source = \"obj\" or \"gltf\") with expression shapes of "
+                               "its own topology");
   f.position = r.vec3("position", f.position);
   f.debug_weights_bone = r.string("debug_weights_bone", "");
   if (!f.debug_weights_bone.empty() && !anim::bone_index(f.debug_weights_bone))

@@ -410,10 +410,15 @@ TEST(CalibrateIct, SkinnedActionUnitsAgainstTheScans) {
   std::string table = "AU   skinning   sites cos  sites ratio  face rel. RMS\n";
   std::vector<Vec3> out;
   // Modes: plain linear skinning; landmark-following; the whole per-frame pipeline
-  // (landmark-following + lids on the globe + AU-driven folds), what a render uses.
-  fa::FacePipeline pipeline(spec, {});
-  const char* mode_name[3] = {"plain", "follow", "pipeline"};
-  for (int mode : {0, 1, 2})
+  // (landmark-following + lids on the globe + AU-driven folds), what a render uses; the
+  // pipeline with the scan correctives (face.scan_correctives, scenes/ict.toml's setting).
+  fa::FaceSpec without = spec, with = spec;
+  without.scan_correctives = false;
+  with.scan_correctives = true;
+  with.expression_shapes = ict_shapes();
+  fa::FacePipeline pipeline(without, {}), corrected(with, {});
+  const char* mode_name[4] = {"plain", "follow", "pipeline", "corrected"};
+  for (int mode : {0, 1, 2, 3})
   for (const auto& e : mapping.entries) {
     if (e.from_base) continue;
     // The scanned displacement of every face vertex, metres, face frame.
@@ -427,7 +432,7 @@ TEST(CalibrateIct, SkinnedActionUnitsAgainstTheScans) {
     fa::SkinningOptions opt;
     opt.landmarks_follow_bones = mode == 1;
     if (mode < 2) fa::skin_mesh(head, rig, 0, pose, opt, out);
-    else out = pipeline.cage_for_pose(pose)[0].positions;
+    else out = (mode == 2 ? pipeline : corrected).cage_for_pose(pose)[0].positions;
     double err2 = 0, ref2 = 0, dot_sites = 0, skinned2 = 0, scanned2 = 0;
     for (int v = 0; v < kFace; ++v) {
       if (cage[v] < 0) continue;

@@ -214,6 +214,8 @@ TEST_F(FromManifest, ChangedHeadLandmarksOrTablesAreRefusedNamingTheFileAndBothH
   scene = std::regex_replace(scene, std::regex("landmarks_file = \"[^\"]*\""), "landmarks_file = \"landmarks.toml\"");
   scene = std::regex_replace(scene, std::regex("subdivision_level = 2"), "subdivision_level = 0");
   scene = std::regex_replace(scene, std::regex("\\[animation\\]"), "[animation]\naction_units_table = \"aus.toml\"");
+  scene = std::regex_replace(scene, std::regex("expression_shapes = \"[^\"]*\""),
+                             "expression_shapes = \"" + (ict.parent_path() / "expressions").string() + "\"");
   write_text(dir_ / "ict.toml", scene);
   const ProcessResult r = run_facefarm(dir_, {"render", (dir_ / "ict.toml").string(), "--out", (dir_ / "out").string(),
                                               "--set", "output.shot=\"tiny\"", "--res", "24x24", "--spp", "1",
@@ -302,6 +304,21 @@ TEST(ManifestInputs, AGltfHeadsExternalBuffersAreHashed) {
   EXPECT_NE(input_file_hashes(scene).at("face.mesh.buffers[0]"), before) << "an edited buffer must change its hash";
   scene.face.source = "obj";  // an OBJ head has no buffers
   EXPECT_TRUE(input_file_hashes(scene).empty());
+  // Scan correctives: the mapping and every shape it names are inputs of each frame.
+  fs::create_directories(dir / "shapes");
+  write_text(dir / "map.toml", "[AU12]\nname = \"Lip Corner Puller\"\nshapes = { smile_L = 1.0, smile_R = 0.5 }\n");
+  write_text(dir / "shapes/smile_L.obj", "v 0 0 0\n");
+  write_text(dir / "shapes/smile_R.obj", "v 1 0 0\n");
+  scene.face.scan_correctives = true;
+  scene.face.expression_shapes = dir / "shapes";
+  scene.face.expression_mapping = dir / "map.toml";
+  const auto with_shapes = input_file_hashes(scene);
+  ASSERT_EQ(with_shapes.size(), 3u);
+  EXPECT_EQ(with_shapes.at("face.expression_mapping"), hash_file(dir / "map.toml"));
+  EXPECT_EQ(with_shapes.at("face.expression_shapes/smile_R.obj"), hash_file(dir / "shapes/smile_R.obj"));
+  write_text(dir / "shapes/smile_L.obj", "v 0 0 1\n");
+  EXPECT_NE(input_file_hashes(scene).at("face.expression_shapes/smile_L.obj"), with_shapes.at("face.expression_shapes/smile_L.obj"))
+      << "an edited shape must change its hash";
   fs::remove_all(dir);
 }
 

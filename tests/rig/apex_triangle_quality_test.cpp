@@ -122,7 +122,11 @@ TEST(ApexTriangleQuality, IctHeadMouthCornersDoNotTear) {
 // Without the carry the raised upper lip folds the ICT philtrum (the defect it fixes).
 TEST(ApexTriangleQuality, IctHeadPhiltrumFoldsWithoutTheNoseCarry) {
   FACEFARM_REQUIRE_ICT();
-  const Worst w = skin_quality_without_nose_carry(facefarm::test::ict_face_spec(2), "ICT, no nose carry");
+  // Bones only: the scan correctives (on in scenes/ict.toml) carry the nose base as the
+  // scans do, so with them this fold is gone too (0 flipped at the nose base).
+  fa::FaceSpec spec = facefarm::test::ict_face_spec(2);
+  spec.scan_correctives = false;
+  const Worst w = skin_quality_without_nose_carry(spec, "ICT, no nose carry");
   // 2394 (anger alpha 1), 2386 (disgust) at the nose base; 3236 of all the skin (disgust).
   EXPECT_GT(w.nose_base_flipped, 1000) << w.nose_base_at;
   EXPECT_LE(w.flipped, 3300) << w.flipped_at;

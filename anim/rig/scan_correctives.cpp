@@ -1,0 +1,224 @@
+#include "anim/rig/scan_correctives.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+
+#include "anim/calibrate/calibrate.h"
+#include "anim/model/bones.h"
+
+namespace facefarm::anim {
+
+namespace {
+
+// Half-width of the midline blend of a sided AU's two activations, face units (~6 mm).
+constexpr double kMidlineBlend = 0.1;
+// Corrective entries smaller than this are dropped (metres): below any render's notice.
+constexpr double kSmallestCorrective = 1e-6;
+// Two AU displacements this parallel are one column (AU26 and AU27: cosine 1.000).
+constexpr double kParallel = 0.999;
+
+double dot63(const BoneDisplacements& a, const BoneDisplacements& b) {
+  double s = 0;
+  for (int k = 0; k < kBoneCount; ++k) s += dot(a[k], b[k]);
+  return s;
+}
+
+// x minimising |A x - p| with x >= 0, from the normal equations (G = A^T A, h = A^T p):
+// Lawson & Hanson's active-set method; the passive set's system by Gaussian elimination.
+std::vector<double> non_negative_least_squares(const std::vector<std::vector<double>>& G, const std::vector<double>& h) {
+  const std::size_t n = h.size();
+  std::vector<double> x(n, 0.0), w = h;
+  std::vector<char> passive(n, 0);
+  const auto solve_passive = [&](std::vector<double>& z) {
+    std::vector<int> idx;
+    for (std::size_t i = 0; i < n; ++i)
+      if (passive[i]) idx.push_back(static_cast<int>(i));
+    const std::size_t m = idx.size();
+    std::vector<std::vector<double>> a(m, std::vector<double>(m + 1));
+    for (std::size_t r = 0; r < m; ++r) {
+      for (std::size_t c = 0; c < m; ++c) a[r][c] = G[idx[r]][idx[c]];
+      a[r][m] = h[idx[r]];
+    }
+    for (std::size_t c = 0; c < m; ++c) {
+      std::size_t p = c;
+      for (std::size_t r = c + 1; r < m; ++r)
+        if (std::abs(a[r][c]) > std::abs(a[p][c])) p = r;
+      std::swap(a[c], a[p]);
+      if (std::abs(a[c][c]) < 1e-14) continue;
+      for (std::size_t r = 0; r < m; ++r) {
+        if (r == c) continue;
+        const double f = a[r][c] / a[c][c];
+        for (std::size_t k = c; k <= m; ++k) a[r][k] -= f * a[c][k];
+      }
+    }
+    z.assign(n, 0.0);
+    for (std::size_t r = 0; r < m; ++r) z[idx[r]] = std::abs(a[r][r]) < 1e-14 ? 0.0 : a[r][m] / a[r][r];
+  };
+  double scale = 0;
+  for (std::size_t i = 0; i < n; ++i) scale = std::max(scale, G[i][i]);
+  const double tol = 1e-12 * std::max(scale, 1e-12);
+  std::vector<double> z;
+  for (std::size_t outer = 0; outer < 3 * n + 3; ++outer) {
+    std::size_t j = n;
+    for (std::size_t i = 0; i < n; ++i)
+      if (!passive[i] && w[i] > tol && (j == n || w[i] > w[j])) j = i;
+    if (j == n) break;
+    passive[j] = 1;
+    for (std::size_t inner = 0; inner < 3 * n + 3; ++inner) {
+      solve_passive(z);
+      double alpha = 1.0;
+      bool feasible = true;
+      for (std::size_t i = 0; i < n; ++i)
+        if (passive[i] && z[i] <= 0) {
+          feasible = false;
+          alpha = std::min(alpha, x[i] / (x[i] - z[i]));
+        }
+      if (feasible) {
+        x = z;
+        break;
+      }
+      for (std::size_t i = 0; i < n; ++i) {
+        x[i] += alpha * (z[i] - x[i]);
+        if (passive[i] && x[i] <= 1e-15) passive[i] = 0, x[i] = 0;
+      }
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      w[i] = h[i];
+      for (std::size_t k = 0; k < n; ++k) w[i] -= G[i][k] * x[k];
+    }
+  }
+  return x;
+}
+
+}  // namespace
+
+ActionUnitActivations::ActionUnitActivations(const ActionUnitTable& table) {
+  for (const auto& [number, au] : table.units()) {
+    for (int side : au.sided ? std::vector<int>{+1, -1} : std::vector<int>{0}) {
+      const BoneDisplacements d = table.displacement(ActionUnitRef{number, side, 'E', ""}, {}, "");
+      const double n2 = dot63(d, d);
+      if (!(n2 > 0)) continue;
+      // Parallel to a column already there: the smaller is an in-between of the larger.
+      Column col;
+      for (std::size_t c = 0; c < columns_.size() && col.index < 0; ++c) {
+        const double cc = dot63(columns_[c], columns_[c]), dc = dot63(d, columns_[c]);
+        if (dc / std::sqrt(n2 * cc) < kParallel) continue;
+        col = {static_cast<int>(c), dc / cc};
+        if (col.fraction > 1) {  // the new AU is the larger: it becomes the column
+          for (Entry& e : entries_)
+            if (e.column.index == col.index) e.column.fraction /= col.fraction;
+          columns_[c] = d;
+          col.fraction = 1;
+        }
+      }
+      if (col.index < 0) {
+        col = {static_cast<int>(columns_.size()), 1.0};
+        columns_.push_back(d);
+      }
+      entries_.push_back({number, side, col});
+    }
+  }
+  gram_.assign(columns_.size(), std::vector<double>(columns_.size()));
+  for (std::size_t i = 0; i < columns_.size(); ++i)
+    for (std::size_t j = 0; j < columns_.size(); ++j) gram_[i][j] = dot63(columns_[i], columns_[j]);
+}
+
+ActionUnitActivations::Column ActionUnitActivations::column(int au, int side) const {
+  for (const Entry& e : entries_)
+    if (e.au == au && e.side == side) return e.column;
+  return {};
+}
+
+std::vector<double> ActionUnitActivations::solve(const BonePose& pose) const {
+  std::vector<double> h(columns_.size());
+  for (std::size_t c = 0; c < columns_.size(); ++c) h[c] = dot63(columns_[c], pose.offset);
+  return non_negative_least_squares(gram_, h);
+}
+
+double ScanCorrective::weight(double a) const {
+  if (a <= from) return 0;
+  if (a < peak) return (a - from) / (peak - from);
+  if (to <= peak) return 1;
+  return a < to ? (to - a) / (to - peak) : 0;
+}
+
+ScanCorrectives build_scan_correctives(const FaceModel& model, const FaceSpec& face, const ActionUnitTable& table,
+                                       const RigMotion& rig_motion) {
+  const CageMesh& skin = model.meshes.at(0);
+  if (skin.source_vertices.size() != skin.positions.size())
+    throw InputError(face.where, "face.scan_correctives",
+                     "needs an imported head (source = \"obj\" or \"gltf\") with expression shapes of its own topology");
+  CalibrationOptions o;
+  o.face = face;
+  o.shapes = face.expression_shapes;
+  if (!face.expression_mapping.empty()) o.mapping = face.expression_mapping;
+  o.shapes_field = "face.expression_shapes";
+  o.shapes_where = face.expression_shapes_where;
+  const std::vector<ScannedActionUnit> scans = scanned_action_units(o);
+
+  ScanCorrectives out;
+  out.activations = ActionUnitActivations(table);
+  // The rig's own motion of each AU alone at E, against its rest (the same chain at the
+  // zero pose), so the corrective is exactly what the rig misses.
+  std::vector<Vec3> rest, moved;
+  rig_motion(BonePose{}, rest);
+  for (const ScannedActionUnit& s : scans) {
+    const ActionUnit* au = table.find(s.number);
+    if (!au) continue;
+    ScanCorrective c;
+    c.au = s.number;
+    const int side = au->sided ? +1 : 0;
+    c.left_column = out.activations.column(s.number, side).index;
+    c.right_column = au->sided ? out.activations.column(s.number, -1).index : -1;
+    c.peak = out.activations.column(s.number, side).fraction;
+    if (c.left_column < 0) continue;  // the AU moves no bone
+    BonePose pose;
+    pose.offset = au->displacement;
+    rig_motion(pose, moved);
+    for (std::size_t v = 0; v < skin.positions.size(); ++v) {
+      const int f = skin.source_vertices[v];
+      const Vec3 scanned = f < static_cast<int>(s.displacement_m.size()) ? s.displacement_m[f] : Vec3{};
+      const Vec3 d = scanned - (moved[v] - rest[v]);
+      if (!(length(d) > kSmallestCorrective)) continue;
+      c.vertices.push_back(static_cast<int>(v));
+      c.delta_m.push_back(d);
+      if (au->sided) {
+        const double x = skin.positions[v].x / model.reference_length_m;
+        const double t = std::clamp((x + kMidlineBlend) / (2 * kMidlineBlend), 0.0, 1.0);
+        c.left_share.push_back(static_cast<float>(t * t * (3 - 2 * t)));
+      }
+    }
+    out.units.push_back(std::move(c));
+  }
+  // In-betweens on one column: each shape's weight rises from the previous one's peak
+  // and falls to the next one's.
+  std::map<int, std::vector<ScanCorrective*>> by_column;
+  for (ScanCorrective& c : out.units) by_column[c.left_column].push_back(&c);
+  for (auto& [column, stages] : by_column) {
+    std::sort(stages.begin(), stages.end(), [](auto* a, auto* b) { return a->peak < b->peak; });
+    for (std::size_t k = 0; k < stages.size(); ++k) {
+      stages[k]->from = k > 0 ? stages[k - 1]->peak : 0.0;
+      stages[k]->to = k + 1 < stages.size() ? stages[k + 1]->peak : 0.0;
+    }
+  }
+  return out;
+}
+
+void apply_scan_correctives(const ScanCorrectives& correctives, const BonePose& pose, std::vector<Vec3>& skin) {
+  if (correctives.empty()) return;
+  const std::vector<double> a = correctives.activations.solve(pose);
+  for (const ScanCorrective& c : correctives.units) {
+    const double left = c.weight(a[c.left_column]);
+    const double right = c.right_column < 0 ? left : c.weight(a[c.right_column]);
+    if (left <= 0 && right <= 0) continue;
+    for (std::size_t k = 0; k < c.vertices.size(); ++k) {
+      const double share = c.left_share.empty() ? 1.0 : c.left_share[k];
+      const double w = left * share + right * (1.0 - share);
+      if (w > 0) skin[c.vertices[k]] += c.delta_m[k] * w;
+    }
+  }
+}
+
+}  // namespace facefarm::anim

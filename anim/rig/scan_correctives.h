@@ -1,0 +1,88 @@
+#pragma once
+// Scan correctives: corrective shapes driven by AU activation, the way production facial
+// rigs add what their bones cannot do. For a head whose expression shapes exist in its
+// own topology (the ICT head's light-stage scans; an ARKit-style head's glTF morph
+// targets), each AU with a scan gets
+//   corrective_v = scanned displacement_v - the rig's displacement_v of that AU alone at E
+// (skin-cage vertices, metres, face frame), computed once when the pipeline is built,
+// and added per frame scaled by the AU's activation recovered from the pose.
+//
+// Activations: the pose's 63 bone offsets as a non-negative least-squares sum of the
+// table's AU displacements (each side of a sided AU its own column, as L12 / R12 move
+// the bones; AUs without a scan take their share too). Projecting single key bones on
+// one AU (folds.h) cannot tell AUs that share a bone apart: AU12 alone at E lit AU6, 14,
+// 20 and 33's correctives too, leaving 0.64 of the scan unexplained. AUs whose
+// displacements are parallel (AU26 a smaller AU27) are one column: the smaller is an
+// in-between shape of the larger, reached at its size ratio.
+#include <functional>
+#include <vector>
+
+#include "anim/core/vec3.h"
+#include "anim/model/facs.h"
+#include "anim/model/timeline.h"
+#include "anim/rig/face_model.h"
+#include "anim/rig/face_spec.h"
+
+namespace facefarm::anim {
+
+// AU activations of a pose (face units in, fractions of E out).
+class ActionUnitActivations {
+ public:
+  ActionUnitActivations() = default;
+  explicit ActionUnitActivations(const ActionUnitTable& table);
+  // The column of AU `au` on `side` (+1 subject's left, -1 right, 0 unsided), and the
+  // fraction of that column's displacement the AU is (1, or < 1 for an in-between);
+  // column -1 when the table has no such AU.
+  struct Column {
+    int index = -1;
+    double fraction = 1;
+  };
+  Column column(int au, int side) const;
+  // Activation of every column in `pose`: >= 0, 1 = the column's AU at E.
+  std::vector<double> solve(const BonePose& pose) const;
+  std::size_t size() const { return columns_.size(); }
+
+ private:
+  std::vector<BoneDisplacements> columns_;
+  std::vector<std::vector<double>> gram_;  // columns' dot products
+  struct Entry {
+    int au, side;
+    Column column;
+  };
+  std::vector<Entry> entries_;
+};
+
+struct ScanCorrective {
+  int au = 0;
+  std::vector<int> vertices;     // skin-cage vertices it moves (|corrective| > 1 um)
+  std::vector<Vec3> delta_m;     // per entry of `vertices`: metres, face frame, at activation 1
+  std::vector<float> left_share; // per entry: share of the subject's left side's activation; empty: unsided
+  int left_column = -1, right_column = -1;  // activation columns (unsided: left only)
+  // The corrective's weight over its column's activation a: 0 up to `from`, rising to 1
+  // at `peak` (the AU at E), falling to 0 at `to` when a larger in-between follows.
+  double from = 0, peak = 1, to = 0;  // to <= peak: none follows (stays 1 above peak)
+  double weight(double a) const;
+};
+
+struct ScanCorrectives {
+  ActionUnitActivations activations;
+  std::vector<ScanCorrective> units;  // AU-number order
+  bool empty() const { return units.empty(); }
+};
+
+// The rig's skin-cage positions for a pose before the correctives (metres, face frame):
+// skinning and whatever follows it as a function of the pose alone.
+using RigMotion = std::function<void(const BonePose& pose, std::vector<Vec3>& skin)>;
+
+// The correctives of `model` (an imported head: its skin cage knows its file vertices)
+// from face.expression_shapes / face.expression_mapping (calibrate's loaders: their
+// InputErrors for a bad mapping, a missing shape, a topology mismatch), against the AU
+// displacements of `table` (face units) as `rig_motion` skins them. AUs the table lacks
+// are left out.
+ScanCorrectives build_scan_correctives(const FaceModel& model, const FaceSpec& face, const ActionUnitTable& table,
+                                       const RigMotion& rig_motion);
+
+// Adds every corrective at its activation in `pose` to the skin cage positions (metres).
+void apply_scan_correctives(const ScanCorrectives& correctives, const BonePose& pose, std::vector<Vec3>& skin);
+
+}  // namespace facefarm::anim

@@ -1,0 +1,225 @@
+// Scan correctives (anim/rig/scan_correctives.h) on the ICT head: a single AU at E lands
+// on its scan over the whole face (bones only it does not: AU6 misses 78 %), one side of
+// a sided AU corrects one side, emotion apexes come closer to the sum of their AUs'
+// scans, and bad expression shapes are located input errors (exit 2).
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "anim/calibrate/calibrate.h"
+#include "anim/model/bones.h"
+#include "anim/model/emotions.h"
+#include "anim/model/facs.h"
+#include "anim/import/mesh_io.h"
+#include "anim/rig/face_pipeline.h"
+#include "anim/rig/rig.h"
+#include "anim/rig/skinning.h"
+#include "anim/rig/scan_correctives.h"
+#include "tests/rig/rig_test_util.h"
+#include "tests/support/scratch_dir.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace fa = facefarm::anim;
+using facefarm::Vec3;
+
+fs::path ict_shapes() { return fs::path(FACEFARM_SHARED_DIR) / "assets/ict-facekit/expressions"; }
+#define REQUIRE_ICT_SHAPES()                                                                                      \
+  FACEFARM_REQUIRE_ICT();                                                                                         \
+  if (!fs::exists(ict_shapes() / "mouthSmile_L.obj")) GTEST_SKIP() << "ICT expression shapes not found at " << ict_shapes()
+
+constexpr int kFace = 9409;  // ICT: the face is the first 9,409 vertices of the file
+
+fa::FaceSpec ict_spec(bool correctives) {
+  fa::FaceSpec spec = facefarm::test::ict_face_spec();
+  spec.scan_correctives = correctives;
+  spec.expression_shapes = ict_shapes();
+  return spec;
+}
+
+// The skin cage's displacement from rest in `pose` (metres, face frame), by file vertex
+// (face vertices only; zero where the skin cage lacks the vertex).
+std::vector<Vec3> face_motion(fa::FacePipeline& p, const fa::BonePose& pose) {
+  const auto& skin = p.model().meshes[0];
+  const std::vector<Vec3> rest = p.cage_for_pose(fa::BonePose{})[0].positions;
+  const std::vector<Vec3> moved = p.cage_for_pose(pose)[0].positions;
+  std::vector<Vec3> d(kFace);
+  for (std::size_t v = 0; v < skin.positions.size(); ++v)
+    if (skin.source_vertices[v] < kFace) d[skin.source_vertices[v]] = moved[v] - rest[v];
+  return d;
+}
+
+// RMS of (got - want) over the face, relative to want's RMS.
+double relative_rms(const std::vector<Vec3>& got, const std::vector<Vec3>& want) {
+  double e2 = 0, r2 = 0;
+  for (int v = 0; v < kFace; ++v) e2 += dot(got[v] - want[v], got[v] - want[v]), r2 += dot(want[v], want[v]);
+  return std::sqrt(e2 / r2);
+}
+
+std::vector<fa::ScannedActionUnit> ict_scans() {
+  fa::CalibrationOptions o;
+  o.face = facefarm::test::ict_face_spec();
+  o.shapes = ict_shapes();
+  return fa::scanned_action_units(o);
+}
+
+// Skinning plus the correctives alone (no contacts): every scanned AU alone at E is its
+// scan (the activations recover exactly that AU at 1, AU26 as AU27's in-between).
+TEST(ScanCorrectives, EachActionUnitAloneAtEIsItsScan) {
+  REQUIRE_ICT_SHAPES();
+  const fa::FaceSpec spec = ict_spec(true);
+  const fa::FaceModel head = fa::import_face(spec);
+  const fa::Rig rig(head, fa::default_bone_radii());
+  fa::SkinningOptions opt;
+  opt.landmarks_follow_bones = true;
+  const auto skin = [&](const fa::BonePose& pose, std::vector<Vec3>& out) { fa::skin_mesh(head, rig, 0, pose, opt, out); };
+  const fa::ActionUnitTable& aus = fa::ActionUnitTable::builtin();
+  const fa::ScanCorrectives correctives = fa::build_scan_correctives(head, spec, aus, skin);
+  std::vector<Vec3> rest, out;
+  skin(fa::BonePose{}, rest);
+  for (const fa::ScannedActionUnit& s : ict_scans()) {
+    fa::BonePose pose;
+    pose.offset = aus.find(s.number)->displacement;
+    skin(pose, out);
+    fa::apply_scan_correctives(correctives, pose, out);
+    std::vector<Vec3> got(kFace), want(s.displacement_m.begin(), s.displacement_m.begin() + kFace);
+    for (std::size_t v = 0; v < out.size(); ++v)
+      if (head.meshes[0].source_vertices[v] < kFace) got[head.meshes[0].source_vertices[v]] = out[v] - rest[v];
+    EXPECT_LT(relative_rms(got, want), 1e-3) << "AU" << s.number;
+  }
+}
+
+// Every scanned AU alone at E through the whole per-frame chain (skinning, nose carry,
+// correctives, lip contact, lids on the globe, folds): with the correctives the face
+// follows the scan; bones only AU6 misses most of it (the cheek bulge, the lower lid's
+// push). What is left is the contacts holding: without lip contact and lid slide every
+// AU measured 0.000 (a run with them switched off); with them AU17 0.32, AU24 0.17,
+// AU45 0.12, AU14 0.11 (the scans' lips press through the rig's contact line, the
+// blink's lid through its globe).
+TEST(ScanCorrectives, SingleActionUnitsAtELandOnTheirScans) {
+  REQUIRE_ICT_SHAPES();
+  fa::FacePipeline bones(ict_spec(false), {}), corrected(ict_spec(true), {});
+  std::string table = "AU   bones only  corrected  (face rel. RMS against the scan, alone at E)\n";
+  for (const fa::ScannedActionUnit& s : ict_scans()) {
+    fa::BonePose pose;
+    pose.offset = fa::ActionUnitTable::builtin().find(s.number)->displacement;
+    std::vector<Vec3> scan(s.displacement_m.begin(), s.displacement_m.begin() + kFace);
+    const double before = relative_rms(face_motion(bones, pose), scan);
+    const double after = relative_rms(face_motion(corrected, pose), scan);
+    table += fmt::format("AU{:<3} {:10.2f} {:10.3f}\n", s.number, before, after);
+    EXPECT_LT(after, 0.35) << "AU" << s.number;
+    EXPECT_LT(after, before * 0.6) << "AU" << s.number;
+    if (s.number == 6) {
+      EXPECT_LT(after, 0.1) << "AU6: the cheek bulge and the lower lid's push";
+      EXPECT_GT(before, 0.5) << "bones only were expected to miss AU6 (what the correctives fix)";
+    }
+  }
+  std::cout << table;
+}
+
+// L12 corrects the subject's left side only: its activation there is 1, on the right 0,
+// and the right cheek moves as the bones move it.
+TEST(ScanCorrectives, OneSidedActionUnitCorrectsItsOwnSide) {
+  REQUIRE_ICT_SHAPES();
+  fa::FacePipeline bones(ict_spec(false), {}), corrected(ict_spec(true), {});
+  const fa::BonePose pose = facefarm::test::au_pose("L12");
+  const std::vector<Vec3> b = face_motion(bones, pose), c = face_motion(corrected, pose);
+  const auto& skin = corrected.model().meshes[0];
+  double left = 0, right = 0;
+  for (std::size_t v = 0; v < skin.positions.size(); ++v) {
+    const int f = skin.source_vertices[v];
+    if (f >= kFace) continue;
+    const double x = skin.positions[v].x / corrected.model().reference_length_m;
+    const double change = length(c[f] - b[f]);
+    if (x > 0.2) left = std::max(left, change);
+    if (x < -0.2) right = std::max(right, change);
+  }
+  EXPECT_GT(left, 0.002) << "the left cheek should get the scan's motion (> 2 mm somewhere)";
+  EXPECT_LT(right, 1e-4) << "the right side must stay as the bones move it";
+}
+
+// Emotion apexes (alpha 1 and 0.6) against the sum of their AUs' scans (fractions of E;
+// AUs without a scan count as the rig moves them, i.e. left out of both): the corrected
+// face is nearer the scans than the bones alone for every emotion. Printed for the docs.
+TEST(ScanCorrectives, EmotionApexesComeNearerTheirScans) {
+  REQUIRE_ICT_SHAPES();
+  fa::FacePipeline bones(ict_spec(false), {}), corrected(ict_spec(true), {});
+  const std::vector<fa::ScannedActionUnit> scans = ict_scans();
+  const auto& aus = fa::ActionUnitTable::builtin();
+  const fa::EmotionTable& emotions = fa::EmotionTable::builtin(aus);
+  std::string table = "emotion  alpha  bones only  corrected  (face rel. RMS against the summed scans)\n";
+  for (const char* name : {"joy", "sadness", "surprise", "fear", "anger", "disgust"})
+    for (double alpha : {1.0, 0.6}) {
+      const fa::Emotion* e = emotions.find(name);
+      std::vector<Vec3> want(kFace);
+      fa::BonePose scanned_only;  // the pose of the AUs that have a scan
+      for (const auto& r : e->action_units)
+        for (const auto& s : scans)
+          if (s.number == r.number) {
+            for (int v = 0; v < kFace; ++v) want[v] += s.displacement_m[v] * (alpha * r.fraction());
+            const fa::BoneDisplacements d = aus.displacement(r, {}, "test");
+            for (int b = 0; b < fa::kBoneCount; ++b) scanned_only.offset[b] += d[b] * alpha;
+          }
+      const double before = relative_rms(face_motion(bones, scanned_only), want);
+      const double after = relative_rms(face_motion(corrected, scanned_only), want);
+      table += fmt::format("{:<8} {:5.1f} {:11.2f} {:10.2f}\n", name, alpha, before, after);
+      EXPECT_LT(after, before) << name << " alpha " << alpha;
+    }
+  std::cout << table;
+}
+
+// Bad expression shapes: exit 2, one located line, nothing rendered.
+class ScanCorrectivesInput : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = facefarm::test::fresh_scratch_dir("scan_correctives"); }
+  void TearDown() override { fs::remove_all(dir_); }
+  void write(const std::string& name, const std::string& text) { std::ofstream(dir_ / name) << text; }
+  void expect_input_error(const std::string& sets, const std::string& located) {
+    const fs::path scene = fs::path(FACEFARM_SOURCE_DIR) / "scenes" / "ict.toml";
+    const std::string cmd = fmt::format("cd '{}' && '{}' info '{}' --set face.scan_correctives=true {} >out 2>err",
+                                        dir_.string(), FACEFARM_BINARY, scene.string(), sets);
+    const int status = std::system(cmd.c_str());
+    std::ifstream in(dir_ / "err");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    const std::string err = ss.str();
+    EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 2) << err;
+    EXPECT_NE(err.find(located), std::string::npos) << err;
+    EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  }
+  fs::path dir_;
+};
+
+TEST_F(ScanCorrectivesInput, MissingFolderUnknownShapeAndTopologyMismatchAreLocated) {
+  FACEFARM_REQUIRE_ICT();
+  expect_input_error(fmt::format("--set 'face.expression_shapes=\"{}\"'", (dir_ / "nowhere").string()),
+                     "face.expression_shapes: expected a folder of NAME.obj shapes");
+  fs::create_directories(dir_ / "shapes");
+  write("map.toml", "[AU12]\nname = \"Lip Corner Puller\"\nsided = true\nshapes = { smile_L = 1.0 }\n");
+  const std::string shapes = fmt::format("--set 'face.expression_shapes=\"{}\"' --set 'face.expression_mapping=\"{}\"'",
+                                         (dir_ / "shapes").string(), (dir_ / "map.toml").string());
+  expect_input_error(shapes, "map.toml:4:22: shapes.smile_L: no shape \"smile_L\"");
+  write("shapes/smile_L.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+  expect_input_error(shapes, "smile_L.obj: topology: 3 vertices, but the head");
+}
+
+TEST_F(ScanCorrectivesInput, BuiltinHeadIsRefused) {
+  write("builtin.toml", "[face]\nsource = \"builtin\"\nscan_correctives = true\n");
+  const std::string cmd = fmt::format("cd '{}' && '{}' info builtin.toml >out 2>err", dir_.string(), FACEFARM_BINARY);
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(dir_ / "err");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 2) << ss.str();
+  EXPECT_NE(ss.str().find("builtin.toml:3:20: face.scan_correctives: needs an imported head"), std::string::npos)
+      << ss.str();
+}
+
+}  // namespace
