@@ -96,6 +96,40 @@ TEST(ScanCorrectives, EachActionUnitAloneAtEIsItsScan) {
   }
 }
 
+// The landmarks still follow their bones (issue 8, defect 1) with the correctives added:
+// at every emotion apex (alpha 1 and 0.6) the skin at each landmark moves by its bone's
+// offset within 5 % (bones moving >= 0.01 face units; the jaw left out, as in
+// LandmarksFollowBones). The scans and the table agree at the sites up to the scans'
+// left/right asymmetry, which the table averages out.
+TEST(ScanCorrectives, LandmarksStillFollowTheirBones) {
+  REQUIRE_ICT_SHAPES();
+  const fa::FaceSpec spec = ict_spec(true);
+  const fa::FaceModel head = fa::import_face(spec);
+  const fa::Rig rig(head, fa::default_bone_radii());
+  fa::SkinningOptions opt;
+  opt.landmarks_follow_bones = true;
+  const auto skin = [&](const fa::BonePose& pose, std::vector<Vec3>& out) { fa::skin_mesh(head, rig, 0, pose, opt, out); };
+  const fa::ScanCorrectives correctives = fa::build_scan_correctives(head, spec, fa::ActionUnitTable::builtin(), skin);
+  double worst = 0;
+  std::string where;
+  std::vector<Vec3> out;
+  for (const char* emotion : {"joy", "sadness", "surprise", "fear", "anger", "disgust"})
+    for (double alpha : {1.0, 0.6}) {
+      const fa::BonePose pose = facefarm::test::apex_pose(emotion, alpha);
+      skin(pose, out);
+      fa::apply_scan_correctives(correctives, pose, out);
+      for (int b = 0; b < fa::kBoneCount; ++b) {
+        if (b == *fa::bone_index("jaw") || length(pose.offset[b]) < 0.01) continue;
+        const int v = rig.landmark_vertices()[b];
+        const Vec3 want = pose.offset[b] * head.reference_length_m;
+        const double err = length(out[v] - head.meshes[0].positions[v] - want) / length(want);
+        if (err > worst) worst = err, where = fmt::format("{} alpha {} {}", emotion, alpha, fa::kBoneNames[b]);
+      }
+    }
+  std::cout << "with scan correctives: worst landmark error " << 100 * worst << " % of the bone offset (" << where << ")\n";
+  EXPECT_LE(worst, 0.05) << where;
+}
+
 // Every scanned AU alone at E through the whole per-frame chain (skinning, nose carry,
 // correctives, lip contact, lids on the globe, folds): with the correctives the face
 // follows the scan; bones only AU6 misses most of it (the cheek bulge, the lower lid's
