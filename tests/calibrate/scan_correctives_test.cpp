@@ -70,25 +70,39 @@ std::vector<fa::ScannedActionUnit> ict_scans() {
   return fa::scanned_action_units(o);
 }
 
+// The ICT head skinned (landmark-following) plus its correctives, nothing else: no
+// nose carry, folds or contacts.
+struct SkinnedWithCorrectives {
+  fa::FaceSpec spec = ict_spec(true);
+  fa::FaceModel head = fa::import_face(spec);
+  fa::Rig rig{head, fa::default_bone_radii()};
+  fa::SkinningOptions opt = [] {
+    fa::SkinningOptions o;
+    o.landmarks_follow_bones = true;
+    return o;
+  }();
+  fa::ScanCorrectives correctives = fa::build_scan_correctives(
+      head, spec, fa::ActionUnitTable::builtin(),
+      [this](const fa::BonePose& pose, std::vector<Vec3>& out) { fa::skin_mesh(head, rig, 0, pose, opt, out); });
+  // Skin cage positions in `pose` (metres, face frame), with or without the correctives.
+  void pose_skin(const fa::BonePose& pose, std::vector<Vec3>& out, bool corrected = true) const {
+    fa::skin_mesh(head, rig, 0, pose, opt, out);
+    if (corrected) fa::apply_scan_correctives(correctives, pose, out);
+  }
+};
+
 // Skinning plus the correctives alone (no contacts): every scanned AU alone at E is its
 // scan (the activations recover exactly that AU at 1, AU26 as AU27's in-between).
 TEST(ScanCorrectives, EachActionUnitAloneAtEIsItsScan) {
   REQUIRE_ICT_SHAPES();
-  const fa::FaceSpec spec = ict_spec(true);
-  const fa::FaceModel head = fa::import_face(spec);
-  const fa::Rig rig(head, fa::default_bone_radii());
-  fa::SkinningOptions opt;
-  opt.landmarks_follow_bones = true;
-  const auto skin = [&](const fa::BonePose& pose, std::vector<Vec3>& out) { fa::skin_mesh(head, rig, 0, pose, opt, out); };
-  const fa::ActionUnitTable& aus = fa::ActionUnitTable::builtin();
-  const fa::ScanCorrectives correctives = fa::build_scan_correctives(head, spec, aus, skin);
+  const SkinnedWithCorrectives rigged;
+  const fa::FaceModel& head = rigged.head;
   std::vector<Vec3> rest, out;
-  skin(fa::BonePose{}, rest);
+  rigged.pose_skin(fa::BonePose{}, rest, false);
   for (const fa::ScannedActionUnit& s : ict_scans()) {
     fa::BonePose pose;
-    pose.offset = aus.find(s.number)->displacement;
-    skin(pose, out);
-    fa::apply_scan_correctives(correctives, pose, out);
+    pose.offset = fa::ActionUnitTable::builtin().find(s.number)->displacement;
+    rigged.pose_skin(pose, out);
     std::vector<Vec3> got(kFace), want(s.displacement_m.begin(), s.displacement_m.begin() + kFace);
     for (std::size_t v = 0; v < out.size(); ++v)
       if (head.meshes[0].source_vertices[v] < kFace) got[head.meshes[0].source_vertices[v]] = out[v] - rest[v];
@@ -103,24 +117,18 @@ TEST(ScanCorrectives, EachActionUnitAloneAtEIsItsScan) {
 // left/right asymmetry, which the table averages out.
 TEST(ScanCorrectives, LandmarksStillFollowTheirBones) {
   REQUIRE_ICT_SHAPES();
-  const fa::FaceSpec spec = ict_spec(true);
-  const fa::FaceModel head = fa::import_face(spec);
-  const fa::Rig rig(head, fa::default_bone_radii());
-  fa::SkinningOptions opt;
-  opt.landmarks_follow_bones = true;
-  const auto skin = [&](const fa::BonePose& pose, std::vector<Vec3>& out) { fa::skin_mesh(head, rig, 0, pose, opt, out); };
-  const fa::ScanCorrectives correctives = fa::build_scan_correctives(head, spec, fa::ActionUnitTable::builtin(), skin);
+  const SkinnedWithCorrectives rigged;
+  const fa::FaceModel& head = rigged.head;
   double worst = 0;
   std::string where;
   std::vector<Vec3> out;
   for (const char* emotion : {"joy", "sadness", "surprise", "fear", "anger", "disgust"})
     for (double alpha : {1.0, 0.6}) {
       const fa::BonePose pose = facefarm::test::apex_pose(emotion, alpha);
-      skin(pose, out);
-      fa::apply_scan_correctives(correctives, pose, out);
+      rigged.pose_skin(pose, out);
       for (int b = 0; b < fa::kBoneCount; ++b) {
         if (b == *fa::bone_index("jaw") || length(pose.offset[b]) < 0.01) continue;
-        const int v = rig.landmark_vertices()[b];
+        const int v = rigged.rig.landmark_vertices()[b];
         const Vec3 want = pose.offset[b] * head.reference_length_m;
         const double err = length(out[v] - head.meshes[0].positions[v] - want) / length(want);
         if (err > worst) worst = err, where = fmt::format("{} alpha {} {}", emotion, alpha, fa::kBoneNames[b]);
