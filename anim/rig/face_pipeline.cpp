@@ -11,6 +11,7 @@
 #include "anim/rig/jaw_follow.h"
 #include "anim/rig/lid_slide.h"
 #include "anim/rig/lip_contact.h"
+#include "anim/rig/lip_roll.h"
 #include "anim/rig/nose_carry.h"
 #include "anim/head/head_builder.h"
 #include "anim/import/mesh_io.h"
@@ -60,15 +61,18 @@ struct FacePipeline::Impl {
   LidSlide lid_slide;                    // lids kept on the globe (issue 8, defect 3)
   LipContact lip_contact;                // lips stop at contact (issue 8, defect 4)
   NoseCarry nose_carry;                  // the nose base rises with the upper lip (issue 8)
+  LipRoll lip_roll;                      // the raised upper lip rolls outward (issue 8)
   TeethContact teeth_contact;            // lips rest on the teeth, not in them (issue 8)
   std::vector<int> globe_clearance;      // refined skin vertices that may meet a globe
   std::vector<Vec3> scratch;
   std::vector<float> chin_tissue;        // skin vertices' share of the chin's soft-tissue motion
 
   // What follows skinning on the skin cage (in scratch), in order: the nose base rises
-  // with the upper lip, lips stop at contact, lids slide on the globe, folds.
+  // with the upper lip, the raised upper lip rolls outward, lips stop at contact, lids
+  // slide on the globe, folds.
   void correct_skin(const BonePose& pose) {
     apply_nose_carry(nose_carry, model.meshes[0].positions, scratch);
+    apply_lip_roll(lip_roll, model.meshes[0].positions, scratch);
     apply_lip_contact(lip_contact, model.meshes[0].positions, scratch);
     apply_lid_slide(lid_slide, scratch);
     apply_folds(folds, pose, scratch);
@@ -118,6 +122,7 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
   if (I.model.meshes[0].motion == CageMesh::Motion::Skinned) {
     I.lip_contact = paint_lip_contact(I.model, *I.rig);
     if (face.nose_carry) I.nose_carry = paint_nose_carry(I.model, *I.rig);
+    if (face.lip_roll) I.lip_roll = paint_lip_roll(I.model, *I.rig);
     I.lid_slide = paint_lid_slide(I.model);
     FrameMesh rest = I.subdividers[0].topology();
     I.subdividers[0].evaluate(I.model.meshes[0].positions, rest);

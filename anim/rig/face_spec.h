@@ -54,6 +54,9 @@ struct FaceSpec {
   // it a raised upper lip folds the philtrum (ICT anger/disgust 2394/2386 flipped triangles
   // there). Scene key face.nose_carry; false restores the old skinning.
   bool nose_carry = true;
+  // The raised upper lip rolls outward about its labrale (anim/rig/lip_roll.h), as in the
+  // scans. Scene key face.lip_roll; false leaves the bones' roll.
+  bool lip_roll = true;
   std::string debug_weights_bone;   // non-empty: colour skin by this bone's weight
   Vec3 position{0, 0, 0};           // metres: where the head's origin sits in the world
   // Brows and lash line at full density by default: at 0.7 / 0.6 the brows were barely

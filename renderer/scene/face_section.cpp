@@ -27,6 +27,7 @@ void parse_face_section(TomlReader& r, anim::FaceSpec& f) {
   f.subdivision_level = static_cast<int>(r.integer("subdivision_level", f.subdivision_level, 0, 4));
   f.jaw_hinge = r.boolean("jaw_hinge", f.jaw_hinge);
   f.nose_carry = r.boolean("nose_carry", f.nose_carry);
+  f.lip_roll = r.boolean("lip_roll", f.lip_roll);
   f.skin_variation = r.number("skin_variation", f.skin_variation, 0, 2);
   f.beard_shadow = r.number("beard_shadow", f.beard_shadow, 0, 1);
   f.cache = r.boolean("cache", f.cache);

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "anim/model/emotions.h"
 #include "anim/model/facs.h"
@@ -56,6 +57,16 @@ inline anim::FaceSpec builtin_face_spec(int level = 2) {
 inline anim::BonePose au_pose(const char* code) {
   anim::BonePose p;
   p.offset = anim::ActionUnitTable::builtin().action_unit(code);
+  return p;
+}
+
+// The sum of AU codes of the built-in table ({"10", "11"}), face units.
+inline anim::BonePose aus_pose(const std::vector<const char*>& codes) {
+  anim::BonePose p;
+  for (const char* c : codes) {
+    const anim::BonePose one = au_pose(c);
+    for (int b = 0; b < anim::kBoneCount; ++b) p.offset[b] = p.offset[b] + one.offset[b];
+  }
   return p;
 }
 

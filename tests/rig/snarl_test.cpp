@@ -21,15 +21,7 @@ using facefarm::Vec3;
 
 namespace {
 
-// Sum of AU codes of the built-in table ("10", "11"), face units.
-fa::BonePose aus_pose(const std::vector<const char*>& codes) {
-  fa::BonePose p;
-  for (const char* c : codes) {
-    const auto one = facefarm::test::au_pose(c);
-    for (int b = 0; b < fa::kBoneCount; ++b) p.offset[b] = p.offset[b] + one.offset[b];
-  }
-  return p;
-}
+using facefarm::test::aus_pose;
 
 struct Triangle {
   Vec3 a, b, c;

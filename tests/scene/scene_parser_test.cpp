@@ -314,14 +314,21 @@ TEST(SceneParser, ScalpHairKeysParseAndBadValuesAreLocated) {
 namespace facefarm {
 namespace {
 
-// face.nose_carry: a boolean that reaches the face spec; anything else is a located error.
-TEST(SceneParser, NoseCarryIsABoolean) {
-  const bool fallback = anim::FaceSpec{}.nose_carry;
-  EXPECT_EQ(parse_scene("", "e.toml", ".").face.nose_carry, fallback);
-  EXPECT_EQ(parse_scene(fallback ? "[face]\nnose_carry = false\n" : "[face]\nnose_carry = true\n", "n.toml", ".")
-                .face.nose_carry,
-            !fallback);
-  EXPECT_EQ(error_of("[face]\nnose_carry = 1\n"), "s.toml:2:14: face.nose_carry: expected true or false, got 1");
+// face.nose_carry and face.lip_roll (the skin correctives' switches): booleans that reach
+// the face spec; anything else is a located error.
+TEST(SceneParser, CorrectiveSwitchesAreBooleans) {
+  struct Key {
+    std::string name;
+    bool anim::FaceSpec::*field;
+  };
+  for (const Key& k : {Key{"nose_carry", &anim::FaceSpec::nose_carry}, Key{"lip_roll", &anim::FaceSpec::lip_roll}}) {
+    const bool fallback = anim::FaceSpec{}.*k.field;
+    EXPECT_EQ(parse_scene("", "e.toml", ".").face.*k.field, fallback) << k.name;
+    const std::string flipped = "[face]\n" + k.name + (fallback ? " = false\n" : " = true\n");
+    EXPECT_EQ(parse_scene(flipped, "n.toml", ".").face.*k.field, !fallback) << k.name;
+    EXPECT_EQ(error_of("[face]\n" + k.name + " = 1\n"),
+              "s.toml:2:" + std::to_string(k.name.size() + 4) + ": face." + k.name + ": expected true or false, got 1");
+  }
 }
 
 // render.skin_camera_walks: 3 by default (one walk per hero channel), 1 allowed, 2 refused.
