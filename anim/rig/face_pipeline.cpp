@@ -11,6 +11,7 @@
 #include "anim/rig/jaw_follow.h"
 #include "anim/rig/lid_slide.h"
 #include "anim/rig/lip_contact.h"
+#include "anim/rig/lip_roll.h"
 #include "anim/rig/nose_carry.h"
 #include "anim/head/head_builder.h"
 #include "anim/import/mesh_io.h"
@@ -62,6 +63,7 @@ struct FacePipeline::Impl {
   LidSlide lid_slide;                    // lids kept on the globe (issue 8, defect 3)
   LipContact lip_contact;                // lips stop at contact (issue 8, defect 4)
   NoseCarry nose_carry;                  // the nose base rises with the upper lip (issue 8)
+  LipRoll lip_roll;                      // the raised upper lip rolls outward (issue 8)
   TeethContact teeth_contact;            // lips rest on the teeth, not in them (issue 8)
   TissueSlide tissue_slide;              // squeezed skin slides instead of turning over (issue 8)
   ScanCorrectives scan_correctives;      // what the bones miss of the head's own scans (face.scan_correctives)
@@ -70,12 +72,13 @@ struct FacePipeline::Impl {
   std::vector<float> chin_tissue;        // skin vertices' share of the chin's soft-tissue motion
 
   // What follows skinning on the skin cage (in scratch), in order: squeezed skin slides,
-  // the nose base rises with the upper lip, the scan correctives, lips stop at contact,
-  // lids slide on the globe, folds. The contacts come after the correctives, so they hold
-  // whatever the scans add.
+  // the nose base rises with the upper lip, the raised upper lip rolls outward, the scan
+  // correctives, lips stop at contact, lids slide on the globe, folds. The contacts come
+  // after the correctives, so they hold whatever the scans add.
   void correct_skin(const BonePose& pose) {
     apply_tissue_slide(tissue_slide, model.meshes[0].positions, scratch);
     apply_nose_carry(nose_carry, model.meshes[0].positions, scratch);
+    apply_lip_roll(lip_roll, model.meshes[0].positions, scratch);
     apply_scan_correctives(scan_correctives, pose, scratch);
     apply_lip_contact(lip_contact, model.meshes[0].positions, scratch);
     apply_lid_slide(lid_slide, scratch);
@@ -127,6 +130,7 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
     I.lip_contact = paint_lip_contact(I.model, *I.rig);
     if (face.tissue_slide) I.tissue_slide = paint_tissue_slide(I.model, *I.rig);
     if (face.nose_carry) I.nose_carry = paint_nose_carry(I.model, *I.rig);
+    if (face.lip_roll) I.lip_roll = paint_lip_roll(I.model, *I.rig);
     I.lid_slide = paint_lid_slide(I.model);
     FrameMesh rest = I.subdividers[0].topology();
     I.subdividers[0].evaluate(I.model.meshes[0].positions, rest);
@@ -164,7 +168,7 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
     I.wrinkles = std::make_shared<const WrinkleField>(paint_wrinkles(I.model, aus, face.folds));
   }
   // Scan correctives against the rig's pose-only chain (skinning, tissue slide, nose
-  // carry, folds: the folds are added after the contacts but commute with the
+  // carry, lip roll, folds: the folds are added after the contacts but commute with the
   // correctives), so a single AU at E reproduces its scan.
   if (face.scan_correctives) {
     if (I.model.meshes[0].motion != CageMesh::Motion::Skinned)
@@ -173,6 +177,7 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
       skin_mesh(I.model, *I.rig, 0, pose, I.skinning, skin);
       apply_tissue_slide(I.tissue_slide, I.model.meshes[0].positions, skin);
       apply_nose_carry(I.nose_carry, I.model.meshes[0].positions, skin);
+      apply_lip_roll(I.lip_roll, I.model.meshes[0].positions, skin);
       apply_folds(I.folds, pose, skin);
     });
   }

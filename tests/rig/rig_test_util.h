@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "anim/model/emotions.h"
 #include "anim/model/facs.h"
@@ -73,6 +74,13 @@ inline anim::BonePose action_units_pose(const std::string& codes, double alpha) 
     at = end + 1;
   }
   return p;
+}
+
+// The sum of AU codes of the built-in table ({"10", "11"}), face units.
+inline anim::BonePose aus_pose(const std::vector<const char*>& codes) {
+  std::string joined;
+  for (const char* c : codes) joined += std::string(c) + " ";
+  return action_units_pose(joined, 1.0);
 }
 
 // A built-in emotion's prototype at alpha 1: its AUs' sum (no timeline).
