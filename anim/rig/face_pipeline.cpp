@@ -71,14 +71,21 @@ struct FacePipeline::Impl {
   std::vector<Vec3> scratch;
   std::vector<float> chin_tissue;        // skin vertices' share of the chin's soft-tissue motion
 
+  // The corrections that depend on the skinned shape alone (squeezed skin slides, the nose
+  // base rises with the upper lip, the raised upper lip rolls outward): the first steps of
+  // correct_skin and of the scan correctives' baseline, written once so the two agree.
+  void shape_skin(std::vector<Vec3>& skin) const {
+    apply_tissue_slide(tissue_slide, model.meshes[0].positions, skin);
+    apply_nose_carry(nose_carry, model.meshes[0].positions, skin);
+    apply_lip_roll(lip_roll, model.meshes[0].positions, skin);
+  }
+
   // What follows skinning on the skin cage (in scratch), in order: squeezed skin slides,
   // the nose base rises with the upper lip, the raised upper lip rolls outward, the scan
   // correctives, lips stop at contact, lids slide on the globe, folds. The contacts come
   // after the correctives, so they hold whatever the scans add.
   void correct_skin(const BonePose& pose) {
-    apply_tissue_slide(tissue_slide, model.meshes[0].positions, scratch);
-    apply_nose_carry(nose_carry, model.meshes[0].positions, scratch);
-    apply_lip_roll(lip_roll, model.meshes[0].positions, scratch);
+    shape_skin(scratch);
     apply_scan_correctives(scan_correctives, pose, scratch);
     apply_lip_contact(lip_contact, model.meshes[0].positions, scratch);
     apply_lid_slide(lid_slide, scratch);
@@ -167,17 +174,15 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
       for (float& d : f.depth_m) d = static_cast<float>(d * face.folds);
     I.wrinkles = std::make_shared<const WrinkleField>(paint_wrinkles(I.model, aus, face.folds));
   }
-  // Scan correctives against the rig's pose-only chain (skinning, tissue slide, nose
-  // carry, lip roll, folds: the folds are added after the contacts but commute with the
-  // correctives), so a single AU at E reproduces its scan.
+  // Scan correctives against the rig's pose-only chain (skinning, shape_skin, folds: the
+  // folds are added after the contacts but commute with the correctives), so a single AU
+  // at E reproduces its scan.
   if (face.scan_correctives) {
     if (I.model.meshes[0].motion != CageMesh::Motion::Skinned)
       throw InputError(face.where, "face.scan_correctives", "needs a skinned skin mesh");
     I.scan_correctives = build_scan_correctives(I.model, face, aus, [&I](const BonePose& pose, std::vector<Vec3>& skin) {
       skin_mesh(I.model, *I.rig, 0, pose, I.skinning, skin);
-      apply_tissue_slide(I.tissue_slide, I.model.meshes[0].positions, skin);
-      apply_nose_carry(I.nose_carry, I.model.meshes[0].positions, skin);
-      apply_lip_roll(I.lip_roll, I.model.meshes[0].positions, skin);
+      I.shape_skin(skin);
       apply_folds(I.folds, pose, skin);
     });
   }

@@ -31,6 +31,11 @@ std::vector<double> non_negative_least_squares(const std::vector<std::vector<dou
   const std::size_t n = h.size();
   std::vector<double> x(n, 0.0), w = h;
   std::vector<char> passive(n, 0);
+  // Tolerances relative to the Gram matrix's scale (face units squared): a pivot below
+  // `singular` is a column dependent on the others (left at 0), a gradient below `tol` is 0.
+  double scale = 0;
+  for (std::size_t i = 0; i < n; ++i) scale = std::max(scale, G[i][i]);
+  const double tol = 1e-12 * std::max(scale, 1e-12), singular = 1e-14 * std::max(scale, 1e-12);
   const auto solve_passive = [&](std::vector<double>& z) {
     std::vector<int> idx;
     for (std::size_t i = 0; i < n; ++i)
@@ -46,7 +51,7 @@ std::vector<double> non_negative_least_squares(const std::vector<std::vector<dou
       for (std::size_t r = c + 1; r < m; ++r)
         if (std::abs(a[r][c]) > std::abs(a[p][c])) p = r;
       std::swap(a[c], a[p]);
-      if (std::abs(a[c][c]) < 1e-14) continue;
+      if (std::abs(a[c][c]) < singular) continue;
       for (std::size_t r = 0; r < m; ++r) {
         if (r == c) continue;
         const double f = a[r][c] / a[c][c];
@@ -54,11 +59,8 @@ std::vector<double> non_negative_least_squares(const std::vector<std::vector<dou
       }
     }
     z.assign(n, 0.0);
-    for (std::size_t r = 0; r < m; ++r) z[idx[r]] = std::abs(a[r][r]) < 1e-14 ? 0.0 : a[r][m] / a[r][r];
+    for (std::size_t r = 0; r < m; ++r) z[idx[r]] = std::abs(a[r][r]) < singular ? 0.0 : a[r][m] / a[r][r];
   };
-  double scale = 0;
-  for (std::size_t i = 0; i < n; ++i) scale = std::max(scale, G[i][i]);
-  const double tol = 1e-12 * std::max(scale, 1e-12);
   std::vector<double> z;
   for (std::size_t outer = 0; outer < 3 * n + 3; ++outer) {
     std::size_t j = n;
@@ -73,7 +75,8 @@ std::vector<double> non_negative_least_squares(const std::vector<std::vector<dou
       for (std::size_t i = 0; i < n; ++i)
         if (passive[i] && z[i] <= 0) {
           feasible = false;
-          alpha = std::min(alpha, x[i] / (x[i] - z[i]));
+          // The step back to the boundary; x = z = 0 has none (no 0/0: it leaves below).
+          if (x[i] > z[i]) alpha = std::min(alpha, x[i] / (x[i] - z[i]));
         }
       if (feasible) {
         x = z;

@@ -41,7 +41,9 @@ void parse_face_section(TomlReader& r, anim::FaceSpec& f) {
   if (r.has("expression_shapes")) {
     f.expression_shapes = r.path("expression_shapes", {}, false);
     f.expression_shapes_where = r.location("expression_shapes");
-    if (!std::filesystem::exists(f.expression_shapes))
+    // Checked only when used: a scene may name the shapes with the correctives off (as
+    // scenes/ict.toml does) and must still load where the folder is absent.
+    if (f.scan_correctives && !std::filesystem::exists(f.expression_shapes))
       r.fail("expression_shapes", "expected a folder of NAME.obj shapes or a .gltf/.glb file, \"" +
                                       f.expression_shapes.string() + "\" not found");
   }

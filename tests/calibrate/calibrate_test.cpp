@@ -411,7 +411,7 @@ TEST(CalibrateIct, SkinnedActionUnitsAgainstTheScans) {
   std::vector<Vec3> out;
   // Modes: plain linear skinning; landmark-following; the whole per-frame pipeline
   // (landmark-following + lids on the globe + AU-driven folds), what a render uses; the
-  // pipeline with the scan correctives (face.scan_correctives, scenes/ict.toml's setting).
+  // pipeline with the scan correctives (face.scan_correctives; off in scenes/ict.toml).
   fa::FaceSpec without = spec, with = spec;
   without.scan_correctives = false;
   with.scan_correctives = true;

@@ -138,8 +138,8 @@ TEST(ScanCorrectives, LandmarksStillFollowTheirBones) {
   EXPECT_LE(worst, 0.05) << where;
 }
 
-// Every scanned AU alone at E through the whole per-frame chain (skinning, nose carry,
-// correctives, lip contact, lids on the globe, folds): with the correctives the face
+// Every scanned AU alone at E through the whole per-frame chain (skinning, tissue slide,
+// nose carry, lip roll, correctives, lip contact, lids on the globe, folds): with the correctives the face
 // follows the scan; bones only AU6 misses most of it (the cheek bulge, the lower lid's
 // push). What is left is the contacts holding: without lip contact and lid slide every
 // AU measured 0.000 (a run with them switched off); with them AU17 0.32, AU24 0.17,
@@ -250,6 +250,21 @@ TEST_F(ScanCorrectivesInput, MissingFolderUnknownShapeAndTopologyMismatchAreLoca
   expect_input_error(shapes, "map.toml:4:22: shapes.smile_L: no shape \"smile_L\"");
   write("shapes/smile_L.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
   expect_input_error(shapes, "smile_L.obj: topology: 3 vertices, but the head");
+}
+
+// The shapes folder is checked only when the correctives use it: scenes/ict.toml names it
+// with them off, and must load where the folder is absent.
+TEST_F(ScanCorrectivesInput, MissingFolderIsNoErrorWhileTheCorrectivesAreOff) {
+  FACEFARM_REQUIRE_ICT();
+  const fs::path scene = fs::path(FACEFARM_SOURCE_DIR) / "scenes" / "ict.toml";
+  const std::string cmd = fmt::format("cd '{}' && '{}' info '{}' --set face.scan_correctives=false "
+                                      "--set 'face.expression_shapes=\"{}\"' >out 2>err",
+                                      dir_.string(), FACEFARM_BINARY, scene.string(), (dir_ / "nowhere").string());
+  const int status = std::system(cmd.c_str());
+  std::ifstream in(dir_ / "err");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_EQ(WIFEXITED(status) ? WEXITSTATUS(status) : -1, 0) << ss.str();
 }
 
 TEST_F(ScanCorrectivesInput, BuiltinHeadIsRefused) {

@@ -159,8 +159,8 @@ TEST(ApexTriangleQuality, IctFearFullLipStretchSlidesInsteadOfFolding) {
 // Without the carry the raised upper lip folds the ICT philtrum (the defect it fixes).
 TEST(ApexTriangleQuality, IctHeadPhiltrumFoldsWithoutTheNoseCarry) {
   FACEFARM_REQUIRE_ICT();
-  // Bones only: the scan correctives (on in scenes/ict.toml) carry the nose base as the
-  // scans do, so with them this fold is gone too (0 flipped at the nose base).
+  // Bones only: the scan correctives (off in scenes/ict.toml; face.scan_correctives)
+  // carry the nose base as the scans do, so with them this fold is gone too.
   fa::FaceSpec spec = facefarm::test::ict_face_spec(2);
   spec.scan_correctives = false;
   const Worst w = skin_quality_without_nose_carry(spec, "ICT, no nose carry");
