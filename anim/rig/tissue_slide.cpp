@@ -53,6 +53,11 @@ TissueSlide paint_tissue_slide(const FaceModel& model, const Rig& rig) {
     s.neighbour_offsets.push_back(static_cast<int>(s.neighbours.size()));
     s.corners.insert(s.corners.end(), corner_of[v].begin(), corner_of[v].end());
     s.corner_offsets.push_back(static_cast<int>(s.corners.size()));
+    for (const auto& [a, b] : corner_of[v]) {
+      const Vec3 r = cross(skin.positions[a] - skin.positions[v], skin.positions[b] - skin.positions[v]);
+      s.corner_rest_normal.push_back(r);
+      s.corner_rest_norm2.push_back(dot(r, r));
+    }
   }
   return s;
 }
@@ -69,8 +74,8 @@ void apply_tissue_slide(const TissueSlide& s, const std::vector<Vec3>& rest, std
       double ratio = 1e300;
       for (int k = s.corner_offsets[i]; k < s.corner_offsets[i + 1]; ++k) {
         const auto [a, b] = s.corners[k];
-        const Vec3 r = cross(rest[a] - rest[v], rest[b] - rest[v]);
-        const double rr = dot(r, r);
+        const Vec3& r = s.corner_rest_normal[k];
+        const double rr = s.corner_rest_norm2[k];
         if (!(rr > 0)) continue;
         ratio = std::min(ratio, dot(cross(skin[a] - skin[v], skin[b] - skin[v]), r) / rr);
       }

@@ -33,6 +33,10 @@ struct TissueSlide {
   std::vector<int> neighbour_offsets, neighbours;
   std::vector<int> corner_offsets;
   std::vector<std::pair<int, int>> corners;
+  // Per corner, its rest triangle's (unnormalised) normal and that normal's squared
+  // length (0: degenerate, skipped): fixed by the rest cage, so painted once, not per sweep.
+  std::vector<Vec3> corner_rest_normal;
+  std::vector<double> corner_rest_norm2;
   bool empty() const { return vertex.empty(); }
 };
 
@@ -40,7 +44,8 @@ struct TissueSlide {
 // Empty without a skinned skin cage.
 TissueSlide paint_tissue_slide(const FaceModel& model, const Rig& rig);
 
-// Relaxes the skinned skin positions (metres, face frame) in place; `rest` = the rest cage.
+// Relaxes the skinned skin positions (metres, face frame) in place; `rest` = the rest cage
+// the slide was painted on (its corner areas are painted; `rest` gives the displacements).
 void apply_tissue_slide(const TissueSlide& slide, const std::vector<Vec3>& rest, std::vector<Vec3>& skin);
 
 }  // namespace facefarm::anim
