@@ -56,13 +56,7 @@ LipProfile profile_at(Builtin& h, const char* bone) {
   const Vec3 top = skin.positions[p.landmark];
   // Red (Lips-part) vertices in the landmark's 2 mm column, below it and at most 12 mm
   // lower, in front of the mouth (within 8 mm behind it): the lowest is the lip's edge.
-  std::vector<char> red(skin.positions.size(), 0);
-  std::size_t start = 0;
-  for (std::size_t f = 0; f < skin.face_count(); ++f) {
-    if (skin.face_parts[f] == fa::SurfacePart::Lips)
-      for (int k = 0; k < skin.face_sizes[f]; ++k) red[skin.face_indices[start + k]] = 1;
-    start += skin.face_sizes[f];
-  }
+  const std::vector<char> red = facefarm::test::vertices_on_part(skin, fa::SurfacePart::Lips);
   // The upper lip's vertices are those that rise with it (over half the landmark's rise
   // under AU11, as the scan's were picked under mouthUpperUp).
   const auto raised = h.pipeline.cage_for_pose(aus_pose({"11"}));

@@ -164,13 +164,7 @@ TEST(Rig, BuiltinHeadLipVerticesGetNothingFromTheOtherLip) {
   const auto& skin = head.meshes[0];
   const double half = 0.5 * head.landmarks[*fa::bone_index("lip.corner.l")].x;
   const double mid = 0.5 * (head.landmarks[*fa::bone_index("lip.upper")].z + head.landmarks[*fa::bone_index("lip.bottom")].z);
-  std::vector<char> lips(skin.positions.size(), 0);
-  std::size_t start = 0;
-  for (std::size_t f = 0; f < skin.face_count(); ++f) {
-    if (skin.face_parts[f] == fa::SurfacePart::Lips)
-      for (int k = 0; k < skin.face_sizes[f]; ++k) lips[skin.face_indices[start + k]] = 1;
-    start += skin.face_sizes[f];
-  }
+  const std::vector<char> lips = facefarm::test::vertices_on_part(skin, fa::SurfacePart::Lips);
   int upper = 0, lower = 0;
   for (std::size_t v = 0; v < skin.positions.size(); ++v) {
     const Vec3& p = skin.positions[v];

@@ -53,6 +53,19 @@ inline anim::FaceSpec builtin_face_spec(int level = 2) {
   return f;
 }
 
+// Per vertex of `cage`, 1 when a face of part `part` uses it (a cage vertex may border
+// several parts: the lips' rim is on Lips and Skin faces).
+inline std::vector<char> vertices_on_part(const anim::CageMesh& cage, anim::SurfacePart part) {
+  std::vector<char> on(cage.positions.size(), 0);
+  std::size_t start = 0;
+  for (std::size_t f = 0; f < cage.face_count(); ++f) {
+    if (cage.face_parts[f] == part)
+      for (int k = 0; k < cage.face_sizes[f]; ++k) on[cage.face_indices[start + k]] = 1;
+    start += cage.face_sizes[f];
+  }
+  return on;
+}
+
 // The pose of one AU code of the built-in table ("12", "L6", "4B"), face units.
 inline anim::BonePose au_pose(const char* code) {
   anim::BonePose p;

@@ -135,13 +135,7 @@ TEST(Snarl, BuiltinGumsAndPalateStayOnTheSkullUnderTheUpperLipRaiser) {
   double top = -1e9, front = 1e9;
   for (const Vec3& p : teeth.positions) top = std::max(top, p.z), front = std::min(front, p.y);
   const fa::CageMesh& skin = h.rest[0];
-  std::vector<char> interior(skin.positions.size(), 0);
-  std::size_t start = 0;
-  for (std::size_t f = 0; f < skin.face_count(); ++f) {
-    if (skin.face_parts[f] == fa::SurfacePart::MouthInterior)
-      for (int k = 0; k < skin.face_sizes[f]; ++k) interior[skin.face_indices[start + k]] = 1;
-    start += skin.face_sizes[f];
-  }
+  const std::vector<char> interior = facefarm::test::vertices_on_part(skin, fa::SurfacePart::MouthInterior);
   for (const auto& codes : {std::vector<const char*>{"11"}, std::vector<const char*>{"10", "11"}}) {
     const fa::BonePose pose = aus_pose(codes);
     const auto posed = h.pipeline.cage_for_pose(pose);
