@@ -123,6 +123,16 @@ void check_input_files(const Manifest& m, const SceneSpec& s, const fs::path& ma
   const std::map<std::string, fs::path> files = input_files(s);
   for (const auto& [key, recorded] : m.input_hashes) {
     const auto it = files.find(key);
+    // A scan shape the scene still maps but that is gone from its folder was deleted, not
+    // edited out of the manifest: say which file is missing.
+    const std::string shapes_key = "face.expression_shapes/";
+    if (it == files.end() && key.rfind(shapes_key, 0) == 0 && s.face.scan_correctives) {
+      const fs::path missing = s.face.expression_shapes / key.substr(shapes_key.size());
+      throw InputError({missing.string(), 0, 0}, key,
+                       fmt::format("the file is missing; the manifest's input_hashes.{} is {} (in {}): it was "
+                                   "deleted since the shot was rendered; {}",
+                                   key, recorded, manifest_file.string(), kRefusal));
+    }
     if (it == files.end())
       throw InputError({manifest_file.string(), 0, 0}, "input_hashes." + key,
                        fmt::format("is recorded, but the resolved_scene uses no {}: the manifest was edited; {}", key,

@@ -260,6 +260,42 @@ TEST_F(FromManifest, ChangedHeadLandmarksOrTablesAreRefusedNamingTheFileAndBothH
   EXPECT_EQ(differing_values(rerendered(6), shot() / frame_name(6)), 0);
 }
 
+// A scan shape deleted after the shot was rendered: the line names the missing file, not
+// "the manifest was edited" (review11 finding 6). Two shapes of one AU, copied.
+TEST_F(FromManifest, ADeletedScanShapeIsRefusedNamingTheMissingFile) {
+  const fs::path ict = fs::path(FACEFARM_SHARED_DIR) / "assets" / "ict-facekit" / "generic_neutral_mesh.obj";
+  if (!fs::exists(ict)) GTEST_SKIP() << "ICT-FaceKit head not found at " << ict;
+  fs::create_directories(dir_ / "shapes");
+  for (const char* name : {"mouthSmile_L", "mouthSmile_R"})
+    fs::copy_file(ict.parent_path() / "expressions" / (std::string(name) + ".obj"),
+                  dir_ / "shapes" / (std::string(name) + ".obj"));
+  write_text(dir_ / "map.toml", "[AU12]\nname = \"Lip Corner Puller\"\nsided = true\n"
+                                "shapes = { mouthSmile_L = 1.0, mouthSmile_R = 1.0 }\n");
+  const fs::path src = fs::path(FACEFARM_SOURCE_DIR) / "scenes";
+  std::string scene = slurp(src / "ict.toml");
+  scene = std::regex_replace(scene, std::regex("mesh = \"[^\"]*\""), "mesh = \"" + ict.string() + "\"");
+  scene = std::regex_replace(scene, std::regex("landmarks_file = \"[^\"]*\""),
+                             "landmarks_file = \"" + (src / "ict" / "landmarks.toml").string() + "\"");
+  scene = std::regex_replace(scene, std::regex("subdivision_level = 2"), "subdivision_level = 0");
+  scene = std::regex_replace(scene, std::regex("scan_correctives = false"), "scan_correctives = true");
+  scene = std::regex_replace(scene, std::regex("expression_shapes = \"[^\"]*\""),
+                             "expression_shapes = \"shapes\"\nexpression_mapping = \"map.toml\"");
+  write_text(dir_ / "ict.toml", scene);
+  const ProcessResult r = run_facefarm(dir_, {"render", (dir_ / "ict.toml").string(), "--out", (dir_ / "out").string(),
+                                              "--set", "output.shot=\"tiny\"", "--res", "24x24", "--spp", "1",
+                                              "--frames", "6", "--no-trajectories"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string key = "face.expression_shapes/mouthSmile_R.obj";
+  const std::string recorded = read_manifest(manifest()).input_hashes.at(key);
+  ASSERT_EQ(recorded, hash_file(dir_ / "shapes" / "mouthSmile_R.obj"));
+  fs::remove(dir_ / "shapes" / "mouthSmile_R.obj");
+  expect_refused({"--frames", "6"}, "facefarm: error: " + (dir_ / "shapes" / "mouthSmile_R.obj").string() + ": " +
+                                        key + ": the file is missing; the manifest's input_hashes." + key + " is " +
+                                        recorded + " (in " + manifest().string() +
+                                        "): it was deleted since the shot was rendered; refusing to render a "
+                                        "different frame");
+}
+
 }  // namespace
 }  // namespace facefarm::reliability
 
