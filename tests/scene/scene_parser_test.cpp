@@ -314,28 +314,24 @@ TEST(SceneParser, ScalpHairKeysParseAndBadValuesAreLocated) {
 namespace facefarm {
 namespace {
 
-// face.nose_carry and face.lip_roll (the skin correctives' switches): booleans that reach
-// the face spec; anything else is a located error.
+// face.nose_carry, lip_roll and tissue_slide (the skin correctives' switches): booleans
+// that reach the face spec, each on by default; anything else is a located error.
+// (face.scan_correctives needs an imported head: ScanCorrectivesInput.*.)
 TEST(SceneParser, CorrectiveSwitchesAreBooleans) {
   struct Key {
     std::string name;
     bool anim::FaceSpec::*field;
+    bool on_by_default;
   };
-  for (const Key& k : {Key{"nose_carry", &anim::FaceSpec::nose_carry}, Key{"lip_roll", &anim::FaceSpec::lip_roll}}) {
-    const bool fallback = anim::FaceSpec{}.*k.field;
-    EXPECT_EQ(parse_scene("", "e.toml", ".").face.*k.field, fallback) << k.name;
-    const std::string flipped = "[face]\n" + k.name + (fallback ? " = false\n" : " = true\n");
-    EXPECT_EQ(parse_scene(flipped, "n.toml", ".").face.*k.field, !fallback) << k.name;
+  for (const Key& k : {Key{"nose_carry", &anim::FaceSpec::nose_carry, true},
+                       Key{"lip_roll", &anim::FaceSpec::lip_roll, true},
+                       Key{"tissue_slide", &anim::FaceSpec::tissue_slide, true}}) {
+    EXPECT_EQ(parse_scene("", "e.toml", ".").face.*k.field, k.on_by_default) << k.name;
+    const std::string flipped = "[face]\n" + k.name + (k.on_by_default ? " = false\n" : " = true\n");
+    EXPECT_EQ(parse_scene(flipped, "n.toml", ".").face.*k.field, !k.on_by_default) << k.name;
     EXPECT_EQ(error_of("[face]\n" + k.name + " = 1\n"),
               "s.toml:2:" + std::to_string(k.name.size() + 4) + ": face." + k.name + ": expected true or false, got 1");
   }
-}
-
-// face.tissue_slide: a boolean that reaches the face spec, on by default.
-TEST(SceneParser, TissueSlideIsABoolean) {
-  EXPECT_TRUE(parse_scene("", "e.toml", ".").face.tissue_slide);
-  EXPECT_FALSE(parse_scene("[face]\ntissue_slide = false\n", "n.toml", ".").face.tissue_slide);
-  EXPECT_EQ(error_of("[face]\ntissue_slide = 1\n"), "s.toml:2:16: face.tissue_slide: expected true or false, got 1");
 }
 
 // render.skin_camera_walks: 3 by default (one walk per hero channel), 1 allowed, 2 refused.
