@@ -31,6 +31,7 @@ int mesh_named(const fa::FaceModel& model, const std::string& name) {
 
 struct ApexIntersections {
   ft::Intersections lips, skin_elsewhere, teeth_teeth, upper_teeth_flesh, lower_teeth_flesh;
+  ft::Intersections skin_below_eyes;  // elsewhere, 5 mm or more below the lower lids (the nose base)
   float where[3] = {0, 0, 0};  // a corner of the deepest crossing elsewhere, metres
   float lip_where[3] = {0, 0, 0};  // ... and of the deepest lip crossing
 };
@@ -56,8 +57,13 @@ ApexIntersections measure(fa::FacePipeline& p, const fa::BonePose& pose) {
   // Elsewhere: the whole skin's crossings whose first triangle is outside the mouth box.
   std::vector<char> in_mouth(skin.triangle_count(), 0);
   for (std::uint32_t t : mouth.triangles) in_mouth[t] = 1;
+  const double below_eyes_z = std::min(lm("lowerlid.l").z, lm("lowerlid.r").z) - 0.005;
   for (const auto& c : all.crossing) {
     if (in_mouth[c.a] && in_mouth[c.b]) continue;
+    if (skin.positions[3 * skin.triangles[3 * c.a] + 2] < below_eyes_z) {
+      ++out.skin_below_eyes.pairs;
+      out.skin_below_eyes.deepest_m = std::max(out.skin_below_eyes.deepest_m, c.depth_m);
+    }
     ++out.skin_elsewhere.pairs;
     if (c.depth_m > out.skin_elsewhere.deepest_m) {
       out.skin_elsewhere.deepest_m = c.depth_m;
@@ -187,9 +193,12 @@ TEST(ApexIntersections, IctGumsRideOnTheLowerTeeth) {
 }
 
 // The nose carry (anim/rig/nose_carry.h, on by default; set here as the test is about it) keeps the raised upper lip's skin
-// from crushing into the nose base: skin crossings elsewhere (pairs deeper than 0.1 mm),
-// without -> with it: built-in anger alpha 1 78 pairs 0.72 mm -> 9 / 0.14 mm, disgust 15 /
-// 0.44 -> 7 / 0.15 mm; ICT anger 107 / 0.31 -> 0, disgust 112 / 0.35 -> 0.
+// from crushing into the nose base: skin crossings (pairs deeper than 0.1 mm) outside the
+// mouth box and 5 mm or more below the lower lids, without -> with it: ICT anger alpha 1
+// 107 pairs 0.31 mm -> 0, disgust 146 / 0.28 -> 0; the built-in head 0 -> 0 (when the carry
+// came, built-in anger was 78 pairs 0.72 mm without it; its lip no longer reaches the nose
+// base). Crossings at the eye corners are not this test's: the built-in inner canthus
+// crosses itself 0.15 mm at rest (6 pairs) and 0.20 mm in disgust.
 TEST(ApexIntersections, NoseCarryKeepsTheUpperLipOutOfTheNoseBase) {
   for (const bool ict : {false, true}) {
     if (ict && !ft::have_ict()) continue;
@@ -199,8 +208,10 @@ TEST(ApexIntersections, NoseCarryKeepsTheUpperLipOutOfTheNoseBase) {
     for (const char* e : {"anger", "disgust"}) {
       const ApexIntersections x = measure(p, ft::apex_pose(e, 1.0));
       const std::string at = std::string(ict ? "ict " : "builtin ") + e;
-      if (ict) EXPECT_EQ(x.skin_elsewhere.pairs, 0) << at << ": " << x.skin_elsewhere.deepest_m * 1e3 << " mm";
-      else EXPECT_LE(x.skin_elsewhere.deepest_m * 1e3, 0.16) << at << ", " << x.skin_elsewhere.pairs << " pairs";
+      std::printf("%s: skin below the eyes %d pairs %.2f mm, elsewhere %d pairs %.2f mm\n", at.c_str(),
+                  x.skin_below_eyes.pairs, x.skin_below_eyes.deepest_m * 1e3, x.skin_elsewhere.pairs,
+                  x.skin_elsewhere.deepest_m * 1e3);
+      EXPECT_EQ(x.skin_below_eyes.pairs, 0) << at << ": " << x.skin_below_eyes.deepest_m * 1e3 << " mm";
     }
   }
 }
