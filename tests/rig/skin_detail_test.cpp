@@ -150,7 +150,9 @@ TEST(Folds, NoseWrinkleAndNasolabialFollowAu9AndAu10) {
     } else if (f.name.rfind("nose", 0) == 0) {
       for (const char* other : {"4", "12", "10", "6", "7", "1", "2"})
         EXPECT_LT(fa::fold_activation(f, au_pose(other)), 0.2) << f.name << " AU" << other;
-      EXPECT_GT(fa::fold_activation(f, prototype_pose("disgust")), 0.8) << f.name;
+      // Disgust's AU15C pulls cheek2 (the AU9 driver's cheek key) down against AU9E: the
+      // nose wrinkles at 0.75 of its full depth (0.85 with the earlier 15B).
+      EXPECT_GT(fa::fold_activation(f, prototype_pose("disgust")), 0.7) << f.name;
       for (const char* e : {"joy", "sadness", "surprise", "fear"})
         EXPECT_LT(fa::fold_activation(f, prototype_pose(e)), 0.15) << f.name << " " << e;
       // Anger's bared upper lip (AU10E + AU11E) with AU4E is, at the key bones, 0.64 of the
