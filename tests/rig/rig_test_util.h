@@ -3,7 +3,9 @@
 // shared asset is absent), a cube cage, a hand-made expression pose.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <limits>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -132,6 +134,49 @@ inline anim::BonePose hand_pose() {
   set("lip.bottom", {0.0, 0.0, -0.05});
   set("jaw", {0.0, 0.0, -0.10});
   return p;
+}
+
+struct Triangle {
+  Vec3 a, b, c;
+  anim::SurfacePart part;
+};
+
+// Fan-triangulated faces of the cages with a corner in the box (metres).
+inline std::vector<Triangle> triangles_in_box(const std::vector<anim::CageMesh>& cages, const Vec3& lo, const Vec3& hi) {
+  std::vector<Triangle> out;
+  auto inside = [&](const Vec3& p) {
+    return p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y && p.z >= lo.z && p.z <= hi.z;
+  };
+  for (const anim::CageMesh& m : cages) {
+    std::size_t start = 0;
+    for (std::size_t f = 0; f < m.face_count(); ++f) {
+      const int n = m.face_sizes[f];
+      const anim::SurfacePart part = f < m.face_parts.size() ? m.face_parts[f] : anim::SurfacePart::Skin;
+      bool any = false;
+      for (int k = 0; k < n; ++k) any = any || inside(m.positions[m.face_indices[start + k]]);
+      if (any)
+        for (int k = 1; k + 1 < n; ++k)
+          out.push_back({m.positions[m.face_indices[start]], m.positions[m.face_indices[start + k]],
+                         m.positions[m.face_indices[start + k + 1]], part});
+      start += n;
+    }
+  }
+  return out;
+}
+
+// Distance along the ray to the triangle (Moller-Trumbore), or infinity.
+inline double hit(const Triangle& t, const Vec3& o, const Vec3& d) {
+  const Vec3 e1 = t.b - t.a, e2 = t.c - t.a, p = cross(d, e2);
+  const double det = dot(e1, p);
+  if (std::abs(det) < 1e-18) return std::numeric_limits<double>::infinity();
+  const Vec3 s = o - t.a;
+  const double u = dot(s, p) / det;
+  if (u < 0 || u > 1) return std::numeric_limits<double>::infinity();
+  const Vec3 q = cross(s, e1);
+  const double v = dot(d, q) / det;
+  if (v < 0 || u + v > 1) return std::numeric_limits<double>::infinity();
+  const double dist = dot(e2, q) / det;
+  return dist > 0 ? dist : std::numeric_limits<double>::infinity();
 }
 
 }  // namespace facefarm::test
