@@ -7,6 +7,8 @@
 
 #include "anim/calibrate/calibrate.h"
 #include "anim/model/bones.h"
+#include "anim/rig/mouth_opening.h"
+#include "anim/rig/rig.h"
 
 namespace facefarm::anim {
 
@@ -18,6 +20,16 @@ constexpr double kMidlineBlend = 0.1;
 constexpr double kSmallestCorrective = 1e-6;
 // Two AU displacements this parallel are one column (AU26 and AU27: cosine 1.000).
 constexpr double kParallel = 0.999;
+// Jacobi sweeps of the membrane fill of the unseen rows (a few mm of 1-2 mm cage edges).
+constexpr int kFillSweeps = 150;
+// The AUs whose scan of the unseen rows is replaced (ICT, kSeenFrom 10 mm): AU17's
+// mouthShrugLower alone turns 1236 level-2 triangles of the inner lips over, and AU15
+// folds the inner mouth corner across the lip line (sadness alpha 1: 1109 -> 675 flipped,
+// lips through lips 100 pairs 0.22 mm -> 68 / 0.21 mm). Filling every AU's (6 mm) made
+// anger / disgust alpha 1 fold (0 -> 1891 / 1591 flipped: the fill mixed the two lips'
+// motion through the mouth lining); adding AU12 takes joy's lower teeth out of the lips
+// (0.60 mm -> 0) but stretches 7683 joy triangles (4107 without).
+constexpr int kUnseenFilled[] = {15, 17};
 
 double dot63(const BoneDisplacements& a, const BoneDisplacements& b) {
   double s = 0;
@@ -95,7 +107,62 @@ std::vector<double> non_negative_least_squares(const std::vector<std::vector<dou
   return x;
 }
 
+// The correctives `d` (per skin-cage vertex) where `visibility` < 1 replaced by
+// visibility * d + (1 - visibility) * fill, the fill being the membrane (mean of its
+// neighbours) held at d on the fully seen vertices round it.
+void fill_unseen(const MeshGraph& graph, const std::vector<float>& visibility, std::vector<Vec3>& d) {
+  std::vector<int> unseen;
+  for (std::size_t v = 0; v < visibility.size(); ++v)
+    if (visibility[v] < 1) unseen.push_back(static_cast<int>(v));
+  if (unseen.empty()) return;
+  std::vector<Vec3> fill = d, next(unseen.size());
+  for (int sweep = 0; sweep < kFillSweeps; ++sweep) {
+    for (std::size_t k = 0; k < unseen.size(); ++k) {
+      const int v = unseen[k];
+      Vec3 s;
+      const int n = graph.offsets[v + 1] - graph.offsets[v];
+      for (int j = graph.offsets[v]; j < graph.offsets[v + 1]; ++j) s += fill[graph.neighbours[j]];
+      next[k] = n > 0 ? s / static_cast<double>(n) : fill[v];
+    }
+    for (std::size_t k = 0; k < unseen.size(); ++k) fill[unseen[k]] = next[k];
+  }
+  for (int v : unseen) d[v] = d[v] * visibility[v] + fill[v] * (1.0 - visibility[v]);
+}
+
 }  // namespace
+
+std::vector<float> scan_visibility(const FaceModel& model) {
+  const CageMesh& skin = model.meshes.at(0);
+  const MouthOpening opening = find_mouth_opening(model, skin);
+  if (!opening.found()) return {};
+  // Dijkstra over the cage's edges from the whole loop (edge paths: ~10 % long, enough
+  // for a fade).
+  const MeshGraph graph(skin);
+  std::vector<double> dist(skin.positions.size(), std::numeric_limits<double>::infinity());
+  using Item = std::pair<double, int>;
+  std::vector<Item> heap;
+  for (const auto* arc : {&opening.upper, &opening.lower})
+    for (int v : *arc) dist[v] = 0, heap.push_back({0.0, v});
+  const auto later = [](const Item& a, const Item& b) { return a.first > b.first; };
+  std::make_heap(heap.begin(), heap.end(), later);
+  while (!heap.empty()) {
+    std::pop_heap(heap.begin(), heap.end(), later);
+    const auto [dv, v] = heap.back();
+    heap.pop_back();
+    if (dv > dist[v] || dv > kSeenFrom) continue;
+    for (int j = graph.offsets[v]; j < graph.offsets[v + 1]; ++j) {
+      const int u = graph.neighbours[j];
+      const double du = dv + graph.lengths[j];
+      if (du < dist[u]) dist[u] = du, heap.push_back({du, u}), std::push_heap(heap.begin(), heap.end(), later);
+    }
+  }
+  std::vector<float> out(skin.positions.size(), 1.0f);
+  for (std::size_t v = 0; v < out.size(); ++v) {
+    const double t = std::clamp(dist[v] / kSeenFrom, 0.0, 1.0);
+    out[v] = static_cast<float>(t * t * (3 - 2 * t));
+  }
+  return out;
+}
 
 ActionUnitActivations::ActionUnitActivations(const ActionUnitTable& table) {
   for (const auto& [number, au] : table.units()) {
@@ -163,6 +230,8 @@ ScanCorrectives build_scan_correctives(const FaceModel& model, const FaceSpec& f
 
   ScanCorrectives out;
   out.activations = ActionUnitActivations(table);
+  out.visibility = scan_visibility(model);
+  const MeshGraph graph(skin);
   // The rig's own motion of each AU alone at E, against its rest (the same chain at the
   // zero pose), so the corrective is exactly what the rig misses.
   std::vector<Vec3> rest, moved;
@@ -180,10 +249,16 @@ ScanCorrectives build_scan_correctives(const FaceModel& model, const FaceSpec& f
     BonePose pose;
     pose.offset = au->displacement;
     rig_motion(pose, moved);
+    std::vector<Vec3> full(skin.positions.size());
     for (std::size_t v = 0; v < skin.positions.size(); ++v) {
       const int f = skin.source_vertices[v];
       const Vec3 scanned = f < static_cast<int>(s.displacement_m.size()) ? s.displacement_m[f] : Vec3{};
-      const Vec3 d = scanned - (moved[v] - rest[v]);
+      full[v] = scanned - (moved[v] - rest[v]);
+    }
+    if (!out.visibility.empty() && std::find(std::begin(kUnseenFilled), std::end(kUnseenFilled), s.number) != std::end(kUnseenFilled))
+      fill_unseen(graph, out.visibility, full);
+    for (std::size_t v = 0; v < skin.positions.size(); ++v) {
+      const Vec3& d = full[v];
       if (!(length(d) > kSmallestCorrective)) continue;
       c.vertices.push_back(static_cast<int>(v));
       c.delta_m.push_back(d);

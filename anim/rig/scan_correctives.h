@@ -64,9 +64,23 @@ struct ScanCorrective {
   double weight(double a) const;
 };
 
+// How far a light stage sees the skin-cage vertex, in [0, 1] (1: seen): 0 on the mouth
+// opening's loop (mouth_opening.h), rising smoothly to 1 at kSeenFrom metres from it over
+// the cage's edges, both over the inner lip rows (the wet lip behind where closed lips
+// meet: 10-12 mm from the loop at the ICT midline, 7 mm at the corner landmark) and into
+// the mouth interior. Empty without a mouth opening.
+inline constexpr double kSeenFrom = 0.010;  // m
+std::vector<float> scan_visibility(const FaceModel& model);
+
 struct ScanCorrectives {
   ActionUnitActivations activations;
   std::vector<ScanCorrective> units;  // AU-number order
+  // Per skin-cage vertex, scan_visibility (empty: all seen). For AU15 and AU17, where it
+  // is < 1 the corrective is the scan's own by that share, the rest the correctives of the
+  // seen rows carried smoothly inward (a membrane fill): their scans drag the inner lips,
+  // which a light stage does not measure (AU17's mouthShrugLower turns 1236 level-2
+  // triangles of them over on its own; AU15 folds the inner corner across the lip line).
+  std::vector<float> visibility;
   bool empty() const { return units.empty(); }
 };
 

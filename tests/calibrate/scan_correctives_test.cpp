@@ -92,20 +92,30 @@ struct SkinnedWithCorrectives {
 };
 
 // Skinning plus the correctives alone (no contacts): every scanned AU alone at E is its
-// scan (the activations recover exactly that AU at 1, AU26 as AU27's in-between).
+// scan where a light stage sees the skin (the activations recover exactly that AU at 1,
+// AU26 as AU27's in-between); on the inner lip rows it sees not, the seen rows' motion
+// carried in (scan_visibility: 0 on the mouth opening's loop, 1 from kSeenFrom).
 TEST(ScanCorrectives, EachActionUnitAloneAtEIsItsScan) {
   REQUIRE_ICT_SHAPES();
   const SkinnedWithCorrectives rigged;
   const fa::FaceModel& head = rigged.head;
+  const std::vector<float>& seen = rigged.correctives.visibility;
+  ASSERT_EQ(seen.size(), head.meshes[0].positions.size()) << "the ICT head has a mouth opening";
+  const auto unseen = std::count_if(seen.begin(), seen.end(), [](float s) { return s < 1; });
+  std::cout << unseen << " skin-cage vertices not (fully) seen by the scans\n";
+  EXPECT_GT(unseen, 200);
+  EXPECT_LT(unseen, 2000);
   std::vector<Vec3> rest, out;
   rigged.pose_skin(fa::BonePose{}, rest, false);
   for (const fa::ScannedActionUnit& s : ict_scans()) {
     fa::BonePose pose;
     pose.offset = fa::ActionUnitTable::builtin().find(s.number)->displacement;
     rigged.pose_skin(pose, out);
-    std::vector<Vec3> got(kFace), want(s.displacement_m.begin(), s.displacement_m.begin() + kFace);
-    for (std::size_t v = 0; v < out.size(); ++v)
-      if (head.meshes[0].source_vertices[v] < kFace) got[head.meshes[0].source_vertices[v]] = out[v] - rest[v];
+    std::vector<Vec3> got(kFace), want(kFace);
+    for (std::size_t v = 0; v < out.size(); ++v) {
+      const int f = head.meshes[0].source_vertices[v];
+      if (f < kFace && seen[v] == 1) got[f] = out[v] - rest[v], want[f] = s.displacement_m[f];
+    }
     EXPECT_LT(relative_rms(got, want), 1e-3) << "AU" << s.number;
   }
 }
@@ -140,7 +150,8 @@ TEST(ScanCorrectives, LandmarksStillFollowTheirBones) {
 
 // Every scanned AU alone at E through the whole per-frame chain (skinning, tissue slide,
 // nose carry, lip roll, correctives, lip contact, lids on the globe, folds): with the correctives the face
-// follows the scan; bones only AU6 misses most of it (the cheek bulge, the lower lid's
+// follows the scan where a light stage sees it (AU15/AU17 take the seen rows' motion on the
+// inner lips, scan_visibility < 1, so the whole face is printed too but not asserted); bones only AU6 misses most of it (the cheek bulge, the lower lid's
 // push). What is left is the contacts holding: without lip contact and lid slide every
 // AU measured 0.000 (a run with them switched off); with them AU17 0.32, AU24 0.17,
 // AU45 0.12, AU14 0.11 (the scans' lips press through the rig's contact line, the
@@ -148,14 +159,26 @@ TEST(ScanCorrectives, LandmarksStillFollowTheirBones) {
 TEST(ScanCorrectives, SingleActionUnitsAtELandOnTheirScans) {
   REQUIRE_ICT_SHAPES();
   fa::FacePipeline bones(ict_spec(false), {}), corrected(ict_spec(true), {});
-  std::string table = "AU   bones only  corrected  (face rel. RMS against the scan, alone at E)\n";
+  // The face vertices a light stage sees (scan_visibility 1): where the scans are measured.
+  const std::vector<float> visibility = fa::scan_visibility(corrected.model());
+  const auto& cage = corrected.model().meshes[0];
+  std::vector<char> seen(kFace, 1);
+  for (std::size_t v = 0; v < visibility.size(); ++v)
+    if (cage.source_vertices[v] < kFace && visibility[v] < 1) seen[cage.source_vertices[v]] = 0;
+  const auto on_seen = [&](std::vector<Vec3> d) {
+    for (int v = 0; v < kFace; ++v)
+      if (!seen[v]) d[v] = {};
+    return d;
+  };
+  std::string table = "AU   bones only  corrected  corrected, whole face incl. the unseen inner lips  (face rel. RMS against the scan, alone at E)\n";
   for (const fa::ScannedActionUnit& s : ict_scans()) {
     fa::BonePose pose;
     pose.offset = fa::ActionUnitTable::builtin().find(s.number)->displacement;
     std::vector<Vec3> scan(s.displacement_m.begin(), s.displacement_m.begin() + kFace);
-    const double before = relative_rms(face_motion(bones, pose), scan);
-    const double after = relative_rms(face_motion(corrected, pose), scan);
-    table += fmt::format("AU{:<3} {:10.2f} {:10.3f}\n", s.number, before, after);
+    const std::vector<Vec3> moved = face_motion(corrected, pose);
+    const double before = relative_rms(on_seen(face_motion(bones, pose)), on_seen(scan));
+    const double after = relative_rms(on_seen(moved), on_seen(scan));
+    table += fmt::format("AU{:<3} {:10.2f} {:10.3f} {:10.3f}\n", s.number, before, after, relative_rms(moved, scan));
     EXPECT_LT(after, 0.35) << "AU" << s.number;
     EXPECT_LT(after, before * 0.6) << "AU" << s.number;
     if (s.number == 6) {

@@ -107,9 +107,7 @@ TEST(ApexTriangleQuality, BuiltinHeadWithoutTheNoseCarry) {
       skin_quality_without_nose_carry(facefarm::test::builtin_face_spec(2), "built-in, no nose carry"), 700);
 }
 
-TEST(ApexTriangleQuality, IctHeadMouthCornersDoNotTear) {
-  FACEFARM_REQUIRE_ICT();
-  const Worst w = skin_quality_over_apexes(facefarm::test::ict_face_spec(2), "ICT");
+static void expect_ict_head_quality(const Worst& w) {
   EXPECT_LE(w.corner_flipped, 700) << w.corner_at;
   // The philtrum and nose base (anim/rig/nose_carry.h): anger alpha 1 2394 -> 0, disgust
   // 2386 -> 0 flipped; of all the skin, anger 3060 -> 666, disgust 3236 -> 850 (what is left:
@@ -118,6 +116,21 @@ TEST(ApexTriangleQuality, IctHeadMouthCornersDoNotTear) {
   EXPECT_LE(w.flipped, 900) << w.flipped_at;
   // Stretched (area x2 or x0.5): 7000 (joy alpha 1) without the carry, 6874 with it.
   EXPECT_LE(w.stretched, 7000) << w.stretched_at;
+}
+
+TEST(ApexTriangleQuality, IctHeadMouthCornersDoNotTear) {
+  FACEFARM_REQUIRE_ICT();
+  expect_ict_head_quality(skin_quality_over_apexes(facefarm::test::ict_face_spec(2), "ICT"));
+}
+
+// The same bounds with the scan correctives on: sadness alpha 1 1109 flipped at the
+// corners (bound 700: AU17's scan turns the inner lips over), 675 with AU15/AU17's unseen
+// inner lips filled from the seen rows (scan_visibility); alpha 0.6 558 -> 168.
+TEST(ApexTriangleQuality, IctHeadWithScanCorrectivesMouthCornersDoNotTear) {
+  FACEFARM_REQUIRE_ICT();
+  fa::FaceSpec spec = facefarm::test::ict_face_spec(2);
+  spec.scan_correctives = true;
+  expect_ict_head_quality(skin_quality_over_apexes(spec, "ICT+scans"));
 }
 
 // Fear with the full lip stretch (EMFACS 20 at the scans' maximum, the mouth AUs at E:
