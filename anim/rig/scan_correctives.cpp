@@ -23,13 +23,16 @@ constexpr double kParallel = 0.999;
 // Jacobi sweeps of the membrane fill of the unseen rows (a few mm of 1-2 mm cage edges).
 constexpr int kFillSweeps = 150;
 // The AUs whose scan of the unseen rows is replaced (ICT, kSeenFrom 10 mm): AU17's
-// mouthShrugLower alone turns 1236 level-2 triangles of the inner lips over, and AU15
-// folds the inner mouth corner across the lip line (sadness alpha 1: 1109 -> 675 flipped,
-// lips through lips 100 pairs 0.22 mm -> 68 / 0.21 mm). Filling every AU's (6 mm) made
-// anger / disgust alpha 1 fold (0 -> 1891 / 1591 flipped: the fill mixed the two lips'
-// motion through the mouth lining); adding AU12 takes joy's lower teeth out of the lips
-// (0.60 mm -> 0) but stretches 7683 joy triangles (4107 without).
-constexpr int kUnseenFilled[] = {15, 17};
+// mouthShrugLower alone turns 1236 level-2 triangles of the inner lips over, AU15 folds
+// the inner mouth corner across the lip line (sadness alpha 1: 1109 -> 675 flipped, lips
+// through lips 100 pairs 0.22 mm -> 68 / 0.21 mm), and AU12's smile pulls the inner lower
+// lip into the lower teeth (joy alpha 1: 186 pairs 0.60 mm -> 0). Filling every AU's
+// (6 mm) folded anger / disgust alpha 1 (0 -> 1891 / 1591 flipped): the fill mixed the
+// two lips' motion through the mouth lining. AU12's fill is held at the lining (filled
+// through it, 7683 joy triangles stretched); AU15/AU17's through it (held, sadness 969
+// flipped instead of 675).
+constexpr int kUnseenFilled[] = {12, 15, 17};
+constexpr int kFilledHeldAtTheLining = 12;
 
 double dot63(const BoneDisplacements& a, const BoneDisplacements& b) {
   double s = 0;
@@ -107,13 +110,14 @@ std::vector<double> non_negative_least_squares(const std::vector<std::vector<dou
   return x;
 }
 
-// The correctives `d` (per skin-cage vertex) where `visibility` < 1 replaced by
-// visibility * d + (1 - visibility) * fill, the fill being the membrane (mean of its
-// neighbours) held at d on the fully seen vertices round it.
-void fill_unseen(const MeshGraph& graph, const std::vector<float>& visibility, std::vector<Vec3>& d) {
+// The correctives `d` (per skin-cage vertex) where `visibility` < 1 and not `held`
+// replaced by visibility * d + (1 - visibility) * fill, the fill being the membrane (mean
+// of its neighbours) held at d on the fully seen and the held vertices round it.
+void fill_unseen(const MeshGraph& graph, const std::vector<float>& visibility, const std::vector<char>& held,
+                 std::vector<Vec3>& d) {
   std::vector<int> unseen;
   for (std::size_t v = 0; v < visibility.size(); ++v)
-    if (visibility[v] < 1) unseen.push_back(static_cast<int>(v));
+    if (visibility[v] < 1 && !held[v]) unseen.push_back(static_cast<int>(v));
   if (unseen.empty()) return;
   std::vector<Vec3> fill = d, next(unseen.size());
   for (int sweep = 0; sweep < kFillSweeps; ++sweep) {
@@ -232,6 +236,17 @@ ScanCorrectives build_scan_correctives(const FaceModel& model, const FaceSpec& f
   out.activations = ActionUnitActivations(table);
   out.visibility = scan_visibility(model);
   const MeshGraph graph(skin);
+  // The lining (vertices on mouth-interior faces only): for AU12 it keeps its own
+  // corrective and holds the fill (filled through it, the two lips' correctives mix).
+  std::vector<char> lining(skin.positions.size(), 1), through_lining(skin.positions.size(), 0);
+  {
+    std::size_t start = 0;
+    for (std::size_t f = 0; f < skin.face_count(); ++f) {
+      if (skin.face_parts.size() == skin.face_count() && skin.face_parts[f] != SurfacePart::MouthInterior)
+        for (int k = 0; k < skin.face_sizes[f]; ++k) lining[skin.face_indices[start + k]] = 0;
+      start += skin.face_sizes[f];
+    }
+  }
   // The rig's own motion of each AU alone at E, against its rest (the same chain at the
   // zero pose), so the corrective is exactly what the rig misses.
   std::vector<Vec3> rest, moved;
@@ -256,7 +271,7 @@ ScanCorrectives build_scan_correctives(const FaceModel& model, const FaceSpec& f
       full[v] = scanned - (moved[v] - rest[v]);
     }
     if (!out.visibility.empty() && std::find(std::begin(kUnseenFilled), std::end(kUnseenFilled), s.number) != std::end(kUnseenFilled))
-      fill_unseen(graph, out.visibility, full);
+      fill_unseen(graph, out.visibility, s.number == kFilledHeldAtTheLining ? lining : through_lining, full);
     for (std::size_t v = 0; v < skin.positions.size(); ++v) {
       const Vec3& d = full[v];
       if (!(length(d) > kSmallestCorrective)) continue;

@@ -75,11 +75,12 @@ std::vector<float> scan_visibility(const FaceModel& model);
 struct ScanCorrectives {
   ActionUnitActivations activations;
   std::vector<ScanCorrective> units;  // AU-number order
-  // Per skin-cage vertex, scan_visibility (empty: all seen). For AU15 and AU17, where it
-  // is < 1 the corrective is the scan's own by that share, the rest the correctives of the
-  // seen rows carried smoothly inward (a membrane fill): their scans drag the inner lips,
-  // which a light stage does not measure (AU17's mouthShrugLower turns 1236 level-2
-  // triangles of them over on its own; AU15 folds the inner corner across the lip line).
+  // Per skin-cage vertex, scan_visibility (empty: all seen). For AU12, AU15 and AU17,
+  // where it is < 1 the corrective is the scan's own by that share, the rest the
+  // correctives of the seen rows carried smoothly inward (a membrane fill): their scans
+  // drag the inner lips, which a light stage does not measure (AU17's mouthShrugLower
+  // turns 1236 level-2 triangles of them over on its own; AU15 folds the inner corner
+  // across the lip line; AU12 pulls the inner lower lip into the lower teeth).
   std::vector<float> visibility;
   bool empty() const { return units.empty(); }
 };

@@ -137,17 +137,16 @@ TEST(ApexIntersections, IctHeadHasNoIntersectionsAtRestAndAtEveryApex) {
 }
 
 // The same with the ICT head's scan correctives (anim/rig/scan_correctives.h) on: the
-// contacts have to hold whatever the scans add. The target is the bones-only head's
-// {0.15, false, 0.1}; what is reached so far is asserted. Before the inner-lip fill of
-// AU15/AU17 (scan_visibility): sadness lips alpha 1 100 pairs 0.22 mm, alpha 0.6 62 pairs
-// 0.32 mm at the mouth corner; with it 68 / 0.21 mm and 26 / 0.18 mm. Joy alpha 1 lower
-// teeth 186 pairs 0.60 mm into the lips, unchanged (filling AU12's inner lips too takes it
-// to 0, but stretches 7683 joy triangles, over ApexTriangleQuality's 7000).
+// contacts have to hold whatever the scans add. Before the inner-lip fill
+// (scan_visibility): sadness lips alpha 1 100 pairs 0.22 mm, alpha 0.6 62 pairs 0.32 mm at
+// the mouth corner, joy alpha 1 lower teeth 186 pairs 0.60 mm into the lips; with it
+// 68 / 0.21 mm, 26 / 0.18 mm and 0 pairs. The lips' bound is what is reached so far (the
+// bones-only head's 0.15 mm is the target).
 TEST(ApexIntersections, IctHeadWithScanCorrectivesHasNoIntersections) {
   FACEFARM_REQUIRE_ICT();
   fa::FaceSpec spec = ft::ict_face_spec(2);
   spec.scan_correctives = true;
-  expect_no_intersections(spec, "ict+scans", {0.22, false, 0.61});
+  expect_no_intersections(spec, "ict+scans", {0.22, false, 0.1});
 }
 
 // The measure itself: a unit square pierced by a triangle that dips 2 mm below it is one

@@ -124,8 +124,10 @@ TEST(ApexTriangleQuality, IctHeadMouthCornersDoNotTear) {
 }
 
 // The same bounds with the scan correctives on: sadness alpha 1 1109 flipped at the
-// corners (bound 700: AU17's scan turns the inner lips over), 675 with AU15/AU17's unseen
-// inner lips filled from the seen rows (scan_visibility); alpha 0.6 558 -> 168.
+// corners (bound 700: AU17's scan turns the inner lips over), 675 with AU12/15/17's unseen
+// inner lips filled from the seen rows (scan_visibility); alpha 0.6 558 -> 168; joy alpha
+// 1 180 -> 363 flipped, 4107 -> 4979 stretched (AU12's fill, which takes the inner lower
+// lip out of the lower teeth).
 TEST(ApexTriangleQuality, IctHeadWithScanCorrectivesMouthCornersDoNotTear) {
   FACEFARM_REQUIRE_ICT();
   fa::FaceSpec spec = facefarm::test::ict_face_spec(2);
