@@ -126,8 +126,9 @@ void check_input_files(const Manifest& m, const SceneSpec& s, const fs::path& ma
     // A scan shape the scene still maps but that is gone from its folder was deleted, not
     // edited out of the manifest: say which file is missing.
     const std::string shapes_key = "face.expression_shapes/";
-    if (it == files.end() && key.rfind(shapes_key, 0) == 0 && s.face.scan_correctives) {
-      const fs::path missing = s.face.expression_shapes / key.substr(shapes_key.size());
+    const fs::path missing =
+        key.rfind(shapes_key, 0) == 0 ? s.face.expression_shapes / key.substr(shapes_key.size()) : fs::path();
+    if (it == files.end() && !missing.empty() && s.face.scan_correctives && !fs::exists(missing)) {
       throw InputError({missing.string(), 0, 0}, key,
                        fmt::format("the file is missing; the manifest's input_hashes.{} is {} (in {}): it was "
                                    "deleted since the shot was rendered; {}",

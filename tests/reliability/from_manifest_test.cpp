@@ -264,7 +264,8 @@ TEST_F(FromManifest, ChangedHeadLandmarksOrTablesAreRefusedNamingTheFileAndBothH
 // "the manifest was edited" (review11 finding 6). Two shapes of one AU, copied.
 TEST_F(FromManifest, ADeletedScanShapeIsRefusedNamingTheMissingFile) {
   const fs::path ict = fs::path(FACEFARM_SHARED_DIR) / "assets" / "ict-facekit" / "generic_neutral_mesh.obj";
-  if (!fs::exists(ict)) GTEST_SKIP() << "ICT-FaceKit head not found at " << ict;
+  if (!fs::exists(ict.parent_path() / "expressions" / "mouthSmile_R.obj"))
+    GTEST_SKIP() << "ICT-FaceKit head and expression shapes not found at " << ict.parent_path();
   fs::create_directories(dir_ / "shapes");
   for (const char* name : {"mouthSmile_L", "mouthSmile_R"})
     fs::copy_file(ict.parent_path() / "expressions" / (std::string(name) + ".obj"),

@@ -150,6 +150,7 @@ TEST(ApexIntersections, IctHeadHasNoIntersectionsAtRestAndAtEveryApex) {
 // bones-only head's 0.15 mm is the target).
 TEST(ApexIntersections, IctHeadWithScanCorrectivesHasNoIntersections) {
   FACEFARM_REQUIRE_ICT();
+  FACEFARM_REQUIRE_ICT_SHAPES();
   fa::FaceSpec spec = ft::ict_face_spec(2);
   spec.scan_correctives = true;
   expect_no_intersections(spec, "ict+scans", {0.22, false, 0.1});
@@ -208,23 +209,35 @@ TEST(ApexIntersections, IctGumsRideOnTheLowerTeeth) {
 // The nose carry (anim/rig/nose_carry.h, on by default; set here as the test is about it) keeps the raised upper lip's skin
 // from crushing into the nose base: skin crossings (pairs deeper than 0.1 mm) outside the
 // mouth box and 5 mm or more below the lower lids, without -> with it: ICT anger alpha 1
-// 107 pairs 0.31 mm -> 0, disgust 146 / 0.28 -> 0; the built-in head 0 -> 0 (when the carry
-// came, built-in anger was 78 pairs 0.72 mm without it; its lip no longer reaches the nose
-// base). Crossings at the eye corners are not this test's: the built-in inner canthus
-// crosses itself 0.15 mm at rest (6 pairs) and 0.20 mm in disgust.
+// 107 pairs 0.31 mm -> 0, disgust 156 / 0.30 -> 0 (asserted both ways); the built-in head
+// 0 -> 0 (when the carry came, built-in anger was 78 pairs 0.72 mm without it; its lip no
+// longer reaches the nose base). The rest of the skin outside the mouth is held too: on
+// the ICT head no crossing; on the built-in head the inner canthus crosses itself 0.15 mm
+// at rest (6 pairs, a rest defect of issue 8) and an apex may not deepen it by more than
+// 0.05 mm (anger 0.12 mm, disgust 0.11 mm).
 TEST(ApexIntersections, NoseCarryKeepsTheUpperLipOutOfTheNoseBase) {
   for (const bool ict : {false, true}) {
     if (ict && !ft::have_ict()) continue;
     fa::FaceSpec spec = ict ? ft::ict_face_spec(2) : ft::builtin_face_spec(2);
-    spec.nose_carry = true;
-    fa::FacePipeline p(spec, {});
-    for (const char* e : {"anger", "disgust"}) {
-      const ApexIntersections x = measure(p, ft::apex_pose(e, 1.0));
-      const std::string at = std::string(ict ? "ict " : "builtin ") + e;
-      std::printf("%s: skin below the eyes %d pairs %.2f mm, elsewhere %d pairs %.2f mm\n", at.c_str(),
-                  x.skin_below_eyes.pairs, x.skin_below_eyes.deepest_m * 1e3, x.skin_elsewhere.pairs,
-                  x.skin_elsewhere.deepest_m * 1e3);
-      EXPECT_EQ(x.skin_below_eyes.pairs, 0) << at << ": " << x.skin_below_eyes.deepest_m * 1e3 << " mm";
+    for (const bool carry : {true, false}) {
+      if (!carry && !ict) continue;  // the built-in head has no crossing there either way
+      spec.nose_carry = carry;
+      fa::FacePipeline p(spec, {});
+      const ApexIntersections rest = measure(p, fa::BonePose{});
+      for (const char* e : {"anger", "disgust"}) {
+        const ApexIntersections x = measure(p, ft::apex_pose(e, 1.0));
+        const std::string at = std::string(ict ? "ict " : "builtin ") + e + (carry ? "" : ", no nose carry");
+        std::printf("%s: skin below the eyes %d pairs %.2f mm, elsewhere %d pairs %.2f mm (rest %.2f mm)\n",
+                    at.c_str(), x.skin_below_eyes.pairs, x.skin_below_eyes.deepest_m * 1e3, x.skin_elsewhere.pairs,
+                    x.skin_elsewhere.deepest_m * 1e3, rest.skin_elsewhere.deepest_m * 1e3);
+        if (!carry) {
+          EXPECT_GT(x.skin_below_eyes.pairs, 50) << at << ": the test must see the crossings the carry removes";
+          continue;
+        }
+        EXPECT_EQ(x.skin_below_eyes.pairs, 0) << at << ": " << x.skin_below_eyes.deepest_m * 1e3 << " mm";
+        if (ict) EXPECT_EQ(x.skin_elsewhere.pairs, 0) << at << ": " << x.skin_elsewhere.deepest_m * 1e3 << " mm";
+        else EXPECT_LE(x.skin_elsewhere.deepest_m, rest.skin_elsewhere.deepest_m + 0.00005) << at;
+      }
     }
   }
 }

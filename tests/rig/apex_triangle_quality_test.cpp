@@ -130,6 +130,7 @@ TEST(ApexTriangleQuality, IctHeadMouthCornersDoNotTear) {
 // lip out of the lower teeth).
 TEST(ApexTriangleQuality, IctHeadWithScanCorrectivesMouthCornersDoNotTear) {
   FACEFARM_REQUIRE_ICT();
+  FACEFARM_REQUIRE_ICT_SHAPES();
   fa::FaceSpec spec = facefarm::test::ict_face_spec(2);
   spec.scan_correctives = true;
   expect_ict_head_quality(skin_quality_over_apexes(spec, "ICT+scans"));

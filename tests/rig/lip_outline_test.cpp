@@ -1,8 +1,9 @@
-// The mouth's outline under the lip raisers and depressors (issue 8, anger and disgust):
-// in the ICT light-stage scans the raised upper lip's edge rises nearly as much over the
-// canines as at the midline (the teeth bared edge to edge, a flat-topped opening), while
-// the built-in head's bones lift it most at the midline and less toward the corners (a
-// lens). Both heads are measured the same way: the edge is the mouth opening's loop
+// The mouth's outline under the lip raisers and depressors (issue 8, anger and disgust).
+// The hypothesis these tests were written to check: in the ICT light-stage scans the
+// raised upper lip's edge rises nearly as much over the canines as at the midline (a
+// flat-topped opening) while the built-in bones lift it most at the midline (a lens). They
+// found the built-in profile within 0.15 of the scan's: they now hold it there. Both heads
+// are measured the same way: the edge is the mouth opening's loop
 // (find_mouth_opening: where the lips meet the mouth interior), sampled at fractions of
 // the half mouth width (lip.corner landmarks' rest x) from the midline, the two sides
 // averaged. Figures: docs/expressions/lip_outline.md.
@@ -30,10 +31,10 @@ using facefarm::Vec3;
 namespace {
 
 namespace fs = std::filesystem;
-fs::path ict_shapes() { return fs::path(FACEFARM_SHARED_DIR) / "assets/ict-facekit/expressions"; }
-#define REQUIRE_ICT_SHAPES()                                                                                      \
-  FACEFARM_REQUIRE_ICT();                                                                                         \
-  if (!fs::exists(ict_shapes() / "mouthSmile_L.obj")) GTEST_SKIP() << "ICT expression shapes not found at " << ict_shapes()
+using facefarm::test::ict_shapes;
+#define REQUIRE_ICT_SHAPES() \
+  FACEFARM_REQUIRE_ICT();    \
+  FACEFARM_REQUIRE_ICT_SHAPES()
 
 // The fractions of the half mouth width the profile is read at.
 constexpr double kAt[] = {0.0, 0.25, 0.5, 0.75};
@@ -258,7 +259,8 @@ TEST(LipOutline, BuiltinLipEdgesMoveAcrossTheMouthAsTheScansDo) {
                 width_change(ict(), ict_rig) * 1000);
     const double* want = c.upper ? s.upper : s.lower;
     const double* got = c.upper ? b.upper : b.lower;
-    EXPECT_NEAR(wb, ws, 0.0005) << name << " width";  // measured within 0.12 mm
+    // Measured within 0.12 mm; 0.5 mm is a fifth of the built-in cage spacing at the corner.
+    EXPECT_NEAR(wb, ws, 0.0005) << name << " width";
     if (name == "AU15") {
       // The corner depressor barely moves the lower edge's middle (scan 0.52 mm): compared
       // in millimetres, within 1 mm (measured worst 0.82 mm at 0.75: 3.91 against 3.09 down).

@@ -27,6 +27,13 @@ inline bool have_ict() { return std::filesystem::exists(ict_obj()); }
   if (!facefarm::test::have_ict())                                                                  \
   GTEST_SKIP() << "ICT-FaceKit head not found at " << facefarm::test::ict_obj()                     \
                << " (it lives in ../shared/assets beside the repository; see DEPENDENCIES.md)"
+// The ICT head's light-stage expression shapes (scan correctives, the scans' lip motion).
+inline std::filesystem::path ict_shapes() {
+  return std::filesystem::path(FACEFARM_SHARED_DIR "/assets/ict-facekit/expressions");
+}
+#define FACEFARM_REQUIRE_ICT_SHAPES()                                                               \
+  if (!std::filesystem::exists(facefarm::test::ict_shapes() / "mouthSmile_L.obj"))                 \
+  GTEST_SKIP() << "ICT expression shapes not found at " << facefarm::test::ict_shapes()
 
 // The [face] section of scenes/ict.toml, parsed the way the CLI parses it.
 inline anim::FaceSpec ict_face_spec(int level = 2) {
