@@ -353,8 +353,8 @@ TEST(CalibrateIct, EveryEmotionApexMovesItsKeyBonesInTheScansDirections) {
       {"surprise", "jaw", 2, -1},          {"fear", "brow.inner.l", 2, +1},    {"fear", "upperlid.l", 2, +1},
       {"fear", "lip.corner.l", 0, +1},     {"fear", "jaw", 2, -1},             {"anger", "brow.inner.l", 2, -1},
       {"anger", "brow.inner.l", 0, -1},    {"anger", "lip.upper", 2, +1},      {"disgust", "lip.upper", 2, +1},
-      {"disgust", "cheek2.l", 2, +1},      {"disgust", "brow.inner.l", 2, -1}};
-  // (disgust no longer has AU16: its lower lip parts by the FACS-derived AU25B only.)
+      {"disgust", "cheek2.l", 2, +1},      {"disgust", "brow.inner.l", 2, -1}, {"disgust", "lip.bottom", 2, -1}};
+  // (disgust's lower lip comes down by AU16B with the FACS-derived AU25C.)
   for (const auto& e : facs) {
     const fa::Emotion* em = emotions.find(e.emotion);
     ASSERT_TRUE(em) << e.emotion;

@@ -137,7 +137,7 @@ TEST(Folds, ActivationIsTheAuIntensityRecoveredFromItsKeyBone) {
 // The nasolabial fold deepens with AU10 and AU9 too (the upper lip or the cheek pulled
 // up against it); the nose wrinkles with AU9 only: not with AU4 (which lowers the inner
 // brow like AU9), nor AU12 or AU10 (which raise the cheek / upper lip like AU9). So of
-// the six apexes disgust wrinkles the nose fully, anger partly (AU4 + AU11 together look
+// the six apexes disgust wrinkles the nose most (its AU15C lowers the cheek key), anger partly (AU4 + AU11 together look
 // like AU9 at the key bones), and joy, sadness, surprise and fear do not.
 TEST(Folds, NoseWrinkleAndNasolabialFollowAu9AndAu10) {
   fa::FacePipeline p(facefarm::test::builtin_face_spec(1), {});
