@@ -168,3 +168,27 @@ TEST(ApexTriangleQuality, IctHeadPhiltrumFoldsWithoutTheNoseCarry) {
   EXPECT_GT(w.nose_base_flipped, 1000) << w.nose_base_at;
   EXPECT_LE(w.flipped, 3300) << w.flipped_at;
 }
+
+// Where the ICT joy apex folds (issue 8, joy12): all 504 flipped level-2 triangles at
+// alpha 1 are the mouth lining (MouthInterior) just behind the corners, |x| 15-25 mm,
+// 0-10 mm above the corner landmarks, moved 10 mm back and 9 mm up; none is on the
+// visible skin or lips. AU12 at E alone folds 626 (12D 140, 12C 0; 6C, 25C 26A: 0): the
+// landmark-follow solve drives the corner bone to (1.56, 1.76, 1.52)x the corner's asked
+// offset (its own weight at the corner is 0.54), and the lining behind the upper lip
+// carries that. Not fixed: the bound records it (the issue's target is 0).
+TEST(ApexTriangleQuality, IctJoyFoldsOnlyTheMouthLiningBehindTheCorners) {
+  FACEFARM_REQUIRE_ICT();
+  fa::FacePipeline p(facefarm::test::ict_face_spec(2), {});
+  const fa::FrameMesh rest = p.geometry_for_pose(fa::BonePose{}).meshes[0];
+  const fa::FrameMesh joy = p.geometry_for_pose(facefarm::test::apex_pose("joy", 1.0)).meshes[0];
+  const auto all = facefarm::test::triangle_quality(rest, joy);
+  const auto visible = facefarm::test::triangle_quality(rest, joy, {fa::SurfacePart::Skin, fa::SurfacePart::Lips});
+  const auto lining = facefarm::test::triangle_quality(rest, joy, {fa::SurfacePart::MouthInterior});
+  std::cout << "ICT joy alpha 1: " << all.flipped << " flipped; on skin and lips " << visible.flipped
+            << ", in the mouth lining " << lining.flipped << "\n";
+  EXPECT_EQ(visible.flipped, 0);
+  EXPECT_EQ(lining.flipped, all.flipped);
+  EXPECT_LE(all.flipped, 520);
+  const auto soft = facefarm::test::triangle_quality(rest, p.geometry_for_pose(facefarm::test::apex_pose("joy", 0.6)).meshes[0]);
+  EXPECT_EQ(soft.flipped, 0);
+}
