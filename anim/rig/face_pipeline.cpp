@@ -198,6 +198,16 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
       points[v] = {rest_surface.positions[3 * v], rest_surface.positions[3 * v + 1], rest_surface.positions[3 * v + 2]};
     I.skin_albedo_scale = albedo_scale(paint_brows(I.model, points, face.brows), I.subdividers[0].refine_scalar(tint.lid_margin));
   }
+  // Vermilion on heads without a Lips part (the ICT head's lips were skin coloured, and
+  // its alpha 0.6 smile and fear were decided by the mouth), on the refined rest surface
+  // so the border is sharp. Heads with a Lips part skip this: bit-exact as before.
+  if (face.lip_tint > 0 && !has_lips_part(I.model.meshes[0])) {
+    FrameMesh rest_surface;
+    I.subdividers[0].evaluate(I.model.meshes[0].positions, rest_surface);
+    const std::vector<float> lips = paint_lip_tint(I.model, rest_surface, face.lip_tint);
+    if (I.skin_albedo_scale.empty()) I.skin_albedo_scale.assign(3 * lips.size(), 1.0f);
+    apply_lip_tint(lips, I.skin_albedo_scale);
+  }
   {
     // The skin's colour variation (skin_colour.h): per cage vertex, refined like any other
     // vertex quantity, multiplied into the same per-vertex albedo scale.

@@ -104,3 +104,80 @@ std::vector<float> albedo_scale(const std::vector<float>& brow, const std::vecto
 }
 
 }  // namespace facefarm::anim
+
+namespace facefarm::anim {
+
+namespace {
+
+// A vermilion border: height z (metres, face frame) and front depth y at lateral |x|,
+// linear between the midline, the paramedian and the corner landmark; flat beyond.
+struct LipBorder {
+  double x[3], y[3], z[3];
+  void at(double ax, double* out_y, double* out_z) const {
+    if (ax <= x[1]) {
+      const double t = x[1] > 1e-6 ? ax / x[1] : 1.0;
+      *out_y = y[0] + t * (y[1] - y[0]);
+      *out_z = z[0] + t * (z[1] - z[0]);
+      return;
+    }
+    const double t = std::min(1.0, (ax - x[1]) / std::max(1e-6, x[2] - x[1]));
+    *out_y = y[1] + t * (y[2] - y[1]);
+    *out_z = z[1] + t * (z[2] - z[1]);
+  }
+};
+
+LipBorder lip_border(const FaceModel& model, const char* mid, const char* para, const char* corner) {
+  const auto L = [&](const std::string& name) { return model.landmarks[*bone_index(name)]; };
+  const Vec3 m = L(mid), p = L(para), c = L(corner);
+  return {{0.0, std::fabs(p.x), std::fabs(c.x)}, {m.y, p.y, c.y}, {m.z, p.z, c.z}};
+}
+
+}  // namespace
+
+bool has_lips_part(const CageMesh& cage) {
+  return std::find(cage.face_parts.begin(), cage.face_parts.end(), SurfacePart::Lips) != cage.face_parts.end();
+}
+
+std::vector<float> paint_lip_tint(const FaceModel& model, const FrameMesh& rest_surface, double strength) {
+  const std::size_t n = rest_surface.positions.size() / 3;
+  std::vector<float> c(n, 0.0f);
+  if (!(strength > 0)) return c;
+  // The lining: vertices with no triangle of another part (the opening's rim stays red).
+  std::vector<char> lips_side(n, 0);
+  for (std::size_t t = 0; t < rest_surface.parts.size(); ++t)
+    if (rest_surface.parts[t] != SurfacePart::MouthInterior)
+      for (int k = 0; k < 3; ++k) lips_side[rest_surface.triangles[3 * t + k]] = 1;
+  // Each side's borders from its own landmarks.
+  const LipBorder upper[2] = {lip_border(model, "lip.upper", "lip.upper.l", "lip.corner.l"),
+                              lip_border(model, "lip.upper", "lip.upper.r", "lip.corner.r")};
+  const LipBorder lower[2] = {lip_border(model, "lip.bottom", "lip.bottom.l", "lip.corner.l"),
+                              lip_border(model, "lip.bottom", "lip.bottom.r", "lip.corner.r")};
+  const double e = kLipTintEdge;
+  for (std::size_t v = 0; v < n; ++v) {
+    if (!lips_side[v]) continue;
+    const Vec3 p{rest_surface.positions[3 * v], rest_surface.positions[3 * v + 1], rest_surface.positions[3 * v + 2]};
+    const int side = p.x >= 0 ? 0 : 1;
+    const double ax = std::fabs(p.x);
+    if (ax > upper[side].x[2] + e) continue;
+    double yu, zu, yl, zl;
+    upper[side].at(ax, &yu, &zu);
+    lower[side].at(ax, &yl, &zl);
+    // Front is -y: only the lips' front, not the head's back at the same x, z.
+    if (p.y < std::min(yu, yl) - 0.005 || p.y > std::max(yu, yl) + 0.007) continue;
+    // Full red up to the border, fading to skin over kLipTintEdge beyond it.
+    const double across = smoothstep(-e, 0.0, zu - p.z) * smoothstep(-e, 0.0, p.z - zl);
+    const double along = 1.0 - smoothstep(upper[side].x[2], upper[side].x[2] + e, ax);
+    c[v] = static_cast<float>(strength * across * along);
+  }
+  return c;
+}
+
+void apply_lip_tint(const std::vector<float>& coverage, std::vector<float>& scale) {
+  const std::size_t n = std::min(coverage.size(), scale.size() / 3);
+  for (std::size_t v = 0; v < n; ++v) {
+    const float k = std::clamp(coverage[v], 0.0f, 1.0f);
+    for (int ch = 0; ch < 3; ++ch) scale[3 * v + ch] *= 1.0f - k * (1.0f - kLipOverSkin[ch]);
+  }
+}
+
+}  // namespace facefarm::anim

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "anim/rig/face_model.h"
+#include "anim/rig/frame_mesh.h"
 
 namespace facefarm::anim {
 
@@ -34,5 +35,27 @@ std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& 
 // Linear-RGB albedo multipliers (3 per vertex) from the two densities (any vertex set):
 // dark brown hair over the default skin colour for brows, near-black for the lash line.
 std::vector<float> albedo_scale(const std::vector<float>& brow, const std::vector<float>& lid_margin);
+
+// Vermilion (the red of the lips) for heads whose skin cage has no Lips part (the ICT
+// head: M_Face is all skin, and its lips rendered in skin colour; issue 8). Coverage 0..1
+// per vertex of `rest_surface` (the refined rest skin, face frame, metres): between the
+// upper and the lower vermilion border, each a polyline in |x| through the lip.upper /
+// lip.upper.<side> / lip.corner.<side> landmarks (lip.bottom... below; on the ICT head the
+// landmarks are at the border, labrale superius / inferius), so the red narrows to nothing
+// at the corners; full red up to each border, fading to skin over kLipTintEdge beyond it. Only the front of the lips (within
+// 5 mm in front of / 7 mm behind the landmarks' depth at that |x|) and not the mouth lining
+// (vertices all of whose triangles are MouthInterior) is painted. Scaled by `strength`.
+inline constexpr double kLipTintEdge = 0.001;  // metres, the width of the soft edge
+std::vector<float> paint_lip_tint(const FaceModel& model, const FrameMesh& rest_surface, double strength);
+
+// True when any face of the cage is the Lips part (the built-in head): no tint is needed.
+bool has_lips_part(const CageMesh& cage);
+
+// The built-in lips' albedo over its skin's (renderer/scene/scene_parser.cpp default
+// materials: lips 0.55, 0.27, 0.25 over skin 0.62, 0.43, 0.34, linear RGB), per channel.
+inline constexpr float kLipOverSkin[3] = {0.55f / 0.62f, 0.27f / 0.43f, 0.25f / 0.34f};
+
+// Multiplies `scale` (3 per vertex, linear RGB) by the vermilion at `coverage` (one per vertex).
+void apply_lip_tint(const std::vector<float>& coverage, std::vector<float>& scale);
 
 }  // namespace facefarm::anim

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "anim/model/bones.h"
 #include "anim/model/emotions.h"
@@ -115,6 +116,61 @@ TEST(SkinTint, BuiltinHeadBrowsHaveASharpBandOnTheRefinedSurface) {
   // 9 mm tall at the head with a 3.5 mm soft edge).
   EXPECT_GE(full, 20);
   EXPECT_GT(static_cast<double>(full) / any, 0.2);
+}
+
+// The ICT head has no Lips part (M_Face is all skin): face.lip_tint paints the vermilion
+// on its refined rest surface. Measured with every other tint off: the refined vertex
+// nearest each lip landmark (at the vermilion border) is at the lips' colour, the philtrum
+// 5 mm above lip.upper and the chin 5 mm below lip.bottom are skin; lip_tint = 0 paints
+// nothing, and the built-in head (which has a Lips part) is bit-exact either way.
+TEST(SkinTint, IctLipTintCoversTheVermilionAndStopsAtItsBorder) {
+  FACEFARM_REQUIRE_ICT();
+  fa::FaceSpec spec = facefarm::test::ict_face_spec(2);
+  spec.brows = 0;
+  spec.lid_margins = 0;
+  spec.skin_variation = 0;
+  fa::FacePipeline p(spec, {});
+  const auto g = p.geometry_for_pose({});
+  const auto& mesh = g.meshes[0];
+  const auto& s = mesh.albedo_scale;
+  ASSERT_EQ(s.size(), 3 * mesh.vertex_count());
+  // Vermilion coverage of the refined vertex nearest a face-frame point (green channel,
+  // where lips and skin differ most).
+  const auto coverage_near = [&](Vec3 q, double* dist) {
+    std::size_t best = 0;
+    double bd = 1e9;
+    for (std::size_t v = 0; v < mesh.vertex_count(); ++v) {
+      const Vec3 x{mesh.positions[3 * v], mesh.positions[3 * v + 1], mesh.positions[3 * v + 2]};
+      if (length(x - q) < bd) bd = length(x - q), best = v;
+    }
+    *dist = bd;
+    return (1.0 - s[3 * best + 1]) / (1.0 - fa::kLipOverSkin[1]);
+  };
+  const auto& m = p.model();
+  for (const char* b : {"lip.upper", "lip.upper.l", "lip.upper.r", "lip.bottom", "lip.bottom.l", "lip.bottom.r"}) {
+    double d = 0;
+    const double c = coverage_near(m.landmarks[*fa::bone_index(b)], &d);
+    std::printf("%s: coverage %.3f (vertex %.2f mm away)\n", b, c, 1e3 * d);
+    EXPECT_LT(d, 0.001) << b;
+    EXPECT_GT(c, 0.9) << b;
+  }
+  for (const auto& [b, dz] : {std::pair{"lip.upper", 0.005}, std::pair{"lip.bottom", -0.005}}) {
+    double d = 0;
+    const double c = coverage_near(m.landmarks[*fa::bone_index(b)] + Vec3{0, 0, dz}, &d);
+    std::printf("%s %+.0f mm: coverage %.3f\n", b, 1e3 * dz, c);
+    EXPECT_EQ(c, 0.0) << b << " " << dz;
+  }
+  // The red ends at the corners: 3 mm lateral of each, skin.
+  for (const auto& [b, dx] : {std::pair{"lip.corner.l", 0.003}, std::pair{"lip.corner.r", -0.003}}) {
+    double d = 0;
+    EXPECT_EQ(coverage_near(m.landmarks[*fa::bone_index(b)] + Vec3{dx, 0, 0}, &d), 0.0) << b;
+  }
+  spec.lip_tint = 0;
+  EXPECT_TRUE(fa::FacePipeline(spec, {}).geometry_for_pose({}).meshes[0].albedo_scale.empty());
+  fa::FaceSpec builtin = facefarm::test::builtin_face_spec(1);
+  const auto with = fa::FacePipeline(builtin, {}).geometry_for_pose({}).meshes[0].albedo_scale;
+  builtin.lip_tint = 0;
+  EXPECT_EQ(fa::FacePipeline(builtin, {}).geometry_for_pose({}).meshes[0].albedo_scale, with);
 }
 
 // A fold's activation is its AU's: 1 at the AU's full intensity, the letter's fraction

@@ -4,6 +4,7 @@
 
 #include <fstream>
 
+#include "anim/rig/skin_tint.h"
 #include "renderer/scene/scene_parser.h"
 
 namespace facefarm {
@@ -332,6 +333,22 @@ TEST(SceneParser, CorrectiveSwitchesAreBooleans) {
     EXPECT_EQ(error_of("[face]\n" + k.name + " = 1\n"),
               "s.toml:2:" + std::to_string(k.name.size() + 4) + ": face." + k.name + ": expected true or false, got 1");
   }
+}
+
+// face.lip_tint: 1 by default, 0..1; out of range is one located line. The tint's colour
+// is the default lips material over the default skin (anim/rig/skin_tint.h kLipOverSkin),
+// so an ICT lip renders the built-in head's lip colour.
+TEST(SceneParser, LipTintIsAFractionAndItsColourIsTheLipsMaterial) {
+  EXPECT_DOUBLE_EQ(parse_scene("", "e.toml", ".").face.lip_tint, 1.0);
+  EXPECT_DOUBLE_EQ(parse_scene("[face]\nlip_tint = 0.4\n", "l.toml", ".").face.lip_tint, 0.4);
+  const std::string bad = error_of("[face]\nlip_tint = 1.5\n");
+  EXPECT_NE(bad.find("s.toml:2:"), std::string::npos) << bad;
+  EXPECT_NE(bad.find("face.lip_tint"), std::string::npos) << bad;
+  const SceneSpec d = parse_scene("", "e.toml", ".");
+  const Rgb lips = d.materials.at("lips").albedo, skin = d.materials.at("skin").albedo;
+  EXPECT_NEAR(anim::kLipOverSkin[0], lips[0] / skin[0], 1e-6);
+  EXPECT_NEAR(anim::kLipOverSkin[1], lips[1] / skin[1], 1e-6);
+  EXPECT_NEAR(anim::kLipOverSkin[2], lips[2] / skin[2], 1e-6);
 }
 
 // render.skin_camera_walks: 3 by default (one walk per hero channel), 1 allowed, 2 refused.
