@@ -76,8 +76,10 @@ struct FaceSpec {
   double brows = 1.0;               // 0..1 painted brow hair density (skin_tint); 0 = none
   double lid_margins = 1.0;         // 0..1 darkness of the painted lash line; 0 = none
   // 0..1 vermilion painted on heads whose cage has no Lips part (skin_tint: paint_lip_tint); 0 = none.
-  // Heads with a Lips part (the built-in) are unchanged.
-  double lip_tint = 1.0;
+  // Heads with a Lips part (the built-in) are unchanged. Off by default: at 1 the ICT
+  // joy alpha 0.6 reads happy on seeds 1/2/3 (was 1/3), but fear alpha 0.6 seed 3 and
+  // disgust alpha 1 seed 1 are lost (docs/expressions/ict_joy.md, "A lip tint").
+  double lip_tint = 0.0;
   double folds = 1.0;               // 0..2 scale of the AU-driven folds and wrinkles (anim/rig/folds.h, wrinkles.h); 0 = none
   bool cache = true;                // keep rig weights and subdivision tables on disk (rig_cache)
   double skin_variation = 1.0;      // regional skin colour variation (skin_colour.h), [0, 2]

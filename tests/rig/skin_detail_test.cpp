@@ -129,6 +129,7 @@ TEST(SkinTint, IctLipTintCoversTheVermilionAndStopsAtItsBorder) {
   spec.brows = 0;
   spec.lid_margins = 0;
   spec.skin_variation = 0;
+  spec.lip_tint = 1;
   fa::FacePipeline p(spec, {});
   const auto g = p.geometry_for_pose({});
   const auto& mesh = g.meshes[0];
@@ -168,6 +169,7 @@ TEST(SkinTint, IctLipTintCoversTheVermilionAndStopsAtItsBorder) {
   spec.lip_tint = 0;
   EXPECT_TRUE(fa::FacePipeline(spec, {}).geometry_for_pose({}).meshes[0].albedo_scale.empty());
   fa::FaceSpec builtin = facefarm::test::builtin_face_spec(1);
+  builtin.lip_tint = 1;
   const auto with = fa::FacePipeline(builtin, {}).geometry_for_pose({}).meshes[0].albedo_scale;
   builtin.lip_tint = 0;
   EXPECT_EQ(fa::FacePipeline(builtin, {}).geometry_for_pose({}).meshes[0].albedo_scale, with);

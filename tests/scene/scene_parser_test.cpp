@@ -335,11 +335,11 @@ TEST(SceneParser, CorrectiveSwitchesAreBooleans) {
   }
 }
 
-// face.lip_tint: 1 by default, 0..1; out of range is one located line. The tint's colour
+// face.lip_tint: 0 (off) by default, 0..1; out of range is one located line. The tint's colour
 // is the default lips material over the default skin (anim/rig/skin_tint.h kLipOverSkin),
 // so an ICT lip renders the built-in head's lip colour.
 TEST(SceneParser, LipTintIsAFractionAndItsColourIsTheLipsMaterial) {
-  EXPECT_DOUBLE_EQ(parse_scene("", "e.toml", ".").face.lip_tint, 1.0);
+  EXPECT_DOUBLE_EQ(parse_scene("", "e.toml", ".").face.lip_tint, 0.0);
   EXPECT_DOUBLE_EQ(parse_scene("[face]\nlip_tint = 0.4\n", "l.toml", ".").face.lip_tint, 0.4);
   const std::string bad = error_of("[face]\nlip_tint = 1.5\n");
   EXPECT_NE(bad.find("s.toml:2:"), std::string::npos) << bad;
