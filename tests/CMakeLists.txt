@@ -53,6 +53,13 @@ add_test(NAME slurm.ArrayRendersEveryFrameOnceThenFinishes
 set_tests_properties(slurm.ArrayRendersEveryFrameOnceThenFinishes PROPERTIES
   LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 600)
 
+# scripts/face-api/attribute: greying the mouth of a rendered smile takes P(happy) away; a
+# missing image is exit 2 with one line. Skipped (77) without Node or the classifier's packages.
+add_test(NAME cli.AttributeOcclusionOfTheSmileDropsHappy
+  COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/attribute_test.py $<TARGET_FILE:facefarm>
+          ${PROJECT_SOURCE_DIR}/scripts ${PROJECT_SOURCE_DIR}/scenes)
+set_tests_properties(cli.AttributeOcclusionOfTheSmileDropsHappy PROPERTIES LABELS cli SKIP_RETURN_CODE 77 TIMEOUT 600)
+
 # Every script under scripts/ answers -h/--help with its usage, exit 0, without starting work.
 add_test(NAME cli.EveryScriptAnswersHelpWithoutStartingWork
   COMMAND python3 ${CMAKE_CURRENT_SOURCE_DIR}/cli/scripts_help_test.py ${PROJECT_SOURCE_DIR}/scripts)
