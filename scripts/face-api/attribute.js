@@ -290,10 +290,12 @@ async function main() {
   const diffLum = luminance(advData.map((v, i) => v - cropData[i]));
 
   const sgRegion = regionMeans(sgLum, boxes);
+  const occRegion = regionMeans(occ.drop, boxes);
   const diffRegion = regionMeans(diffLum, boxes);
   const regions = {};
   for (const name of Object.keys(REGIONS)) {
     regions[name] = { box: boxes[name], occlusion_drop: occ.regions[name].drop, occluded_top: occ.regions[name].top_after,
+      patch_drop_mean: round(occRegion[name]),
       gradient_luminance: Number(sgRegion[name].toExponential(3)), ascent_luminance_change: round(diffRegion[name]) };
   }
   const report = {

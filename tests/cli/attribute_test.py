@@ -65,6 +65,12 @@ with tempfile.TemporaryDirectory() as tmp:
         failures.append(f"greying the mouth drops P(happy) by {mouth}, expected > 0.5")
     if brows > 0.1:
         failures.append(f"greying the brows drops P(happy) by {brows}, expected < 0.1")
+    # The sliding patch agrees: inside the mouth box it takes more of P(happy) than on the brows.
+    patch_mouth = r["regions"]["mouth"]["patch_drop_mean"]
+    patch_brows = r["regions"]["brows"]["patch_drop_mean"]
+    print(f"occlusion map mean drop: mouth {patch_mouth}, brows {patch_brows}")
+    if patch_mouth < 0.05 or patch_mouth < patch_brows + 0.05:
+        failures.append(f"the occlusion map's mouth drop {patch_mouth} is not above the brows' {patch_brows} + 0.05")
     # The ascent on another class must move its probability up from the start.
     run = subprocess.run([attribute, frame, "--class", "sad", "--samples", "2", "--stride", "16", "--steps", "10"],
                          capture_output=True, text=True)
