@@ -196,7 +196,8 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
     std::vector<Vec3> points(rest_surface.positions.size() / 3);
     for (std::size_t v = 0; v < points.size(); ++v)
       points[v] = {rest_surface.positions[3 * v], rest_surface.positions[3 * v + 1], rest_surface.positions[3 * v + 2]};
-    I.skin_albedo_scale = albedo_scale(paint_brows(I.model, points, face.brows), I.subdividers[0].refine_scalar(tint.lid_margin));
+    const std::vector<float> brows = paint_brows(I.model, points, face.brows, 1e-3 * face.brow_head_drop_mm);
+    I.skin_albedo_scale = albedo_scale(brows, I.subdividers[0].refine_scalar(tint.lid_margin));
   }
   {
     // The skin's colour variation (skin_colour.h): per cage vertex, refined like any other

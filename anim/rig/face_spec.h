@@ -75,6 +75,7 @@ struct FaceSpec {
   // visible at stimulus size and the eye read as staring (issue 8, classifier).
   double brows = 1.0;               // 0..1 painted brow hair density (skin_tint); 0 = none
   double lid_margins = 1.0;         // 0..1 darkness of the painted lash line; 0 = none
+  double brow_head_drop_mm = 0.0;   // [0, 6] mm the painted brow heads sit below brow.inner (skin_tint)
   double folds = 1.0;               // 0..2 scale of the AU-driven folds and wrinkles (anim/rig/folds.h, wrinkles.h); 0 = none
   bool cache = true;                // keep rig weights and subdivision tables on disk (rig_cache)
   double skin_variation = 1.0;      // regional skin colour variation (skin_colour.h), [0, 2]

@@ -14,8 +14,8 @@ namespace facefarm::anim {
 namespace {
 
 // Brow hair coverage at p (face frame, metres) for the brow between the inner and outer
-// landmarks of one side, mirrored to |x|.
-double brow_coverage(const Vec3& p, Vec3 inner, Vec3 outer) {
+// landmarks of one side, mirrored to |x|; head_drop (metres) lowers the head's centre line.
+double brow_coverage(const Vec3& p, Vec3 inner, Vec3 outer, double head_drop) {
   inner.x = std::fabs(inner.x);
   outer.x = std::fabs(outer.x);
   const double span = outer.x - inner.x;
@@ -27,7 +27,11 @@ double brow_coverage(const Vec3& p, Vec3 inner, Vec3 outer) {
   // Centre line through both landmarks with a 1.5 mm arch; taller at the head. Painted on
   // the refined surface the band shows at its full size: 9 mm at the head (11 mm made the
   // ICT brows heavy blocks, and its smile at alpha 0.6 read neutral), soft-edged like hair.
-  const double zc = inner.z + tc * (outer.z - inner.z) + 0.0015 * std::sin(std::numbers::pi * tc);
+  // A head that needs it sits lower than the line through the landmarks (face.brow_head_drop:
+  // the full drop at the inner end, none from 45 % of the way to the tail), as the ICT head's
+  // brow.inner marks the brow's upper edge (docs/expressions/attribution.md). 0: exactly the line.
+  const double drop = head_drop * (1.0 - smoothstep(0.0, 0.45, tc));
+  const double zc = inner.z + tc * (outer.z - inner.z) + 0.0015 * std::sin(std::numbers::pi * tc) - drop;
   const double yc = inner.y + tc * (outer.y - inner.y);
   const double half = 0.0045 + tc * (0.0020 - 0.0045);
   const double along = smoothstep(t0, t0 + 0.004 / span, t) * (1.0 - smoothstep(t1 - 0.003 / span, t1, t));
@@ -44,7 +48,7 @@ SkinTint paint_skin_tint(const FaceModel& model, const SkinTintOptions& options)
   SkinTint t{std::vector<float>(n, 0.0f), std::vector<float>(n, 0.0f)};
 
   // Brows: each side from its own landmarks.
-  t.brow = paint_brows(model, skin.positions, options.brow_density);
+  t.brow = paint_brows(model, skin.positions, options.brow_density, options.brow_head_drop_m);
 
   // Lid margins: the builder's named margin rows, or the skin's boundary in front of an eye.
   if (options.lid_margin_density > 0) {
@@ -76,7 +80,8 @@ SkinTint paint_skin_tint(const FaceModel& model, const SkinTintOptions& options)
   return t;
 }
 
-std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& points, double density) {
+std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& points, double density,
+                               double head_drop_m) {
   // Each side's band from its own landmarks (mirrored to |x|).
   std::vector<float> b(points.size(), 0.0f);
   if (!(density > 0)) return b;
@@ -84,7 +89,8 @@ std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& 
   const Vec3 in_l = L("brow.inner.l"), out_l = L("brow.outer.l"), in_r = L("brow.inner.r"), out_r = L("brow.outer.r");
   for (std::size_t v = 0; v < points.size(); ++v) {
     const Vec3& p = points[v];
-    b[v] = static_cast<float>(density * (p.x >= 0 ? brow_coverage(p, in_l, out_l) : brow_coverage(p, in_r, out_r)));
+    b[v] = static_cast<float>(density * (p.x >= 0 ? brow_coverage(p, in_l, out_l, head_drop_m)
+                                                : brow_coverage(p, in_r, out_r, head_drop_m)));
   }
   return b;
 }

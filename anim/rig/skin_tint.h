@@ -14,6 +14,7 @@ namespace facefarm::anim {
 struct SkinTintOptions {
   double brow_density = 0.7;        // 0..1: share of the brow area covered by hair; 0 = no brows
   double lid_margin_density = 0.6;  // 0..1: darkness of the lash line at the lid margins; 0 = none
+  double brow_head_drop_m = 0.0;    // metres the brow head's centre line sits below brow.inner (paint_brows)
 };
 
 // Densities in 0..1 per skin-cage vertex (meshes[0]).
@@ -29,7 +30,10 @@ SkinTint paint_skin_tint(const FaceModel& model, const SkinTintOptions& options)
 
 // Brow hair coverage 0..1 at any points of the rest skin (face frame, metres), e.g. the
 // refined surface's vertices, so the brows' edges are as sharp as the mesh that shows them.
-std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& points, double density);
+// head_drop_m (metres, >= 0) lowers the centre line at the inner end, fading to none by 45 %
+// of the way to the tail; 0 paints the band centred on the landmarks.
+std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& points, double density,
+                               double head_drop_m = 0.0);
 
 // Linear-RGB albedo multipliers (3 per vertex) from the two densities (any vertex set):
 // dark brown hair over the default skin colour for brows, near-black for the lash line.

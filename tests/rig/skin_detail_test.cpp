@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "anim/model/bones.h"
 #include "anim/model/emotions.h"
@@ -65,6 +66,63 @@ TEST(SkinTint, IctHeadBrowsAndLidMarginsFromItsBoundary) {
   FACEFARM_REQUIRE_ICT();
   fa::FacePipeline p(facefarm::test::ict_face_spec(1), {});
   expect_brows_on_the_brow_landmarks(p.model());
+}
+
+// The painted band's centre height (face frame z, metres) on the vertical line through a
+// landmark: the hair-weighted mean z of points 0.1 mm apart within 15 mm of it.
+double brow_centre_z(const fa::FaceModel& m, Vec3 lm, double head_drop_m) {
+  std::vector<Vec3> line;
+  for (int i = -150; i <= 150; ++i) line.push_back(lm + Vec3{0, 0, 1e-4 * i});
+  const std::vector<float> d = fa::paint_brows(m, line, 1.0, head_drop_m);
+  double w = 0, wz = 0;
+  for (std::size_t i = 0; i < line.size(); ++i) w += d[i], wz += d[i] * line[i].z;
+  return w > 0 ? wz / w : std::nan("");
+}
+
+// face.brow_head_drop: the ICT head's brow.inner marks the brow's upper edge region, so its
+// painted heads sat high (docs/expressions/attribution.md). The key lowers the centre line
+// under brow.inner by its amount and leaves the tail (brow.outer) where it was.
+TEST(SkinTint, IctBrowHeadDropLowersTheHeadByItsAmount) {
+  FACEFARM_REQUIRE_ICT();
+  fa::FacePipeline p(facefarm::test::ict_face_spec(1), {});
+  const fa::FaceModel& m = p.model();
+  for (const char* side : {"l", "r"}) {
+    const Vec3 in = m.landmarks[*fa::bone_index(std::string("brow.inner.") + side)];
+    const Vec3 out = m.landmarks[*fa::bone_index(std::string("brow.outer.") + side)];
+    const double head0 = brow_centre_z(m, in, 0.0), head = brow_centre_z(m, in, 0.003);
+    const double tail0 = brow_centre_z(m, out, 0.0), tail = brow_centre_z(m, out, 0.003);
+    const Vec3 lid = m.landmarks[*fa::bone_index(std::string("upperlid.") + side)];
+    std::printf("brow.%s: %.1f mm above upperlid; head centre %.2f -> %.2f mm from the landmark, tail %.2f -> %.2f mm\n",
+                side, 1e3 * (in.z - lid.z), 1e3 * (head0 - in.z), 1e3 * (head - in.z), 1e3 * (tail0 - out.z),
+                1e3 * (tail - out.z));
+    EXPECT_NEAR(head0 - in.z, 0.0, 2e-4) << side;     // 0: centred on brow.inner
+    EXPECT_NEAR(head0 - head, 0.003, 2e-4) << side;   // 3 mm: 3 mm lower
+    EXPECT_NEAR(tail, tail0, 1e-5) << side;           // the tail does not move
+  }
+}
+
+// The built-in head at the default 0: its brow heads stay centred on brow.inner, the
+// refined skin's tint is bit-exact the tint of a spec that sets 0, and the key reaches the
+// paint (3 mm changes the tint).
+TEST(SkinTint, BuiltinBrowsAtZeroDropAreUnchanged) {
+  fa::FaceSpec spec = facefarm::test::builtin_face_spec(1);
+  EXPECT_EQ(spec.brow_head_drop_mm, 0.0);
+  fa::FacePipeline p(spec, {});
+  for (const char* side : {"l", "r"}) {
+    const Vec3 in = p.model().landmarks[*fa::bone_index(std::string("brow.inner.") + side)];
+    const Vec3 lid = p.model().landmarks[*fa::bone_index(std::string("upperlid.") + side)];
+    std::printf("built-in brow.inner.%s: %.1f mm above upperlid\n", side, 1e3 * (in.z - lid.z));
+    EXPECT_NEAR(brow_centre_z(p.model(), in, 0.0) - in.z, 0.0, 2e-4) << side;
+  }
+  const auto tint = [&](double drop_mm) {
+    fa::FaceSpec s = spec;
+    s.brow_head_drop_mm = drop_mm;
+    return fa::FacePipeline(s, {}).geometry_for_pose({}).meshes[0].albedo_scale;
+  };
+  const std::vector<float> at_default = p.geometry_for_pose({}).meshes[0].albedo_scale;
+  ASSERT_FALSE(at_default.empty());
+  EXPECT_EQ(tint(0.0), at_default);
+  EXPECT_NE(tint(3.0), at_default);
 }
 
 TEST(SkinTint, AlbedoScaleIsOneOffTheBrowsAndHairColourOnThem) {
