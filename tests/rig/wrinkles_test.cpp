@@ -132,7 +132,7 @@ TEST(Wrinkles, ActivationIsTheAuIntensityRecoveredFromItsKeyBones) {
 
 // The apexes drive them as FACS says: surprise (1E 2E) furrows the whole forehead,
 // sadness (1C against 4D) only its middle and weakly; joy (6C 12E) makes crow's feet,
-// surprise and sadness none, anger (7E with the bared upper lip) full ones; sadness (17D) raises the chin, joy and
+// surprise and sadness none, anger (7C with the bared upper lip) partial ones; sadness (17D) raises the chin, joy and
 // surprise do not. One-sided AUs wrinkle their own side.
 TEST(Wrinkles, ApexesDriveTheWrinklesTheirAusMake) {
   fa::FacePipeline p(facefarm::test::builtin_face_spec(1), {});
@@ -147,9 +147,11 @@ TEST(Wrinkles, ApexesDriveTheWrinklesTheirAusMake) {
     for (const char* e : {"joy", "anger", "disgust"}) EXPECT_LT(activation(field, m, prototype_pose(e)), 0.15) << s << " " << e;
     EXPECT_GT(activation(field, c, prototype_pose("joy")), 0.5) << s;
     for (const char* e : {"surprise", "sadness"}) EXPECT_LT(activation(field, c, prototype_pose(e)), 0.15) << s << " " << e;
-    // Anger bares the upper lip (10E 11E: cheeks raised) and tightens the lids (7E): as
-    // in disgust, the orbit crinkles fully.
-    EXPECT_GT(activation(field, c, prototype_pose("anger")), 0.9) << s;
+    // Anger bares the upper lip (10E 11E: cheeks raised) and tightens the lids (7C): the
+    // orbit crinkles at least as much as its lids' letter (C = 0.6; measured 0.74 with the
+    // cheeks), short of joy's and disgust's full crinkle.
+    EXPECT_GT(activation(field, c, prototype_pose("anger")), 0.6) << s;
+    EXPECT_LT(activation(field, c, prototype_pose("anger")), 0.9) << s;
   }
   EXPECT_GT(activation(field, "chin", prototype_pose("sadness")), 0.7);
   for (const char* e : {"joy", "surprise"}) EXPECT_EQ(activation(field, "chin", prototype_pose(e)), 0.0) << e;
