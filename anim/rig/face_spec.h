@@ -80,6 +80,7 @@ struct FaceSpec {
   // joy alpha 0.6 reads happy on seeds 1/2/3 (was 1/3), but fear alpha 0.6 seed 3 and
   // disgust alpha 1 seed 1 are lost (docs/expressions/ict_joy.md, "A lip tint").
   double lip_tint = 0.0;
+  double brow_head_drop_mm = 0.0;   // [0, 6] mm the painted brow heads sit below brow.inner (skin_tint)
   double folds = 1.0;               // 0..2 scale of the AU-driven folds and wrinkles (anim/rig/folds.h, wrinkles.h); 0 = none
   bool cache = true;                // keep rig weights and subdivision tables on disk (rig_cache)
   double skin_variation = 1.0;      // regional skin colour variation (skin_colour.h), [0, 2]
