@@ -189,10 +189,12 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
   // Painted brows and lid margins, once on the rest skin. The brows on the refined
   // surface itself: painted on the cage and refined, the built-in head's coarse cage
   // blurred them into a pale smudge over the lids (no vertex at full hair colour).
+  const bool tint_lips = face.lip_tint > 0 && !has_lips_part(I.model.meshes[0]);
+  FrameMesh rest_surface;  // the refined rest skin, evaluated once for both paints
+  if (face.brows > 0 || face.lid_margins > 0 || tint_lips)
+    I.subdividers[0].evaluate(I.model.meshes[0].positions, rest_surface);
   if (face.brows > 0 || face.lid_margins > 0) {
     const SkinTint tint = paint_skin_tint(I.model, {0.0, face.lid_margins});
-    FrameMesh rest_surface;
-    I.subdividers[0].evaluate(I.model.meshes[0].positions, rest_surface);
     std::vector<Vec3> points(rest_surface.positions.size() / 3);
     for (std::size_t v = 0; v < points.size(); ++v)
       points[v] = {rest_surface.positions[3 * v], rest_surface.positions[3 * v + 1], rest_surface.positions[3 * v + 2]};
@@ -202,9 +204,7 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
   // Vermilion on heads without a Lips part (the ICT head's lips were skin coloured, and
   // its alpha 0.6 smile and fear were decided by the mouth), on the refined rest surface
   // so the border is sharp. Heads with a Lips part skip this: bit-exact as before.
-  if (face.lip_tint > 0 && !has_lips_part(I.model.meshes[0])) {
-    FrameMesh rest_surface;
-    I.subdividers[0].evaluate(I.model.meshes[0].positions, rest_surface);
+  if (tint_lips) {
     const std::vector<float> lips = paint_lip_tint(I.model, rest_surface, face.lip_tint);
     if (I.skin_albedo_scale.empty()) I.skin_albedo_scale.assign(3 * lips.size(), 1.0f);
     apply_lip_tint(lips, I.skin_albedo_scale);

@@ -135,13 +135,14 @@ void fill_unseen(const MeshGraph& graph, const std::vector<float>& visibility, c
 
 }  // namespace
 
-std::vector<float> scan_visibility(const FaceModel& model) {
+std::vector<float> scan_visibility(const FaceModel& model) { return scan_visibility(model, MeshGraph(model.meshes.at(0))); }
+
+std::vector<float> scan_visibility(const FaceModel& model, const MeshGraph& graph) {
   const CageMesh& skin = model.meshes.at(0);
   const MouthOpening opening = find_mouth_opening(model, skin);
   if (!opening.found()) return {};
   // Dijkstra over the cage's edges from the whole loop (edge paths: ~10 % long, enough
   // for a fade).
-  const MeshGraph graph(skin);
   std::vector<double> dist(skin.positions.size(), std::numeric_limits<double>::infinity());
   using Item = std::pair<double, int>;
   std::vector<Item> heap;
@@ -234,8 +235,8 @@ ScanCorrectives build_scan_correctives(const FaceModel& model, const FaceSpec& f
 
   ScanCorrectives out;
   out.activations = ActionUnitActivations(table);
-  out.visibility = scan_visibility(model);
   const MeshGraph graph(skin);
+  out.visibility = scan_visibility(model, graph);
   // The lining (vertices on mouth-interior faces only): for AU12 it keeps its own
   // corrective and holds the fill (filled through it, the two lips' correctives mix).
   std::vector<char> lining(skin.positions.size(), 1), through_lining(skin.positions.size(), 0);

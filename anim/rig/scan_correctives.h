@@ -71,6 +71,9 @@ struct ScanCorrective {
 // the mouth interior. Empty without a mouth opening.
 inline constexpr double kSeenFrom = 0.010;  // m
 std::vector<float> scan_visibility(const FaceModel& model);
+struct MeshGraph;  // anim/rig/rig.h
+// The same on the skin cage's graph the caller already has (MeshGraph(model.meshes[0])).
+std::vector<float> scan_visibility(const FaceModel& model, const MeshGraph& graph);
 
 struct ScanCorrectives {
   ActionUnitActivations activations;

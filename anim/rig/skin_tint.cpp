@@ -109,10 +109,6 @@ std::vector<float> albedo_scale(const std::vector<float>& brow, const std::vecto
   return s;
 }
 
-}  // namespace facefarm::anim
-
-namespace facefarm::anim {
-
 namespace {
 
 // A vermilion border: height z (metres, face frame) and front depth y at lateral |x|,
