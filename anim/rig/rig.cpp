@@ -483,7 +483,17 @@ Rig::Rig(const FaceModel& model, const BoneRadii& radii) {
         out[v] = barrier[v] * out[v] + (1 - barrier[v]) * falloff(free[v], radius);
       return out;
     };
-    const auto own = field(radius_m_[b], {});
+    // An upper-lip bone moves the whole lip, through its flesh: the lip's inner edge (the mouth
+    // opening's loop) is reached at the straight distance from the landmark, not only
+    // around the lip's roll (the ICT upper lip: 10.7 mm straight, 18.4 mm over the
+    // surface, beyond the bone's 17.7 mm radius, so the inner edge stayed put under AU10
+    // while the scan lifts it 4.6 mm).
+    std::vector<std::pair<int, double>> through_lip;
+    const std::string_view name = kBoneNames[b];
+    if (opening.found() && name.starts_with("lip.upper"))  // the lower lip: docs/expressions/lip_outline.md
+      for (int v : opening.upper)
+        through_lip.push_back({v, length(skin.positions[v] - model.landmarks[b])});
+    const auto own = field(radius_m_[b], through_lip);
     for (int v = 0; v < nv; ++v) w[static_cast<std::size_t>(v) * kBoneCount + b] = static_cast<float>(own[v]);
     if (b == jaw && !jaw_seeds.empty()) {
       // The tissue on the mandible: its own short falloff, so it carries the mouth's

@@ -24,6 +24,7 @@ namespace {
 
 struct Worst {
   int flipped = 0, stretched = 0, corner_flipped = 0, corner_stretched = 0, nose_base_flipped = 0;
+  int flesh_stretched = 0;  // of the skin's and lips' triangles only (not the mouth lining)
   std::string flipped_at, stretched_at, corner_at, nose_base_at;
 };
 
@@ -59,15 +60,18 @@ Worst skin_quality_over_apexes(const fa::FaceSpec& spec, const char* head) {
       const auto q = facefarm::test::triangle_quality(rest, posed);
       const auto qc = facefarm::test::triangle_quality(rest, posed, {}, &near_corner);
       const auto qn = facefarm::test::triangle_quality(rest, posed, {}, &nose_base);
+      const auto qf = facefarm::test::triangle_quality(rest, posed, {fa::SurfacePart::Skin, fa::SurfacePart::Lips});
       std::cout << head << " " << e << " alpha " << alpha << ": " << q.flipped << " flipped, " << q.stretched
                 << " stretched of " << q.compared << "; at the mouth corners " << qc.flipped << " flipped, "
                 << qc.stretched << " stretched of " << qc.compared << "; at the nose base " << qn.flipped << " flipped, "
-                << qn.stretched << " stretched of " << qn.compared << "\n";
+                << qn.stretched << " stretched of " << qn.compared << "; skin and lips " << qf.flipped << " flipped, "
+                << qf.stretched << " stretched of " << qf.compared << "\n";
       const std::string where = std::string(e) + " alpha " + std::to_string(alpha).substr(0, 3);
       if (q.flipped > w.flipped) w.flipped = q.flipped, w.flipped_at = where;
       if (q.stretched > w.stretched) w.stretched = q.stretched, w.stretched_at = where;
       if (qc.flipped > w.corner_flipped) w.corner_flipped = qc.flipped, w.corner_at = where;
       w.corner_stretched = std::max(w.corner_stretched, qc.stretched);
+      w.flesh_stretched = std::max(w.flesh_stretched, qf.stretched);
       if (qn.flipped > w.nose_base_flipped) w.nose_base_flipped = qn.flipped, w.nose_base_at = where;
     }
   return w;
@@ -107,33 +111,40 @@ TEST(ApexTriangleQuality, BuiltinHeadWithoutTheNoseCarry) {
       skin_quality_without_nose_carry(facefarm::test::builtin_face_spec(2), "built-in, no nose carry"), 700);
 }
 
-static void expect_ict_head_quality(const Worst& w) {
+static void expect_ict_head_quality(const Worst& w, int flipped_bound, int flesh_stretched_bound) {
   EXPECT_LE(w.corner_flipped, 700) << w.corner_at;
   // The philtrum and nose base (anim/rig/nose_carry.h): anger alpha 1 2394 -> 0, disgust
   // 2386 -> 0 flipped; of all the skin, anger 3060 -> 666, disgust 3236 -> 850 (what is left:
   // the inner upper lip 7-11 mm below its landmark, 6 mm behind its front).
   EXPECT_EQ(w.nose_base_flipped, 0) << w.nose_base_at;
-  EXPECT_LE(w.flipped, 900) << w.flipped_at;
-  // Stretched (area x2 or x0.5): 7000 (joy alpha 1) without the carry, 6874 with it.
-  EXPECT_LE(w.stretched, 7000) << w.stretched_at;
+  // Worst 830 (disgust alpha 1; anger 664: the inner upper lip left on the gums under
+  // AU10) before the lip bones reached their lip's inner edge (rig.cpp); now joy's 306,
+  // all mouth lining (anger 0, disgust 6).
+  EXPECT_LE(w.flipped, flipped_bound) << w.flipped_at;
+  // Stretched (area x2 or x0.5): 7000 (joy alpha 1) without the carry, 6874 with it, 6230
+  // with the tissue slide; 8393 since the inner upper lip rises with the lip (the lining
+  // behind it and the lip's inner roll stretch: of the skin and lips 2934 -> 4667).
+  EXPECT_LE(w.stretched, 8500) << w.stretched_at;
+  EXPECT_LE(w.flesh_stretched, flesh_stretched_bound) << w.stretched_at;
 }
 
 TEST(ApexTriangleQuality, IctHeadMouthCornersDoNotTear) {
   FACEFARM_REQUIRE_ICT();
-  expect_ict_head_quality(skin_quality_over_apexes(facefarm::test::ict_face_spec(2), "ICT"));
+  expect_ict_head_quality(skin_quality_over_apexes(facefarm::test::ict_face_spec(2), "ICT"), 320, 4800);
 }
 
 // The same bounds with the scan correctives on: sadness alpha 1 1109 flipped at the
 // corners (bound 700: AU17's scan turns the inner lips over), 675 with AU12/15/17's unseen
 // inner lips filled from the seen rows (scan_visibility); alpha 0.6 558 -> 168; joy alpha
 // 1 180 -> 363 flipped, 4107 -> 4979 stretched (AU12's fill, which takes the inner lower
-// lip out of the lower teeth).
+// lip out of the lower teeth). Since the inner upper lip rises with the lip: sadness 668
+// flipped (the worst), 5985 of the skin and lips stretched.
 TEST(ApexTriangleQuality, IctHeadWithScanCorrectivesMouthCornersDoNotTear) {
   FACEFARM_REQUIRE_ICT();
   FACEFARM_REQUIRE_ICT_SHAPES();
   fa::FaceSpec spec = facefarm::test::ict_face_spec(2);
   spec.scan_correctives = true;
-  expect_ict_head_quality(skin_quality_over_apexes(spec, "ICT+scans"));
+  expect_ict_head_quality(skin_quality_over_apexes(spec, "ICT+scans"), 700, 6100);
 }
 
 // Fear with the full lip stretch (EMFACS 20 at the scans' maximum, the mouth AUs at E:
@@ -168,7 +179,7 @@ TEST(ApexTriangleQuality, IctFearFullLipStretchSlidesInsteadOfFolding) {
   const auto spec = facefarm::test::ict_face_spec(2);
   const auto with = fear_full_stretch_quality(spec, true, 1.0);
   EXPECT_LE(with.flipped, 10);
-  EXPECT_LE(with.stretched, 4500);
+  EXPECT_LE(with.stretched, 4700);  // 4376 before the inner upper lip rose with the lip, 4604 after
   EXPECT_GT(fear_full_stretch_quality(spec, false, 1.0).flipped, 700);
 }
 
@@ -191,7 +202,8 @@ TEST(ApexTriangleQuality, IctHeadPhiltrumFoldsWithoutTheNoseCarry) {
 // visible skin or lips. AU12 at E alone folds 626 (12D 140, 12C 0; 6C, 25C 26A: 0): the
 // landmark-follow solve drives the corner bone to (1.56, 1.76, 1.52)x the corner's asked
 // offset (its own weight at the corner is 0.54), and the lining behind the upper lip
-// carries that. Not fixed: the bound records it (the target is 0).
+// carries that. Not fixed: the bound records it (the target is 0). 504 -> 306 since
+// the inner upper lip rises with the lip (rig.cpp): the lining behind it is lifted too.
 TEST(ApexTriangleQuality, IctJoyFoldsOnlyTheMouthLiningBehindTheCorners) {
   FACEFARM_REQUIRE_ICT();
   fa::FacePipeline p(facefarm::test::ict_face_spec(2), {});
@@ -204,7 +216,7 @@ TEST(ApexTriangleQuality, IctJoyFoldsOnlyTheMouthLiningBehindTheCorners) {
             << ", in the mouth lining " << lining.flipped << "\n";
   EXPECT_EQ(visible.flipped, 0);
   EXPECT_EQ(lining.flipped, all.flipped);
-  EXPECT_LE(all.flipped, 520);
+  EXPECT_LE(all.flipped, 320);
   const auto soft = facefarm::test::triangle_quality(rest, p.geometry_for_pose(facefarm::test::apex_pose("joy", 0.6)).meshes[0]);
   EXPECT_EQ(soft.flipped, 0);
 }

@@ -317,3 +317,24 @@ TEST(LipOutline, BuiltinOpeningUnderTheRaisersIsNoNarrowerThanTheScans) {
                 row(builtin_level2(), surface_triangles(builtin_level2(), facefarm::test::prototype_pose(e)), nullptr)
                     .c_str());
 }
+
+// The ICT rig's upper lip edge rises with the lip under the raisers, as the scans' does.
+// The lip.upper landmark sits on the vermilion border, 10.7 mm straight from the inner
+// edge but 18.4 mm round the lip's roll, beyond the bone's 17.7 mm radius: the edge had
+// no lip weight and stayed on the gums (0.00 mm at the midline under AU9/10/11 against the
+// scans' 4.6-6.7 mm) while the outer lip rose and rolled. The lip bones now reach their
+// lip's inner edge through the flesh (rig.cpp).
+TEST(LipOutline, IctUpperLipEdgeRisesWithTheLipAsTheScansDoes) {
+  REQUIRE_ICT_SHAPES();
+  for (const char* au : {"9E", "10E", "11E"}) {
+    const Outline s = outline_of(ict(), scan_motion(ict(), au_numbers({au})));
+    const Outline r = outline_of(ict(), rig_motion(ict(), facefarm::test::aus_pose({au})));
+    std::printf("AU%s upper edge rise at 0 / 0.25 / 0.5 of the half width: rig %.2f %.2f %.2f mm, scan %.2f %.2f %.2f mm\n",
+                au, r.upper[0] * 1000, r.upper[1] * 1000, r.upper[2] * 1000, s.upper[0] * 1000, s.upper[1] * 1000,
+                s.upper[2] * 1000);
+    for (int i = 0; i < 2; ++i) {
+      EXPECT_GE(r.upper[i] / s.upper[i], 0.75) << "AU" << au << " at " << kAt[i];
+      EXPECT_LE(r.upper[i] / s.upper[i], 1.25) << "AU" << au << " at " << kAt[i];
+    }
+  }
+}
