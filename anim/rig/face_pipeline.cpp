@@ -56,6 +56,9 @@ struct FacePipeline::Impl {
   std::vector<float> debug_colours;      // per output vertex of the skin, when debugging weights
   std::unique_ptr<HairGroom> groom;       // brows and lashes ([hair]); null when off
   std::vector<float> skin_albedo_scale;  // per output vertex of the skin: painted brows, lid margins
+  BrowHeadFollow brow_follow;            // the brow heads' paint lowered with AU4 (at_e_m 0: off)
+  std::vector<Vec3> brow_points;         // the refined rest skin (face frame, m) it repaints; empty: off
+  std::vector<float> rest_brows;         // brow coverage painted into skin_albedo_scale
   std::vector<float> skin_reference;     // per output vertex of the skin: rest-pose position (pores stick)
   SkinningOptions skinning;
   FoldSet folds;                         // AU-driven folds of the skin cage (empty: none)
@@ -198,8 +201,14 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
     std::vector<Vec3> points(rest_surface.positions.size() / 3);
     for (std::size_t v = 0; v < points.size(); ++v)
       points[v] = {rest_surface.positions[3 * v], rest_surface.positions[3 * v + 1], rest_surface.positions[3 * v + 2]};
-    const std::vector<float> brows = paint_brows(I.model, points, face.brows, 1e-3 * face.brow_head_drop_mm);
+    std::vector<float> brows = paint_brows(I.model, points, face.brows, 1e-3 * face.brow_head_drop_mm);
     I.skin_albedo_scale = albedo_scale(brows, I.subdividers[0].refine_scalar(tint.lid_margin));
+    // Kept to repaint the brow heads per frame when they follow AU4.
+    if (face.brows > 0 && face.brow_head_drop_au4_mm > 0) {
+      I.brow_follow = brow_head_follow(aus, 1e-3 * face.brow_head_drop_au4_mm);
+      I.brow_points = std::move(points);
+      I.rest_brows = std::move(brows);
+    }
   }
   // Vermilion on heads without a Lips part (the ICT head's lips were skin coloured, and
   // its alpha 0.6 smile and fear were decided by the mouth), on the refined rest surface
@@ -291,6 +300,15 @@ FrameGeometry FacePipeline::geometry_for_pose(const BonePose& pose) {
   if (!I.debug_colours.empty()) g.meshes[0].vertex_colours = I.debug_colours;
   if (I.groom) g.curves = I.groom->strands(g.meshes[0]);
   g.meshes[0].albedo_scale = I.skin_albedo_scale;
+  if (!I.brow_points.empty()) {
+    // The brow heads lowered by AU4's activation; at rest (no drop) the shot's paint as is.
+    const auto [left, right] = brow_head_follow_drops(I.brow_follow, pose);
+    if (left > 0 || right > 0) {
+      const double base = 1e-3 * I.face.brow_head_drop_mm;
+      repaint_brows(I.rest_brows, paint_brows(I.model, I.brow_points, I.face.brows, base + left, base + right),
+                    g.meshes[0].albedo_scale);
+    }
+  }
   g.meshes[0].reference_positions = I.skin_reference;
   if (I.wrinkles && !I.skin_reference.empty()) {
     g.meshes[0].wrinkles = I.wrinkles;

@@ -81,6 +81,10 @@ struct FaceSpec {
   // disgust alpha 1 seed 1 are lost (docs/expressions/ict_joy.md, "A lip tint").
   double lip_tint = 0.0;
   double brow_head_drop_mm = 0.0;   // [0, 6] mm the painted brow heads sit below brow.inner (skin_tint)
+  // [0, 6] mm more the painted brow heads sit lower at AU4 (brow lowerer) at E, by AU4's
+  // activation on each side (0 at rest): the scan's skin under the brow head drops more
+  // than the bones carry it (docs/expressions/brows14.md). 0 = the paint does not follow AU4.
+  double brow_head_drop_au4_mm = 0.0;
   double folds = 1.0;               // 0..2 scale of the AU-driven folds and wrinkles (anim/rig/folds.h, wrinkles.h); 0 = none
   bool cache = true;                // keep rig weights and subdivision tables on disk (rig_cache)
   double skin_variation = 1.0;      // regional skin colour variation (skin_colour.h), [0, 2]

@@ -82,6 +82,11 @@ SkinTint paint_skin_tint(const FaceModel& model, const SkinTintOptions& options)
 
 std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& points, double density,
                                double head_drop_m) {
+  return paint_brows(model, points, density, head_drop_m, head_drop_m);
+}
+
+std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& points, double density,
+                               double head_drop_left_m, double head_drop_right_m) {
   // Each side's band from its own landmarks (mirrored to |x|).
   std::vector<float> b(points.size(), 0.0f);
   if (!(density > 0)) return b;
@@ -89,22 +94,50 @@ std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& 
   const Vec3 in_l = L("brow.inner.l"), out_l = L("brow.outer.l"), in_r = L("brow.inner.r"), out_r = L("brow.outer.r");
   for (std::size_t v = 0; v < points.size(); ++v) {
     const Vec3& p = points[v];
-    b[v] = static_cast<float>(density * (p.x >= 0 ? brow_coverage(p, in_l, out_l, head_drop_m)
-                                                : brow_coverage(p, in_r, out_r, head_drop_m)));
+    b[v] = static_cast<float>(density * (p.x >= 0 ? brow_coverage(p, in_l, out_l, head_drop_left_m)
+                                                : brow_coverage(p, in_r, out_r, head_drop_right_m)));
   }
   return b;
 }
 
+BrowHeadFollow brow_head_follow(const ActionUnitTable& table, double at_e_m) {
+  return {at_e_m, fold_key(table, 4, "brow.inner.l"), fold_key(table, 4, "brow.inner.r")};
+}
+
+std::array<double, 2> brow_head_follow_drops(const BrowHeadFollow& follow, const BonePose& pose) {
+  if (!(follow.at_e_m > 0)) return {0.0, 0.0};
+  // Linear from kBrowFollowFrom to 1: below it the brow head's "AU4" is other AUs' crosstalk.
+  const auto share = [&](const FoldKey& k) {
+    return std::clamp((driver_activation({{k}}, pose) - kBrowFollowFrom) / (1.0 - kBrowFollowFrom), 0.0, 1.0);
+  };
+  return {follow.at_e_m * share(follow.left), follow.at_e_m * share(follow.right)};
+}
+
+namespace {
+
+// Dark brown brow hair (linear 0.09, 0.055, 0.04) over the default skin (0.62, 0.43, 0.34).
+constexpr float kHairOverSkin[3] = {0.09f / 0.62f, 0.055f / 0.43f, 0.04f / 0.34f};
+
+}  // namespace
+
+void repaint_brows(const std::vector<float>& from, const std::vector<float>& to, std::vector<float>& scale) {
+  const std::size_t n = std::min({from.size(), to.size(), scale.size() / 3});
+  for (std::size_t v = 0; v < n; ++v) {
+    if (from[v] == to[v]) continue;
+    const float a = std::clamp(from[v], 0.0f, 1.0f), b = std::clamp(to[v], 0.0f, 1.0f);
+    for (int c = 0; c < 3; ++c)
+      scale[3 * v + c] *= (1.0f - b * (1.0f - kHairOverSkin[c])) / (1.0f - a * (1.0f - kHairOverSkin[c]));
+  }
+}
+
 std::vector<float> albedo_scale(const std::vector<float>& brow, const std::vector<float>& lid_margin) {
-  // Dark brown brow hair (linear 0.09, 0.055, 0.04) over the default skin (0.62, 0.43,
-  // 0.34); the lash line near black.
-  static constexpr float hair[3] = {0.09f / 0.62f, 0.055f / 0.43f, 0.04f / 0.34f};
+  // Brow hair over the skin (kHairOverSkin); the lash line near black.
   static constexpr float lash[3] = {0.12f, 0.11f, 0.11f};
   const std::size_t n = std::min(brow.size(), lid_margin.size());
   std::vector<float> s(3 * n);
   for (std::size_t v = 0; v < n; ++v) {
     const float b = std::clamp(brow[v], 0.0f, 1.0f), m = std::clamp(lid_margin[v], 0.0f, 1.0f);
-    for (int c = 0; c < 3; ++c) s[3 * v + c] = (1.0f - b * (1.0f - hair[c])) * (1.0f - m * (1.0f - lash[c]));
+    for (int c = 0; c < 3; ++c) s[3 * v + c] = (1.0f - b * (1.0f - kHairOverSkin[c])) * (1.0f - m * (1.0f - lash[c]));
   }
   return s;
 }

@@ -5,9 +5,13 @@
 // shows). Painted once on the rest skin in the face frame (the lid margins on the cage and
 // refined with it, the brows on the refined surface: paint_brows), so it moves with the skin.
 
+#include <array>
 #include <vector>
 
+#include "anim/model/facs.h"
+#include "anim/model/timeline.h"
 #include "anim/rig/face_model.h"
+#include "anim/rig/folds.h"
 #include "anim/rig/frame_mesh.h"
 
 namespace facefarm::anim {
@@ -35,6 +39,28 @@ SkinTint paint_skin_tint(const FaceModel& model, const SkinTintOptions& options)
 // of the way to the tail; 0 paints the band centred on the landmarks.
 std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& points, double density,
                                double head_drop_m = 0.0);
+// The same with each side's head lowered by its own amount (subject's left: x >= 0).
+std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& points, double density,
+                               double head_drop_left_m, double head_drop_right_m);
+
+// The brow heads' paint following AU4 (face.brow_head_drop_au4): the hair sits lower by
+// at_e_m (metres) at AU4's full activation on that side, 0 at rest. A side's activation is
+// the pose's brow.inner offset projected on AU4's displacement of it (folds.h keys, as the
+// glabella fold's), 0..1: sadness's and fear's AU1 lifts the brow head against it. The drop
+// grows linearly from activation kBrowFollowFrom (none) to 1 (at_e_m): the prototypes' AU6
+// (joy .05) and AU1 + 4D (sadness .21) project on AU4 there without a lowered brow head.
+inline constexpr double kBrowFollowFrom = 0.25;
+struct BrowHeadFollow {
+  double at_e_m = 0.0;  // metres; 0: the paint does not follow AU4
+  FoldKey left, right;  // AU4's keys on brow.inner.l / brow.inner.r
+};
+BrowHeadFollow brow_head_follow(const ActionUnitTable& table, double at_e_m);
+// The extra drop of each side's brow head in `pose` (metres; {left, right}).
+std::array<double, 2> brow_head_follow_drops(const BrowHeadFollow& follow, const BonePose& pose);
+// Multiplies `scale` (3 per vertex, linear RGB, as albedo_scale made it with the brow
+// coverage `from`) by the hair colour at coverage `to` over that at `from`, so the other
+// tints multiplied into it stay as they were.
+void repaint_brows(const std::vector<float>& from, const std::vector<float>& to, std::vector<float>& scale);
 
 // Linear-RGB albedo multipliers (3 per vertex) from the two densities (any vertex set):
 // dark brown hair over the default skin colour for brows, near-black for the lash line.

@@ -38,6 +38,7 @@ void parse_face_section(TomlReader& r, anim::FaceSpec& f) {
   f.lid_margins = r.number("lid_margins", f.lid_margins, 0.0, 1.0);
   f.lip_tint = r.number("lip_tint", f.lip_tint, 0.0, 1.0);
   f.brow_head_drop_mm = r.number("brow_head_drop", f.brow_head_drop_mm, 0.0, 6.0, "mm");
+  f.brow_head_drop_au4_mm = r.number("brow_head_drop_au4", f.brow_head_drop_au4_mm, 0.0, 6.0, "mm");
   f.folds = r.number("folds", f.folds, 0.0, 2.0);
   f.scan_correctives = r.boolean("scan_correctives", f.scan_correctives);
   if (r.has("expression_shapes")) {

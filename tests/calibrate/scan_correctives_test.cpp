@@ -303,3 +303,44 @@ TEST_F(ScanCorrectivesInput, BuiltinHeadIsRefused) {
 }
 
 }  // namespace
+
+// The brow head's skin under AU4 at E, the rig's whole chain (bones only) against the
+// scan (browDown_L/R), in bands below each brow.inner landmark where the painted brow
+// head lies: mean vertical motion (face frame z, mm). Measured: the scan's skin drops
+// 0.06-1.1 mm more than the rig's (rig -2.2..-2.7 mm, scan -2.7..-3.6 mm), the bound on how
+// much lower an AU4-driven brow paint may honestly sit (face.brow_head_drop_au4;
+// docs/expressions/brows14.md). Printed for the docs.
+TEST(ScanCorrectives, BrowHeadSkinUnderAu4AgainstTheScan) {
+  REQUIRE_ICT_SHAPES();
+  fa::FacePipeline bones(ict_spec(false), {});
+  const fa::FaceModel& m = bones.model();
+  const auto& skin = m.meshes[0];
+  fa::BonePose pose;
+  pose.offset = fa::ActionUnitTable::builtin().find(4)->displacement;
+  const std::vector<Vec3> rig = face_motion(bones, pose);
+  std::vector<Vec3> scan;
+  for (const auto& s : ict_scans())
+    if (s.number == 4) scan = s.displacement_m;
+  ASSERT_FALSE(scan.empty());
+  for (const char* side : {"l", "r"}) {
+    const Vec3 in = m.landmarks[*fa::bone_index(std::string("brow.inner.") + side)];
+    for (double lat : {0.0, 0.004, 0.008})
+      for (double below : {0.0, 0.003, 0.006, 0.009}) {
+        double n = 0, rz = 0, sz = 0;
+        for (std::size_t v = 0; v < skin.positions.size(); ++v) {
+          const int f = skin.source_vertices[v];
+          const Vec3& p = skin.positions[v];
+          const double ax = std::fabs(p.x) - std::fabs(in.x), dz = in.z - p.z;
+          if (f >= kFace || ax < lat - 0.002 || ax > lat + 0.002 || dz < below - 0.0015 || dz > below + 0.0015 ||
+              std::fabs(p.y - in.y) > 0.006 || p.x * in.x < 0)
+            continue;
+          n += 1, rz += rig[f].z, sz += scan[f].z;
+        }
+        std::printf("brow.inner.%s +%.0f mm lateral, %.0f mm below: %3.0f vertices, rig dz %+.2f mm, scan dz %+.2f mm\n",
+                    side, 1e3 * lat, 1e3 * below, n, n ? 1e3 * rz / n : 0.0, n ? 1e3 * sz / n : 0.0);
+        ASSERT_GT(n, 0) << side << " " << lat << " " << below;
+        EXPECT_LT(sz / n, rz / n) << "the scan's brow head drops further than the rig's";
+        EXPECT_LT(rz / n - sz / n, 0.0012) << "by at most 1.2 mm";
+      }
+  }
+}

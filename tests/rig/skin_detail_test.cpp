@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -124,6 +125,69 @@ TEST(SkinTint, BuiltinBrowsAtZeroDropAreUnchanged) {
   ASSERT_FALSE(at_default.empty());
   EXPECT_EQ(tint(0.0), at_default);
   EXPECT_NE(tint(3.0), at_default);
+}
+
+// face.brow_head_drop_au4: each side's drop is the key's amount times AU4's activation on
+// that side (brow.inner's offset projected on AU4's) past kBrowFollowFrom, 1 at 4E, 0 at
+// rest, in joy and in sadness; printed for the prototypes.
+TEST(SkinTint, BrowHeadFollowIsAu4sActivationPerSide) {
+  const auto& aus = fa::ActionUnitTable::builtin();
+  const fa::BrowHeadFollow follow = fa::brow_head_follow(aus, 0.003);
+  const auto at = [&](const fa::BonePose& pose) { return fa::brow_head_follow_drops(follow, pose); };
+  EXPECT_EQ(at({}), (std::array<double, 2>{0.0, 0.0}));
+  EXPECT_NEAR(at(au_pose("4E"))[0], 0.003, 1e-9);
+  EXPECT_NEAR(at(au_pose("4E"))[1], 0.003, 1e-9);
+  EXPECT_NEAR(at(au_pose("L4E"))[0], 0.003, 1e-9);
+  EXPECT_EQ(at(au_pose("L4E"))[1], 0.0);
+  EXPECT_EQ(fa::brow_head_follow_drops(fa::brow_head_follow(aus, 0.0), au_pose("4E")), (std::array<double, 2>{0.0, 0.0}));
+  for (const char* e : {"joy", "sadness", "surprise", "fear", "anger", "disgust"})
+    std::printf("%-9s brow head drop %.2f / %.2f of the key\n", e, at(prototype_pose(e))[0] / 0.003,
+                at(prototype_pose(e))[1] / 0.003);
+  for (const char* e : {"joy", "sadness", "surprise", "fear"}) EXPECT_EQ(at(prototype_pose(e)), (std::array<double, 2>{0.0, 0.0})) << e;
+  EXPECT_GT(at(prototype_pose("anger"))[0], 0.0029);
+  EXPECT_NEAR(at(au_pose("4C"))[0], 0.003 * (0.6 - fa::kBrowFollowFrom) / (1 - fa::kBrowFollowFrom), 1e-6);
+}
+
+// The pipeline repaints the brow heads per pose: on the refined rest skin's column through
+// each brow.inner (within 1 mm of its x, in front), the hair-weighted centre (coverage from
+// the red channel against a spec without brows) sits on the landmark at rest and in joy
+// (the albedo bit-exact the key-0 head's) and 3 mm lower at 4E with the key at 3 mm.
+TEST(SkinTint, BuiltinBrowHeadsFollowAu4) {
+  fa::FaceSpec spec = facefarm::test::builtin_face_spec(1);
+  spec.lid_margins = 0;
+  fa::FaceSpec bare = spec;
+  bare.brows = 0;
+  fa::FaceSpec follows = spec;
+  follows.brow_head_drop_au4_mm = 3.0;
+  fa::FacePipeline p0(spec, {}), pb(bare, {}), p3(follows, {});
+  const auto rest = p0.geometry_for_pose({});
+  const std::vector<float> no_brows = pb.geometry_for_pose({}).meshes[0].albedo_scale;
+  EXPECT_EQ(p3.geometry_for_pose({}).meshes[0].albedo_scale, rest.meshes[0].albedo_scale);
+  EXPECT_EQ(p3.geometry_for_pose(prototype_pose("joy")).meshes[0].albedo_scale,
+            p0.geometry_for_pose(prototype_pose("joy")).meshes[0].albedo_scale);
+  const auto centre_below_landmark = [&](const std::vector<float>& s, const Vec3& lm) {
+    const auto& x = rest.meshes[0].positions;
+    double w = 0, wz = 0;
+    for (std::size_t v = 0; v < s.size() / 3; ++v) {
+      const Vec3 q{x[3 * v], x[3 * v + 1], x[3 * v + 2]};
+      if (std::fabs(q.x - lm.x) > 0.001 || std::fabs(q.y - lm.y) > 0.006 || std::fabs(q.z - lm.z) > 0.015) continue;
+      const double c = std::max(0.0, (1.0 - s[3 * v] / no_brows[3 * v]) / (1.0 - 0.09 / 0.62));
+      w += c, wz += c * q.z;
+    }
+    return w > 0 ? lm.z - wz / w : std::nan("");
+  };
+  const std::vector<float> frown0 = p0.geometry_for_pose(au_pose("4E")).meshes[0].albedo_scale;
+  const std::vector<float> frown3 = p3.geometry_for_pose(au_pose("4E")).meshes[0].albedo_scale;
+  for (const char* side : {"l", "r"}) {
+    const Vec3 in = p0.model().landmarks[*fa::bone_index(std::string("brow.inner.") + side)];
+    const double at_rest = centre_below_landmark(rest.meshes[0].albedo_scale, in);
+    const double key0 = centre_below_landmark(frown0, in), key3 = centre_below_landmark(frown3, in);
+    std::printf("brow.inner.%s: hair centre %.2f mm below the landmark at rest, 4E key 0 %.2f, key 3 mm %.2f\n", side,
+                1e3 * at_rest, 1e3 * key0, 1e3 * key3);
+    EXPECT_NEAR(at_rest, 0.0, 3e-4) << side;
+    EXPECT_EQ(key0, at_rest) << side;
+    EXPECT_NEAR(key3 - at_rest, 0.003, 3e-4) << side;
+  }
 }
 
 TEST(SkinTint, AlbedoScaleIsOneOffTheBrowsAndHairColourOnThem) {

@@ -195,6 +195,8 @@ INSTANTIATE_TEST_SUITE_P(
                   "s.toml:2:21: face.subdivision_level: expected an integer in [0, 4], got 7"},
         Malformed{"brow_head_drop_range", "[face]\nbrow_head_drop = 7\n",
                   "s.toml:2:18: face.brow_head_drop: expected a number in [0, 6] mm, got 7"},
+        Malformed{"brow_head_drop_au4_range", "[face]\nbrow_head_drop_au4 = -1\n",
+                  "s.toml:2:22: face.brow_head_drop_au4: expected a number in [0, 6] mm, got -1"},
         Malformed{"landmark_bone", "[face.landmarks]\n\"lip.middle\" = [0, 0, 0]\n",
                   "s.toml:2:16: face.landmarks.lip.middle: unknown bone name; expected one of the 21 bones (e.g. \"brow.inner.l\")"},
         Malformed{"fps_range", "[animation]\nfps = 0\n",
@@ -357,6 +359,12 @@ TEST(SceneParser, LipTintIsAFractionAndItsColourIsTheLipsMaterial) {
 TEST(SceneParser, BrowHeadDropIsMillimetresOnTheFaceSpec) {
   EXPECT_EQ(parse_scene("", "e.toml", ".").face.brow_head_drop_mm, 0.0);
   EXPECT_EQ(parse_scene("[face]\nbrow_head_drop = 2.5\n", "d.toml", ".").face.brow_head_drop_mm, 2.5);
+}
+
+// face.brow_head_drop_au4 (mm at AU4 E): 0 unless set, the scene's value otherwise (range: Malformed).
+TEST(SceneParser, BrowHeadDropAu4IsMillimetresOnTheFaceSpec) {
+  EXPECT_EQ(parse_scene("", "e.toml", ".").face.brow_head_drop_au4_mm, 0.0);
+  EXPECT_EQ(parse_scene("[face]\nbrow_head_drop_au4 = 3\n", "d.toml", ".").face.brow_head_drop_au4_mm, 3.0);
 }
 
 // render.skin_camera_walks: 3 by default (one walk per hero channel), 1 allowed, 2 refused.
