@@ -7,50 +7,19 @@
 // (skin-cage vertices, metres, face frame), computed once when the pipeline is built,
 // and added per frame scaled by the AU's activation recovered from the pose.
 //
-// Activations: the pose's 63 bone offsets as a non-negative least-squares sum of the
-// table's AU displacements (each side of a sided AU its own column, as L12 / R12 move
-// the bones; AUs without a scan take their share too). Projecting single key bones on
-// one AU (folds.h) cannot tell AUs that share a bone apart: AU12 alone at E lit AU6, 14,
-// 20 and 33's correctives too, leaving 0.64 of the scan unexplained. AUs whose
-// displacements are parallel (AU26 a smaller AU27) are one column: the smaller is an
-// in-between shape of the larger, reached at its size ratio.
+// Activations: ActionUnitActivations (action_unit_activations.h); AUs without a scan take
+// their share of the pose too.
 #include <functional>
 #include <vector>
 
 #include "anim/core/vec3.h"
+#include "anim/rig/action_unit_activations.h"
 #include "anim/model/facs.h"
 #include "anim/model/timeline.h"
 #include "anim/rig/face_model.h"
 #include "anim/rig/face_spec.h"
 
 namespace facefarm::anim {
-
-// AU activations of a pose (face units in, fractions of E out).
-class ActionUnitActivations {
- public:
-  ActionUnitActivations() = default;
-  explicit ActionUnitActivations(const ActionUnitTable& table);
-  // The column of AU `au` on `side` (+1 subject's left, -1 right, 0 unsided), and the
-  // fraction of that column's displacement the AU is (1, or < 1 for an in-between);
-  // column -1 when the table has no such AU.
-  struct Column {
-    int index = -1;
-    double fraction = 1;
-  };
-  Column column(int au, int side) const;
-  // Activation of every column in `pose`: >= 0, 1 = the column's AU at E.
-  std::vector<double> solve(const BonePose& pose) const;
-  std::size_t size() const { return columns_.size(); }
-
- private:
-  std::vector<BoneDisplacements> columns_;
-  std::vector<std::vector<double>> gram_;  // columns' dot products
-  struct Entry {
-    int au, side;
-    Column column;
-  };
-  std::vector<Entry> entries_;
-};
 
 struct ScanCorrective {
   int au = 0;
