@@ -378,3 +378,64 @@ TEST(Folds, NasolabialGrooveAtFullSmileOnTheIctHead) {
   FACEFARM_REQUIRE_ICT();
   expect_folds_at_full_activation(facefarm::test::ict_face_spec(1));
 }
+
+namespace {
+
+// The folds' relief on the rendered (refined) skin: the refined surface with the folds
+// against without, along the surface normal, in a window of the face frame (metres).
+struct Relief {
+  double deepest = 0, highest = 0;  // metres: most inward (< 0) and most outward
+};
+Relief refined_relief(const fa::FaceSpec& base, const fa::BonePose& pose, Vec3 lo, Vec3 hi) {
+  fa::FaceSpec spec = base;
+  const fa::FrameMesh with = fa::FacePipeline(spec, {}).geometry_for_pose(pose).meshes[0];
+  spec.folds = 0;
+  const fa::FrameMesh without = fa::FacePipeline(spec, {}).geometry_for_pose(pose).meshes[0];
+  Relief r;
+  for (std::size_t v = 0; v < without.vertex_count(); ++v) {
+    const Vec3 p{without.positions[3 * v], without.positions[3 * v + 1], without.positions[3 * v + 2]};
+    const Vec3 ref = without.reference_positions.empty()
+                         ? p
+                         : Vec3{without.reference_positions[3 * v], without.reference_positions[3 * v + 1],
+                                without.reference_positions[3 * v + 2]};
+    if (ref.x < lo.x || ref.x > hi.x || ref.y < lo.y || ref.y > hi.y || ref.z < lo.z || ref.z > hi.z) continue;
+    const Vec3 n{without.normals[3 * v], without.normals[3 * v + 1], without.normals[3 * v + 2]};
+    const Vec3 q{with.positions[3 * v], with.positions[3 * v + 1], with.positions[3 * v + 2]};
+    const double d = dot(q - p, n);
+    r.deepest = std::min(r.deepest, d);
+    r.highest = std::max(r.highest, d);
+  }
+  return r;
+}
+
+// How deep the folds are on the rendered skin (level 2) at their AU's E. Measured: the
+// glabella -0.33 / -0.32 mm (built-in / ICT) at AU4E, the nose -0.30 / -0.43 mm at AU9E,
+// the nasolabial -0.66 / -0.87 mm at AU10E, against the cage's 0.7, 0.5-0.6 and 1.2 mm:
+// the cage spacing blurs the 1.2 mm-wide lines, to a third or less of real skin's
+// (glabella furrows 1-2 mm, nose-root wrinkles ~1 mm; docs/expressions/folds_alpha06.md).
+void expect_fold_relief(const char* head, const fa::FaceSpec& spec) {
+  fa::FacePipeline p(spec, {});
+  const fa::FaceModel& m = p.model();
+  const Vec3 bl = m.landmarks[*fa::bone_index("brow.inner.l")], br = m.landmarks[*fa::bone_index("brow.inner.r")];
+  const double zc = 0.5 * (m.eye_centre_l.z + m.eye_centre_r.z), far = 1.0;
+  const Relief glabella = refined_relief(spec, au_pose("4"), {br.x, -far, bl.z - 0.006}, {bl.x, m.eye_centre_l.y, bl.z + 0.012});
+  const Relief nose = refined_relief(spec, au_pose("9"), {-0.016, -far, zc - 0.017}, {0.016, m.eye_centre_l.y, zc + 0.004});
+  const Vec3 corner = m.landmarks[*fa::bone_index("lip.corner.l")];
+  const Relief nasolabial = refined_relief(spec, au_pose("10"), {0.0, -far, corner.z - 0.01}, {corner.x + 0.03, far, corner.z + 0.04});
+  std::printf("%s refined relief, mm: glabella AU4E %.2f / +%.2f, nose AU9E %.2f / +%.2f, nasolabial AU10E %.2f / +%.2f\n",
+              head, 1e3 * glabella.deepest, 1e3 * glabella.highest, 1e3 * nose.deepest, 1e3 * nose.highest,
+              1e3 * nasolabial.deepest, 1e3 * nasolabial.highest);
+  EXPECT_NEAR(glabella.deepest, -0.00033, 0.0001) << head;
+  EXPECT_NEAR(nose.deepest, -0.00036, 0.0001) << head;
+  EXPECT_NEAR(nasolabial.deepest, -0.00076, 0.00015) << head;
+}
+
+}  // namespace
+
+TEST(Folds, ReliefOnTheRenderedSkinBuiltinHead) { expect_fold_relief("builtin", facefarm::test::builtin_face_spec(2)); }
+
+TEST(Folds, ReliefOnTheRenderedSkinIctHead) {
+  FACEFARM_REQUIRE_ICT();
+  expect_fold_relief("ict", facefarm::test::ict_face_spec(2));
+}
+
