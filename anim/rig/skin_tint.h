@@ -3,7 +3,8 @@
 // of a face a viewer reads expressions from: eyebrows (hair colour over the brow, so
 // AU1/AU2/AU4 show) and the dark lid margins (lash line, so the eye opening of AU5/AU7
 // shows). Painted once on the rest skin in the face frame (the lid margins on the cage and
-// refined with it, the brows on the refined surface: paint_brows), so it moves with the skin.
+// refined with it, the brows on the refined surface: paint_brows), so it moves with the skin;
+// with face.brow_head_drop_au4 the brows are painted again per frame (the drop follows AU4).
 
 #include <array>
 #include <vector>

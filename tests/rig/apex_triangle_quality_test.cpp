@@ -25,6 +25,7 @@ namespace {
 struct Worst {
   int flipped = 0, stretched = 0, corner_flipped = 0, corner_stretched = 0, nose_base_flipped = 0;
   int flesh_stretched = 0;  // of the skin's and lips' triangles only (not the mouth lining)
+  std::string flesh_stretched_at;
   std::string flipped_at, stretched_at, corner_at, nose_base_at;
 };
 
@@ -71,7 +72,7 @@ Worst skin_quality_over_apexes(const fa::FaceSpec& spec, const char* head) {
       if (q.stretched > w.stretched) w.stretched = q.stretched, w.stretched_at = where;
       if (qc.flipped > w.corner_flipped) w.corner_flipped = qc.flipped, w.corner_at = where;
       w.corner_stretched = std::max(w.corner_stretched, qc.stretched);
-      w.flesh_stretched = std::max(w.flesh_stretched, qf.stretched);
+      if (qf.stretched > w.flesh_stretched) w.flesh_stretched = qf.stretched, w.flesh_stretched_at = where;
       if (qn.flipped > w.nose_base_flipped) w.nose_base_flipped = qn.flipped, w.nose_base_at = where;
     }
   return w;
@@ -114,8 +115,8 @@ TEST(ApexTriangleQuality, BuiltinHeadWithoutTheNoseCarry) {
 static void expect_ict_head_quality(const Worst& w, int flipped_bound, int flesh_stretched_bound) {
   EXPECT_LE(w.corner_flipped, 700) << w.corner_at;
   // The philtrum and nose base (anim/rig/nose_carry.h): anger alpha 1 2394 -> 0, disgust
-  // 2386 -> 0 flipped; of all the skin, anger 3060 -> 666, disgust 3236 -> 850 (what is left:
-  // the inner upper lip 7-11 mm below its landmark, 6 mm behind its front).
+  // 2386 -> 0 flipped; of all the skin, anger 3060 -> 666, disgust 3236 -> 850 (what was left,
+  // the inner upper lip 7-11 mm below its landmark, is gone since it rises with the lip: below).
   EXPECT_EQ(w.nose_base_flipped, 0) << w.nose_base_at;
   // Worst 830 (disgust alpha 1; anger 664: the inner upper lip left on the gums under
   // AU10) before the lip bones reached their lip's inner edge (rig.cpp); now joy's 306,
@@ -125,7 +126,7 @@ static void expect_ict_head_quality(const Worst& w, int flipped_bound, int flesh
   // with the tissue slide; 8393 since the inner upper lip rises with the lip (the lining
   // behind it and the lip's inner roll stretch: of the skin and lips 2934 -> 4667).
   EXPECT_LE(w.stretched, 8500) << w.stretched_at;
-  EXPECT_LE(w.flesh_stretched, flesh_stretched_bound) << w.stretched_at;
+  EXPECT_LE(w.flesh_stretched, flesh_stretched_bound) << w.flesh_stretched_at;
 }
 
 TEST(ApexTriangleQuality, IctHeadMouthCornersDoNotTear) {
