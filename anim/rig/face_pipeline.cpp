@@ -57,8 +57,7 @@ struct FacePipeline::Impl {
   std::unique_ptr<HairGroom> groom;       // brows and lashes ([hair]); null when off
   std::vector<float> skin_albedo_scale;  // per output vertex of the skin: painted brows, lid margins
   BrowHeadFollow brow_follow;            // the brow heads' paint lowered with AU4 (at_e_m 0: off)
-  std::vector<Vec3> brow_points;         // the refined rest skin (face frame, m) it repaints; empty: off
-  std::vector<float> rest_brows;         // brow coverage painted into skin_albedo_scale
+  BrowRepaint brow_repaint;              // the vertices it repaints per frame; empty: off
   std::vector<float> skin_reference;     // per output vertex of the skin: rest-pose position (pores stick)
   SkinningOptions skinning;
   FoldSet folds;                         // AU-driven folds of the skin cage (empty: none)
@@ -196,18 +195,23 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
   FrameMesh rest_surface;  // the refined rest skin, evaluated once for both paints
   if (face.brows > 0 || face.lid_margins > 0 || tint_lips)
     I.subdividers[0].evaluate(I.model.meshes[0].positions, rest_surface);
+  // With face.brow_head_drop_au4 the same tints are kept without the brow hair too, so the
+  // band's vertices are repainted per frame from it (prepare_brow_repaint below).
+  const bool brows_follow = face.brows > 0 && face.brow_head_drop_au4_mm > 0;
+  std::vector<Vec3> brow_rest_points;   // the refined rest skin (face frame, m), brows_follow only
+  std::vector<float> browless_albedo;   // skin_albedo_scale without brow hair, brows_follow only
   if (face.brows > 0 || face.lid_margins > 0) {
     const SkinTint tint = paint_skin_tint(I.model, {0.0, face.lid_margins});
     std::vector<Vec3> points(rest_surface.positions.size() / 3);
     for (std::size_t v = 0; v < points.size(); ++v)
       points[v] = {rest_surface.positions[3 * v], rest_surface.positions[3 * v + 1], rest_surface.positions[3 * v + 2]};
-    std::vector<float> brows = paint_brows(I.model, points, face.brows, 1e-3 * face.brow_head_drop_mm);
-    I.skin_albedo_scale = albedo_scale(brows, I.subdividers[0].refine_scalar(tint.lid_margin));
-    // Kept to repaint the brow heads per frame when they follow AU4.
-    if (face.brows > 0 && face.brow_head_drop_au4_mm > 0) {
+    const std::vector<float> brows = paint_brows(I.model, points, face.brows, 1e-3 * face.brow_head_drop_mm);
+    const std::vector<float> lid_margins = I.subdividers[0].refine_scalar(tint.lid_margin);
+    I.skin_albedo_scale = albedo_scale(brows, lid_margins);
+    if (brows_follow) {
       I.brow_follow = brow_head_follow(aus, 1e-3 * face.brow_head_drop_au4_mm);
-      I.brow_points = std::move(points);
-      I.rest_brows = std::move(brows);
+      browless_albedo = albedo_scale(std::vector<float>(brows.size(), 0.0f), lid_margins);
+      brow_rest_points = std::move(points);
     }
   }
   // Vermilion on heads without a Lips part (the ICT head's lips were skin coloured, and
@@ -217,6 +221,7 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
     const std::vector<float> lips = paint_lip_tint(I.model, rest_surface, face.lip_tint);
     if (I.skin_albedo_scale.empty()) I.skin_albedo_scale.assign(3 * lips.size(), 1.0f);
     apply_lip_tint(lips, I.skin_albedo_scale);
+    if (!browless_albedo.empty()) apply_lip_tint(lips, browless_albedo);
   }
   {
     // The skin's colour variation (skin_colour.h): per cage vertex, refined like any other
@@ -234,6 +239,8 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
       if (I.skin_albedo_scale.empty()) I.skin_albedo_scale.assign(3 * refined[0].size(), 1.0f);
       for (std::size_t v = 0; v < refined[0].size(); ++v)
         for (int c = 0; c < 3; ++c) I.skin_albedo_scale[3 * v + c] *= refined[c][v];
+      for (std::size_t v = 0; v < refined[0].size() && 3 * v < browless_albedo.size(); ++v)
+        for (int c = 0; c < 3; ++c) browless_albedo[3 * v + c] *= refined[c][v];
     }
   }
   if (!face.debug_weights_bone.empty()) {
@@ -258,7 +265,16 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
           rest.meshes[0], *line, scalp_tint(face.hair.scalp_eumelanin, face.hair.scalp_pheomelanin));
       if (I.skin_albedo_scale.empty()) I.skin_albedo_scale.assign(tint.size(), 1.0f);
       for (std::size_t i = 0; i < tint.size() && i < I.skin_albedo_scale.size(); ++i) I.skin_albedo_scale[i] *= tint[i];
+      for (std::size_t i = 0; i < tint.size() && i < browless_albedo.size(); ++i) browless_albedo[i] *= tint[i];
     }
+  }
+  // Last, with every tint multiplied in: the vertices the brow heads' drop can reach, from
+  // the shot's drop to the shot's plus AU4's full one (the frames before this, the groom's
+  // rest pose, have no AU4).
+  if (brows_follow) {
+    const double base = 1e-3 * face.brow_head_drop_mm, most = base + I.brow_follow.at_e_m;
+    I.brow_repaint = prepare_brow_repaint(I.model, brow_rest_points, face.brows, {base, base}, {most, most},
+                                          browless_albedo);
   }
 }
 
@@ -300,13 +316,12 @@ FrameGeometry FacePipeline::geometry_for_pose(const BonePose& pose) {
   if (!I.debug_colours.empty()) g.meshes[0].vertex_colours = I.debug_colours;
   if (I.groom) g.curves = I.groom->strands(g.meshes[0]);
   g.meshes[0].albedo_scale = I.skin_albedo_scale;
-  if (!I.brow_points.empty()) {
+  if (!I.brow_repaint.empty()) {
     // The brow heads lowered by AU4's activation; at rest (no drop) the shot's paint as is.
     const auto [left, right] = brow_head_follow_drops(I.brow_follow, pose);
     if (left > 0 || right > 0) {
       const double base = 1e-3 * I.face.brow_head_drop_mm;
-      repaint_brows(I.rest_brows, paint_brows(I.model, I.brow_points, I.face.brows, base + left, base + right),
-                    g.meshes[0].albedo_scale);
+      repaint_brows(I.brow_repaint, {base + left, base + right}, g.meshes[0].albedo_scale);
     }
   }
   g.meshes[0].reference_positions = I.skin_reference;

@@ -13,16 +13,16 @@ namespace facefarm::anim {
 
 namespace {
 
-// Brow hair coverage at p (face frame, metres) for the brow between the inner and outer
-// landmarks of one side, mirrored to |x|; head_drop (metres) lowers the head's centre line.
-double brow_coverage(const Vec3& p, Vec3 inner, Vec3 outer, double head_drop) {
+BrowBandPoint brow_band_point(const Vec3& p, Vec3 inner, Vec3 outer) {
+  BrowBandPoint b;
   inner.x = std::fabs(inner.x);
   outer.x = std::fabs(outer.x);
   const double span = outer.x - inner.x;
-  if (!(span > 1e-3)) return 0.0;
+  if (!(span > 1e-3)) return b;
   const double t = (std::fabs(p.x) - inner.x) / span;
   const double t0 = -0.004 / span, t1 = 1.0 + 0.006 / span;
-  if (t <= t0 || t >= t1) return 0.0;
+  if (t <= t0 || t >= t1) return b;
+  b.inside = true;
   const double tc = std::clamp(t, 0.0, 1.0);
   // Centre line through both landmarks with a 1.5 mm arch; taller at the head. Painted on
   // the refined surface the band shows at its full size: 9 mm at the head (11 mm made the
@@ -30,14 +30,29 @@ double brow_coverage(const Vec3& p, Vec3 inner, Vec3 outer, double head_drop) {
   // A head that needs it sits lower than the line through the landmarks (face.brow_head_drop:
   // the full drop at the inner end, none from 45 % of the way to the tail), as the ICT head's
   // brow.inner marks the brow's upper edge (docs/expressions/attribution.md). 0: exactly the line.
-  const double drop = head_drop * (1.0 - smoothstep(0.0, 0.45, tc));
-  const double zc = inner.z + tc * (outer.z - inner.z) + 0.0015 * std::sin(std::numbers::pi * tc) - drop;
+  b.head_share = 1.0 - smoothstep(0.0, 0.45, tc);
+  b.zc = inner.z + tc * (outer.z - inner.z) + 0.0015 * std::sin(std::numbers::pi * tc);
   const double yc = inner.y + tc * (outer.y - inner.y);
-  const double half = 0.0045 + tc * (0.0020 - 0.0045);
-  const double along = smoothstep(t0, t0 + 0.004 / span, t) * (1.0 - smoothstep(t1 - 0.003 / span, t1, t));
-  const double across = 1.0 - smoothstep(half - 0.0025, half + 0.0010, std::fabs(p.z - zc));
-  const double depth = 1.0 - smoothstep(0.006, 0.010, std::fabs(p.y - yc));
-  return along * across * depth;
+  b.half = 0.0045 + tc * (0.0020 - 0.0045);
+  b.along = smoothstep(t0, t0 + 0.004 / span, t) * (1.0 - smoothstep(t1 - 0.003 / span, t1, t));
+  b.depth = 1.0 - smoothstep(0.006, 0.010, std::fabs(p.y - yc));
+  return b;
+}
+
+// Beyond this distance (metres) from the centre line the band has no hair.
+double brow_band_reach(const BrowBandPoint& b) { return b.half + 0.0010; }
+
+// Brow hair coverage 0..1 of a band point at height z (metres) with the head lowered by head_drop.
+double brow_band_coverage(const BrowBandPoint& b, double z, double head_drop) {
+  if (!b.inside) return 0.0;
+  const double drop = head_drop * b.head_share;
+  const double across = 1.0 - smoothstep(b.half - 0.0025, brow_band_reach(b), std::fabs(z - (b.zc - drop)));
+  return b.along * across * b.depth;
+}
+
+// Brow hair coverage at p for one side's landmarks; head_drop (metres) lowers the head's centre line.
+double brow_coverage(const Vec3& p, const Vec3& inner, const Vec3& outer, double head_drop) {
+  return brow_band_coverage(brow_band_point(p, inner, outer), p.z, head_drop);
 }
 
 }  // namespace
@@ -118,15 +133,64 @@ namespace {
 // Dark brown brow hair (linear 0.09, 0.055, 0.04) over the default skin (0.62, 0.43, 0.34).
 constexpr float kHairOverSkin[3] = {0.09f / 0.62f, 0.055f / 0.43f, 0.04f / 0.34f};
 
+// The hair's albedo factor at brow coverage b (clamped to 0..1), channel c.
+float hair_factor(float b, int c) { return 1.0f - std::clamp(b, 0.0f, 1.0f) * (1.0f - kHairOverSkin[c]); }
+
 }  // namespace
 
-void repaint_brows(const std::vector<float>& from, const std::vector<float>& to, std::vector<float>& scale) {
-  const std::size_t n = std::min({from.size(), to.size(), scale.size() / 3});
+BrowRepaint prepare_brow_repaint(const FaceModel& model, const std::vector<Vec3>& rest_points, double density,
+                                 const std::array<double, 2>& drop_from_m, const std::array<double, 2>& drop_to_m,
+                                 const std::vector<float>& browless_scale) {
+  BrowRepaint r;
+  r.density = density;
+  if (!(density > 0)) return r;
+  const auto L = [&](const char* name) { return model.landmarks[*bone_index(name)]; };
+  const Vec3 inner[2] = {L("brow.inner.l"), L("brow.inner.r")}, outer[2] = {L("brow.outer.l"), L("brow.outer.r")};
+  const double lo[2] = {std::min(drop_from_m[0], drop_to_m[0]), std::min(drop_from_m[1], drop_to_m[1])};
+  const double hi[2] = {std::max(drop_from_m[0], drop_to_m[0]), std::max(drop_from_m[1], drop_to_m[1])};
+  const std::size_t n = std::min(rest_points.size(), browless_scale.size() / 3);
   for (std::size_t v = 0; v < n; ++v) {
-    if (from[v] == to[v]) continue;
-    const float a = std::clamp(from[v], 0.0f, 1.0f), b = std::clamp(to[v], 0.0f, 1.0f);
-    for (int c = 0; c < 3; ++c)
-      scale[3 * v + c] *= (1.0f - b * (1.0f - kHairOverSkin[c])) / (1.0f - a * (1.0f - kHairOverSkin[c]));
+    const Vec3& p = rest_points[v];
+    const int side = p.x >= 0 ? 0 : 1;
+    const BrowBandPoint b = brow_band_point(p, inner[side], outer[side]);
+    if (!b.inside || !(b.along > 0) || !(b.depth > 0)) continue;
+    // The centre line sweeps zc - drop * share over the drops: keep p if the band at any of
+    // them reaches it (a 1 µm margin keeps the rounding of the edge inside).
+    const double reach = brow_band_reach(b) + 1e-6;
+    if (p.z >= b.zc - lo[side] * b.head_share + reach || p.z <= b.zc - hi[side] * b.head_share - reach) continue;
+    r.vertices.push_back(static_cast<int>(v));
+    r.sides.push_back(side);
+    r.points.push_back(b);
+    r.z.push_back(p.z);
+    for (int c = 0; c < 3; ++c) r.browless.push_back(browless_scale[3 * v + c]);
+  }
+  r.painted = brow_repaint_coverage(r, drop_from_m);
+  return r;
+}
+
+namespace {
+
+// Coverage of the repaint's point i with each side's head lowered by drop_m, as paint_brows paints it.
+float repaint_point_coverage(const BrowRepaint& repaint, std::size_t i, const std::array<double, 2>& drop_m) {
+  return static_cast<float>(repaint.density *
+                            brow_band_coverage(repaint.points[i], repaint.z[i], drop_m[repaint.sides[i]]));
+}
+
+}  // namespace
+
+std::vector<float> brow_repaint_coverage(const BrowRepaint& repaint, const std::array<double, 2>& drop_m) {
+  std::vector<float> c(repaint.vertices.size());
+  for (std::size_t i = 0; i < c.size(); ++i) c[i] = repaint_point_coverage(repaint, i, drop_m);
+  return c;
+}
+
+void repaint_brows(const BrowRepaint& repaint, const std::array<double, 2>& drop_m, std::vector<float>& scale) {
+  for (std::size_t i = 0; i < repaint.vertices.size(); ++i) {
+    const float b = repaint_point_coverage(repaint, i, drop_m);
+    // Unchanged coverage keeps the shot's value exactly; changed: hair over the brow-less scale.
+    if (b == repaint.painted[i]) continue;
+    const std::size_t v = static_cast<std::size_t>(repaint.vertices[i]);
+    for (int c = 0; c < 3; ++c) scale[3 * v + c] = repaint.browless[3 * i + c] * hair_factor(b, c);
   }
 }
 
@@ -136,8 +200,8 @@ std::vector<float> albedo_scale(const std::vector<float>& brow, const std::vecto
   const std::size_t n = std::min(brow.size(), lid_margin.size());
   std::vector<float> s(3 * n);
   for (std::size_t v = 0; v < n; ++v) {
-    const float b = std::clamp(brow[v], 0.0f, 1.0f), m = std::clamp(lid_margin[v], 0.0f, 1.0f);
-    for (int c = 0; c < 3; ++c) s[3 * v + c] = (1.0f - b * (1.0f - kHairOverSkin[c])) * (1.0f - m * (1.0f - lash[c]));
+    const float m = std::clamp(lid_margin[v], 0.0f, 1.0f);
+    for (int c = 0; c < 3; ++c) s[3 * v + c] = hair_factor(brow[v], c) * (1.0f - m * (1.0f - lash[c]));
   }
   return s;
 }

@@ -4,7 +4,7 @@
 // AU1/AU2/AU4 show) and the dark lid margins (lash line, so the eye opening of AU5/AU7
 // shows). Painted once on the rest skin in the face frame (the lid margins on the cage and
 // refined with it, the brows on the refined surface: paint_brows), so it moves with the skin;
-// with face.brow_head_drop_au4 the brows are painted again per frame (the drop follows AU4).
+// with face.brow_head_drop_au4 the brow band's vertices are repainted per frame (BrowRepaint).
 
 #include <array>
 #include <vector>
@@ -58,10 +58,44 @@ struct BrowHeadFollow {
 BrowHeadFollow brow_head_follow(const ActionUnitTable& table, double at_e_m);
 // The extra drop of each side's brow head in `pose` (metres; {left, right}).
 std::array<double, 2> brow_head_follow_drops(const BrowHeadFollow& follow, const BonePose& pose);
-// Multiplies `scale` (3 per vertex, linear RGB, as albedo_scale made it with the brow
-// coverage `from`) by the hair colour at coverage `to` over that at `from`, so the other
-// tints multiplied into it stay as they were.
-void repaint_brows(const std::vector<float>& from, const std::vector<float>& to, std::vector<float>& scale);
+// Where a point of the rest skin sits in one side's brow band: all of its hair coverage but
+// the head drop's part (paint_brows' band geometry, face frame, metres).
+struct BrowBandPoint {
+  bool inside = false;          // within the band's extent along the brow
+  double along = 0, depth = 0;  // the fades along the brow and in depth (0..1)
+  double zc = 0;                // the centre line's height (m) at the point's |x| without a head drop
+  double half = 0;              // the band's half height there (m)
+  double head_share = 0;        // share of the head drop at that |x| (1 at the head, 0 from 45 %)
+};
+
+// The brow heads' per-frame repaint (face.brow_head_drop_au4), prepared once per shot: the
+// refined skin vertices a band can reach between the shot's drop and the largest AU4 drop,
+// each with its band geometry at its rest position and the shot's albedo scale there without
+// the brow hair. A frame recomputes only these, from the brow-less scale (not the shot's
+// scale with its hair divided out: that was not exact), allocating nothing.
+struct BrowRepaint {
+  double density = 0;                // brow density (0..1) the shot paints
+  std::vector<int> vertices;         // refined skin vertices
+  std::vector<int> sides;            // 0: the subject's left band (x >= 0), 1: the right
+  std::vector<BrowBandPoint> points;
+  std::vector<double> z;             // rest height (face frame, m)
+  std::vector<float> painted;        // coverage in the shot's scale (at drop_from_m)
+  std::vector<float> browless;       // 3 per vertex, linear RGB: the shot's albedo scale without brow hair
+  bool empty() const { return vertices.empty(); }
+};
+// rest_points: the refined rest skin (face frame, m); drops {left, right} in metres: the shot's
+// (drop_from_m, painted into its scale) and the largest a frame may ask (drop_to_m);
+// browless_scale: 3 per rest point, the shot's albedo scale with brow coverage 0.
+BrowRepaint prepare_brow_repaint(const FaceModel& model, const std::vector<Vec3>& rest_points, double density,
+                                 const std::array<double, 2>& drop_from_m, const std::array<double, 2>& drop_to_m,
+                                 const std::vector<float>& browless_scale);
+// Coverage of each of the repaint's vertices with the heads lowered by drop_m ({left, right},
+// metres): exactly paint_brows' at those points.
+std::vector<float> brow_repaint_coverage(const BrowRepaint& repaint, const std::array<double, 2>& drop_m);
+// Writes the brows at drop_m into `scale` (3 per refined vertex, linear RGB, holding the shot's
+// albedo scale): vertices whose coverage changes get hair over their brow-less scale, the
+// others keep the shot's value bit for bit.
+void repaint_brows(const BrowRepaint& repaint, const std::array<double, 2>& drop_m, std::vector<float>& scale);
 
 // Linear-RGB albedo multipliers (3 per vertex) from the two densities (any vertex set):
 // dark brown hair over the default skin colour for brows, near-black for the lash line.

@@ -16,6 +16,10 @@
 #include "anim/rig/folds.h"
 #include "anim/rig/skin_tint.h"
 #include "rig_test_util.h"
+#include "tests/support/facefarm_process.h"
+#include "tests/support/scratch_dir.h"
+
+#include <OpenImageIO/imageio.h>
 
 namespace fa = facefarm::anim;
 using facefarm::Vec3;
@@ -188,6 +192,110 @@ TEST(SkinTint, BuiltinBrowHeadsFollowAu4) {
     EXPECT_EQ(key0, at_rest) << side;
     EXPECT_NEAR(key3 - at_rest, 0.003, 3e-4) << side;
   }
+}
+
+// The per-frame repaint touches only the brow band's reach (BrowRepaint, prepared once): at
+// any drops between the shot's and the largest, its coverage is paint_brows' over the whole
+// refined rest skin bit for bit at its vertices, and paint_brows paints nothing elsewhere.
+TEST(SkinTint, BrowRepaintCoversExactlyWhatPaintBrowsPaints) {
+  for (const bool ict : {false, true}) {
+    if (ict && !facefarm::test::have_ict()) continue;
+    const fa::FaceSpec spec = ict ? facefarm::test::ict_face_spec(2) : facefarm::test::builtin_face_spec(2);
+    fa::FacePipeline p(spec, {});
+    // The refined rest skin (face frame): the pipeline's reference positions less the face's placement.
+    const auto rest = p.geometry_for_pose({});
+    const auto& x = rest.meshes[0].reference_positions;
+    std::vector<Vec3> points(x.size() / 3);
+    for (std::size_t v = 0; v < points.size(); ++v)
+      points[v] = Vec3{x[3 * v], x[3 * v + 1], x[3 * v + 2]} - spec.position;
+    const std::vector<float> ones(3 * points.size(), 1.0f);
+    const fa::BrowRepaint r = fa::prepare_brow_repaint(p.model(), points, 1.0, {0.0, 0.0}, {0.003, 0.003}, ones);
+    std::printf("%s: %zu of %zu refined vertices in the brow repaint\n", ict ? "ICT" : "built-in", r.vertices.size(),
+                points.size());
+    ASSERT_FALSE(r.empty());
+    EXPECT_LT(r.vertices.size(), points.size() / 10);
+    for (const std::array<double, 2> drop : {std::array<double, 2>{0.0, 0.0}, {0.001, 0.0025}, {0.003, 0.003}, {0.0, 0.002}}) {
+      const std::vector<float> whole = fa::paint_brows(p.model(), points, 1.0, drop[0], drop[1]);
+      const std::vector<float> band = fa::brow_repaint_coverage(r, drop);
+      std::vector<char> in_band(points.size(), 0);
+      for (std::size_t i = 0; i < r.vertices.size(); ++i) {
+        in_band[r.vertices[i]] = 1;
+        ASSERT_EQ(band[i], whole[r.vertices[i]]) << "vertex " << r.vertices[i] << " drop " << drop[0];
+      }
+      for (std::size_t v = 0; v < points.size(); ++v)
+        if (!in_band[v]) ASSERT_EQ(whole[v], 0.0f) << "vertex " << v << " outside the repaint, drop " << drop[0];
+    }
+  }
+}
+
+// face.brow_head_drop_au4 on the ICT head (3 mm): where AU4's activation is 0 (rest and the
+// prototypes of joy, sadness, surprise and fear, alpha 1 and 0.6) the frame's geometry and
+// albedo are bit-exact the option off's; a repainted pose (anger) is the same every time it
+// is asked for, whatever came before, and equal to a shot that paints that drop from the
+// start (face.brow_head_drop; the old divide-then-multiply repaint drifted from it).
+TEST(SkinTint, IctBrowHeadRepaintIsExactAndRepeatable) {
+  FACEFARM_REQUIRE_ICT();
+  fa::FaceSpec off = facefarm::test::ict_face_spec(2);
+  off.brow_head_drop_au4_mm = 0.0;
+  fa::FaceSpec on = off;
+  on.brow_head_drop_au4_mm = 3.0;
+  fa::FacePipeline p_off(off, {}), p_on(on, {});
+  for (const double alpha : {1.0, 0.6})
+    for (const char* e : {"neutral", "joy", "sadness", "surprise", "fear"}) {
+      const fa::BonePose pose = facefarm::test::apex_pose(e, alpha);
+      const auto a = p_off.geometry_for_pose(pose), b = p_on.geometry_for_pose(pose);
+      EXPECT_EQ(a.meshes[0].albedo_scale, b.meshes[0].albedo_scale) << e << " " << alpha;
+      EXPECT_EQ(a.meshes[0].positions, b.meshes[0].positions) << e << " " << alpha;
+    }
+  const fa::BonePose anger = facefarm::test::apex_pose("anger", 1.0);
+  const std::vector<float> first = p_on.geometry_for_pose(anger).meshes[0].albedo_scale;
+  p_on.geometry_for_pose(facefarm::test::apex_pose("disgust", 1.0));
+  p_on.geometry_for_pose({});
+  EXPECT_EQ(p_on.geometry_for_pose(anger).meshes[0].albedo_scale, first);
+  EXPECT_NE(first, p_off.geometry_for_pose(anger).meshes[0].albedo_scale);
+  // The anger apex lowers both heads by the full key: against a shot painted 3 mm lower.
+  fa::FaceSpec constant = off;
+  constant.brow_head_drop_mm = 3.0;
+  const std::vector<float> painted = fa::FacePipeline(constant, {}).geometry_for_pose(anger).meshes[0].albedo_scale;
+  ASSERT_EQ(painted.size(), first.size());
+  double worst = 0;
+  std::size_t differ = 0;
+  for (std::size_t i = 0; i < first.size(); ++i) {
+    worst = std::max(worst, std::fabs(double(first[i]) - painted[i]) / painted[i]);
+    differ += first[i] != painted[i];
+  }
+  std::printf("anger repaint against the 3 mm shot: %zu of %zu values differ, worst relative %.3g\n", differ,
+              first.size(), worst);
+  // Before (the shot's hair divided out, then the new hair multiplied in): 803 values differ,
+  // worst 1.6e-7. Now 0: under the ICT brows the only other tint is the colour map, one
+  // product, which is the same in either order.
+  EXPECT_EQ(differ, 0u);
+  EXPECT_LT(worst, 3e-7);
+}
+
+// The same as a rendered frame: the ICT joy apex (AU4 activation 0) renders bit-exact with
+// face.brow_head_drop_au4 = 3 and without it; the anger apex does not (the repaint reaches
+// the renderer).
+TEST(SkinTint, IctJoyRendersBitExactWithTheBrowHeadOptionOn) {
+  FACEFARM_REQUIRE_ICT();
+  const std::filesystem::path dir = facefarm::test::fresh_scratch_dir("brow_follow_render");
+  const auto render = [&](const char* emotion, bool option, const char* name) {
+    std::vector<std::string> args = {"render", FACEFARM_SOURCE_DIR "/scenes/ict.toml", "--frames", "24", "--res", "32x40",
+                                     "--spp", "2", "--no-trajectories", "--overwrite", "--out", (dir / name).string(),
+                                     "--set", "output.shot=x", "--set",
+                                     std::string("animation.timeline[0].to=\"") + emotion + "\""};
+    if (option) args.insert(args.end(), {"--set", "face.brow_head_drop_au4=3"});
+    EXPECT_EQ(facefarm::test::wait_exit(facefarm::test::spawn_facefarm(args, dir / (std::string(name) + ".out"),
+                                                                       dir / (std::string(name) + ".err"))),
+              0)
+        << facefarm::test::slurp(dir / (std::string(name) + ".err"));
+    std::vector<float> pixels(32 * 40 * 3);
+    auto in = OIIO::ImageInput::open((dir / name / "x" / "frame.0024.png").string());
+    EXPECT_TRUE(in && in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, pixels.data())) << name;
+    return pixels;
+  };
+  EXPECT_EQ(render("joy", false, "joy_off"), render("joy", true, "joy_on"));
+  EXPECT_NE(render("anger", false, "anger_off"), render("anger", true, "anger_on"));
 }
 
 TEST(SkinTint, AlbedoScaleIsOneOffTheBrowsAndHairColourOnThem) {
