@@ -116,16 +116,18 @@ std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& 
 }
 
 BrowHeadFollow brow_head_follow(const ActionUnitTable& table, double at_e_m) {
-  return {at_e_m, fold_key(table, 4, "brow.inner.l"), fold_key(table, 4, "brow.inner.r")};
+  return {at_e_m, at_e_m > 0 ? ActionUnitActivations(table) : ActionUnitActivations()};
 }
 
 std::array<double, 2> brow_head_follow_drops(const BrowHeadFollow& follow, const BonePose& pose) {
-  if (!(follow.at_e_m > 0)) return {0.0, 0.0};
-  // Linear from kBrowFollowFrom to 1: below it the brow head's "AU4" is other AUs' crosstalk.
-  const auto share = [&](const FoldKey& k) {
-    return std::clamp((driver_activation({{k}}, pose) - kBrowFollowFrom) / (1.0 - kBrowFollowFrom), 0.0, 1.0);
+  if (!(follow.at_e_m > 0) || follow.activations.size() == 0) return {0.0, 0.0};
+  const std::vector<double> solved = follow.activations.solve(pose);
+  // Linear from kBrowFollowFrom to 1 (subject's left: side +1).
+  const auto drop = [&](int side) {
+    const double a = follow.activations.activation(solved, 4, side);
+    return follow.at_e_m * std::clamp((a - kBrowFollowFrom) / (1.0 - kBrowFollowFrom), 0.0, 1.0);
   };
-  return {follow.at_e_m * share(follow.left), follow.at_e_m * share(follow.right)};
+  return {drop(+1), drop(-1)};
 }
 
 namespace {

@@ -11,8 +11,8 @@
 
 #include "anim/model/facs.h"
 #include "anim/model/timeline.h"
+#include "anim/rig/action_unit_activations.h"
 #include "anim/rig/face_model.h"
-#include "anim/rig/folds.h"
 #include "anim/rig/frame_mesh.h"
 
 namespace facefarm::anim {
@@ -46,18 +46,23 @@ std::vector<float> paint_brows(const FaceModel& model, const std::vector<Vec3>& 
 
 // The brow heads' paint following AU4 (face.brow_head_drop_au4): the hair sits lower by
 // at_e_m (metres) at AU4's full activation on that side, 0 at rest. A side's activation is
-// the pose's brow.inner offset projected on AU4's displacement of it (folds.h keys, as the
-// glabella fold's), 0..1: sadness's and fear's AU1 lifts the brow head against it. The drop
-// grows linearly from activation kBrowFollowFrom (none) to 1 (at_e_m): the prototypes' AU6
-// (joy .05) and AU1 + 4D (sadness .21) project on AU4 there without a lowered brow head.
-inline constexpr double kBrowFollowFrom = 0.25;
+// AU4's on that side in ActionUnitActivations' non-negative least-squares fit of the whole
+// pose over the AU table (the scan correctives' activations), 0..1: not brow.inner's offset
+// projected on AU4's alone, which AU9 lowers too (AU9 alone at E read 0.67) and AU1 lifts
+// against (sadness's 1C + 4D read 0.21), so that model needed a 0.25 threshold for crosstalk;
+// the fit gives each prototype its scored AU4 (anger 4E 1, sadness and disgust 4D 0.8, fear
+// 0.6), and its crosstalk on the apexes without AU4 is at most 2e-4 (surprise; joy 3e-5).
+// The drop grows linearly from activation kBrowFollowFrom (a tenth of FACS trace, A = 0.2:
+// below it the fit's rounding, which would repaint joy) to 1 (at_e_m).
+inline constexpr double kBrowFollowFrom = 0.02;
 struct BrowHeadFollow {
-  double at_e_m = 0.0;  // metres; 0: the paint does not follow AU4
-  FoldKey left, right;  // AU4's keys on brow.inner.l / brow.inner.r
+  double at_e_m = 0.0;                // metres; 0: the paint does not follow AU4
+  ActionUnitActivations activations;  // over the shot's AU table
 };
 BrowHeadFollow brow_head_follow(const ActionUnitTable& table, double at_e_m);
 // The extra drop of each side's brow head in `pose` (metres; {left, right}).
 std::array<double, 2> brow_head_follow_drops(const BrowHeadFollow& follow, const BonePose& pose);
+
 // Where a point of the rest skin sits in one side's brow band: all of its hair coverage but
 // the head drop's part (paint_brows' band geometry, face frame, metres).
 struct BrowBandPoint {

@@ -3,7 +3,9 @@
 // what the pipeline does) against the whole refined surface repainted per frame (what it did
 // before: paint_brows over every vertex into a new vector, then the shot's hair divided out
 // and the new multiplied in). Each iteration starts from a copy of the shot's albedo scale,
-// as a frame does; BM_ShotAlbedoCopy is that copy alone.
+// as a frame does; BM_ShotAlbedoCopy is that copy alone. BM_BrowHeadFollowDrops: each side's
+// drop at the anger apex from AU4's activation in the NNLS fit of the pose (what a frame
+// solves now), against BM_BrowHeadSingleKeyDrops, brow.inner projected on AU4's key (before).
 #include "tests/bench/tuned_benchmark_main.h"
 
 #include <algorithm>
@@ -13,6 +15,7 @@
 
 #include "anim/rig/face_model.h"
 #include "anim/rig/face_pipeline.h"
+#include "anim/rig/folds.h"
 #include "anim/rig/skin_tint.h"
 #include "anim/model/timeline.h"
 #include "renderer/scene/scene_parser.h"
@@ -100,8 +103,32 @@ void BM_ShotAlbedoCopy(benchmark::State& state) {
   }
 }
 
+fa::BonePose anger_apex() {
+  fa::AnimationSpec a;
+  fa::SegmentSpec seg;
+  seg.target.push_back({"anger", "", 1.0});
+  a.timeline.push_back(seg);
+  return fa::Timeline(a).pose_at(1.0);
+}
+
+void BM_BrowHeadFollowDrops(benchmark::State& state) {
+  const fa::BrowHeadFollow follow = fa::brow_head_follow(fa::ActionUnitTable::builtin(), 0.003);
+  const fa::BonePose pose = anger_apex();
+  for (auto _ : state) benchmark::DoNotOptimize(fa::brow_head_follow_drops(follow, pose));
+}
+
+void BM_BrowHeadSingleKeyDrops(benchmark::State& state) {
+  const auto& aus = fa::ActionUnitTable::builtin();
+  const fa::FoldKey keys[2] = {fa::fold_key(aus, 4, "brow.inner.l"), fa::fold_key(aus, 4, "brow.inner.r")};
+  const fa::BonePose pose = anger_apex();
+  for (auto _ : state)
+    for (const fa::FoldKey& k : keys) benchmark::DoNotOptimize(fa::driver_activation({{k}}, pose));
+}
+
 }  // namespace
 
+BENCHMARK(BM_BrowHeadFollowDrops)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_BrowHeadSingleKeyDrops)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BrowRepaintWholeSurface)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_BrowRepaintBand)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_ShotAlbedoCopy)->Unit(benchmark::kMicrosecond);

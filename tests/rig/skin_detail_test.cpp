@@ -132,24 +132,53 @@ TEST(SkinTint, BuiltinBrowsAtZeroDropAreUnchanged) {
 }
 
 // face.brow_head_drop_au4: each side's drop is the key's amount times AU4's activation on
-// that side (brow.inner's offset projected on AU4's) past kBrowFollowFrom, 1 at 4E, 0 at
-// rest, in joy and in sadness; printed for the prototypes.
+// that side in the NNLS fit of the pose (ActionUnitActivations) past kBrowFollowFrom: 1 at
+// 4E, 0 at rest, in joy and surprise (the fit's crosstalk there: < 2e-4), and
+// with AU9 alone (which lowers brow.inner too: projected on AU4's key alone, the model
+// before, it read 0.67 and raised disgust's to 1). Printed for single AUs and the
+// prototypes, both models (the one before with its 0.25 threshold).
 TEST(SkinTint, BrowHeadFollowIsAu4sActivationPerSide) {
   const auto& aus = fa::ActionUnitTable::builtin();
   const fa::BrowHeadFollow follow = fa::brow_head_follow(aus, 0.003);
   const auto at = [&](const fa::BonePose& pose) { return fa::brow_head_follow_drops(follow, pose); };
+  // The model before: brow.inner's offset projected on AU4's key (folds.h), same mapping.
+  const auto single_key = [&](const fa::BonePose& pose) {
+    std::array<double, 2> d{};
+    const char* bones[2] = {"brow.inner.l", "brow.inner.r"};
+    for (int s = 0; s < 2; ++s) {
+      const double a = fa::driver_activation({{fa::fold_key(aus, 4, bones[s])}}, pose);
+      d[s] = 0.003 * std::clamp((a - 0.25) / (1 - 0.25), 0.0, 1.0);
+    }
+    return d;
+  };
   EXPECT_EQ(at({}), (std::array<double, 2>{0.0, 0.0}));
   EXPECT_NEAR(at(au_pose("4E"))[0], 0.003, 1e-9);
   EXPECT_NEAR(at(au_pose("4E"))[1], 0.003, 1e-9);
   EXPECT_NEAR(at(au_pose("L4E"))[0], 0.003, 1e-9);
   EXPECT_EQ(at(au_pose("L4E"))[1], 0.0);
+  EXPECT_NEAR(at(au_pose("9E"))[0], 0.0, 1e-9);
+  EXPECT_NEAR(at(au_pose("9E"))[1], 0.0, 1e-9);
   EXPECT_EQ(fa::brow_head_follow_drops(fa::brow_head_follow(aus, 0.0), au_pose("4E")), (std::array<double, 2>{0.0, 0.0}));
-  for (const char* e : {"joy", "sadness", "surprise", "fear", "anger", "disgust"})
-    std::printf("%-9s brow head drop %.2f / %.2f of the key\n", e, at(prototype_pose(e))[0] / 0.003,
-                at(prototype_pose(e))[1] / 0.003);
-  for (const char* e : {"joy", "sadness", "surprise", "fear"}) EXPECT_EQ(at(prototype_pose(e)), (std::array<double, 2>{0.0, 0.0})) << e;
-  EXPECT_GT(at(prototype_pose("anger"))[0], 0.0029);
-  EXPECT_NEAR(at(au_pose("4C"))[0], 0.003 * (0.6 - fa::kBrowFollowFrom) / (1 - fa::kBrowFollowFrom), 1e-6);
+  EXPECT_NEAR(at(au_pose("4C"))[0], 0.003 * (0.6 - fa::kBrowFollowFrom) / (1 - fa::kBrowFollowFrom), 1e-9);
+  const fa::ActionUnitActivations fit(aus);
+  const auto row = [&](const std::string& what, const fa::BonePose& pose) {
+    const double au4 = fit.activation(fit.solve(pose), 4, +1);
+    std::printf("%-14s NNLS AU4 %.2g; brow head drop of the key: NNLS %.2f / %.2f, single key %.2f / %.2f\n",
+                what.c_str(), au4, at(pose)[0] / 0.003, at(pose)[1] / 0.003, single_key(pose)[0] / 0.003,
+                single_key(pose)[1] / 0.003);
+  };
+  for (const char* code : {"4E", "9E", "1E", "1C", "4D", "1C 4D", "6E", "9E 10E"})
+    row(code, facefarm::test::action_units_pose(code, 1.0));
+  for (const double alpha : {1.0, 0.6})
+    for (const char* e : {"joy", "sadness", "surprise", "fear", "anger", "disgust"})
+      row(std::string(e) + " a" + (alpha == 1.0 ? "1" : "0.6"), facefarm::test::apex_pose(e, alpha));
+  for (const char* e : {"joy", "surprise"})
+    EXPECT_EQ(at(facefarm::test::apex_pose(e, 1.0)), (std::array<double, 2>{0.0, 0.0})) << e;
+  EXPECT_NEAR(at(facefarm::test::apex_pose("anger", 1.0))[0], 0.003, 1e-6);
+  // 4D: 9E adds nothing.
+  EXPECT_NEAR(at(facefarm::test::apex_pose("disgust", 1.0))[0], 0.003 * (0.8 - fa::kBrowFollowFrom) / (1 - fa::kBrowFollowFrom), 1e-6);
+  // AU9 alone (E): the single key read it as AU4 (0.67, past its threshold); the fit does not.
+  EXPECT_GT(single_key(au_pose("9E"))[0], 0.001);
 }
 
 // The pipeline repaints the brow heads per pose: on the refined rest skin's column through
@@ -229,7 +258,7 @@ TEST(SkinTint, BrowRepaintCoversExactlyWhatPaintBrowsPaints) {
 }
 
 // face.brow_head_drop_au4 on the ICT head (3 mm): where AU4's activation is 0 (rest and the
-// prototypes of joy, sadness, surprise and fear, alpha 1 and 0.6) the frame's geometry and
+// prototypes of joy and surprise, alpha 1 and 0.6) the frame's geometry and
 // albedo are bit-exact the option off's; a repainted pose (anger) is the same every time it
 // is asked for, whatever came before, and equal to a shot that paints that drop from the
 // start (face.brow_head_drop; the old divide-then-multiply repaint drifted from it).
@@ -241,7 +270,7 @@ TEST(SkinTint, IctBrowHeadRepaintIsExactAndRepeatable) {
   on.brow_head_drop_au4_mm = 3.0;
   fa::FacePipeline p_off(off, {}), p_on(on, {});
   for (const double alpha : {1.0, 0.6})
-    for (const char* e : {"neutral", "joy", "sadness", "surprise", "fear"}) {
+    for (const char* e : {"neutral", "joy", "surprise"}) {
       const fa::BonePose pose = facefarm::test::apex_pose(e, alpha);
       const auto a = p_off.geometry_for_pose(pose), b = p_on.geometry_for_pose(pose);
       EXPECT_EQ(a.meshes[0].albedo_scale, b.meshes[0].albedo_scale) << e << " " << alpha;
