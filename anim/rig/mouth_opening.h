@@ -27,6 +27,9 @@ MouthOpening find_mouth_opening(const FaceModel& model, const CageMesh& skin);
 // 1 over the opening's middle, falling smoothly to 0 over the last kLipBarrierFade of
 // its half-width before each end, 0 beyond the ends. 1 everywhere when not found().
 inline constexpr double kLipBarrierFade = 0.45;
+// The upper-lip bones reach the opening's upper edge through the lip (rig.cpp), except over
+// this much (metres) before each end, where the lips join.
+inline constexpr double kUpperLipSeedCornerGap = 0.003;
 double lip_barrier_strength(const MouthOpening& opening, double x);
 
 // The lip bones' weights over the mouth interior (vertices on MouthInterior faces only),

@@ -488,11 +488,20 @@ Rig::Rig(const FaceModel& model, const BoneRadii& radii) {
     // around the lip's roll (the ICT upper lip: 10.7 mm straight, 18.4 mm over the
     // surface, beyond the bone's 17.7 mm radius, so the inner edge stayed put under AU10
     // while the scan lifts it 4.6 mm).
+    // A side bone is seeded on its own side of the opening's middle only (the middle bone on
+    // both), and none is seeded over the last kUpperLipSeedCornerGap before each end, where the
+    // lips are one surface: seeded there, the upper-lip bones pulled the corners and the other side.
     std::vector<std::pair<int, double>> through_lip;
     const std::string_view name = kBoneNames[b];
-    if (opening.found() && name.starts_with("lip.upper"))  // the lower lip: docs/expressions/lip_outline.md
-      for (int v : opening.upper)
+    if (opening.found() && name.starts_with("lip.upper")) {  // the lower lip: docs/expressions/lip_outline.md
+      const double mid = 0.5 * (opening.end_l_x + opening.end_r_x);
+      for (int v : opening.upper) {
+        const double x = skin.positions[v].x;
+        if (bone_side(b) != 0 && (x - mid) * bone_side(b) < 0) continue;
+        if (x > opening.end_l_x - kUpperLipSeedCornerGap || x < opening.end_r_x + kUpperLipSeedCornerGap) continue;
         through_lip.push_back({v, length(skin.positions[v] - model.landmarks[b])});
+      }
+    }
     const auto own = field(radius_m_[b], through_lip);
     for (int v = 0; v < nv; ++v) w[static_cast<std::size_t>(v) * kBoneCount + b] = static_cast<float>(own[v]);
     if (b == jaw && !jaw_seeds.empty()) {
