@@ -225,10 +225,19 @@ BoneDisplacements mirrored(const BoneDisplacements& d) {
 // ---------------------------------------------------------------------------------------
 // Measurement
 
-Calibration calibrate(const CalibrationOptions& o) {
+namespace {
+
+// The shapes are in an imported head's topology: any other face.source is refused, located.
+void require_imported_head(const CalibrationOptions& o) {
   if (o.face.source != "obj" && o.face.source != "gltf")
     throw InputError(o.face.where, "face.source",
                      "calibrate needs an imported head (source = \"obj\" or \"gltf\") whose topology the shapes share");
+}
+
+}  // namespace
+
+Calibration calibrate(const CalibrationOptions& o) {
+  require_imported_head(o);
   const ShapeMapping mapping = o.mapping ? load_shape_mapping(*o.mapping) : ict_shape_mapping();
   const ActionUnitTable base = o.base_table ? ActionUnitTable::load(*o.base_table) : ActionUnitTable::builtin();
   const FaceModel model = import_face(o.face);  // validates the head; gives the face unit
@@ -318,6 +327,7 @@ Calibration calibrate(const CalibrationOptions& o) {
 }
 
 std::vector<ScannedActionUnit> scanned_action_units(const CalibrationOptions& o) {
+  require_imported_head(o);
   const ShapeMapping mapping = o.mapping ? load_shape_mapping(*o.mapping) : ict_shape_mapping();
   const ImportedMesh head = o.face.source == "gltf" ? read_gltf(o.face.mesh_path) : read_obj(o.face.mesh_path);
   const AxisConversion axes = axis_conversion(o.face);

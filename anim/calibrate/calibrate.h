@@ -90,7 +90,8 @@ struct ScannedActionUnit {
   std::vector<Vec3> displacement_m;
 };
 // Every AU of the mapping that has shapes (from_base entries left out). Same loaders and
-// InputErrors as calibrate(): bad mapping, missing shape, unreadable file, topology mismatch.
+// InputErrors as calibrate(): a face.source other than obj / gltf, bad mapping, missing
+// shape, unreadable file, topology mismatch.
 std::vector<ScannedActionUnit> scanned_action_units(const CalibrationOptions& options);
 
 // Measures every AU of the mapping. Throws InputError for a bad mapping, a shape the

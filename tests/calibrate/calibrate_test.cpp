@@ -298,6 +298,21 @@ TEST_F(Calibrate, BuiltInHeadIsRefused) {
   expect_input_error("calibrate builtin.toml --shapes shapes --map map.toml", "face.source");
 }
 
+// The scans alone (what the scan correctives read) refuse the built-in head as calibrate
+// does: a located face.source error, not an unlocated failure to read an empty mesh path.
+TEST_F(Calibrate, ScannedActionUnitsRefuseTheBuiltInHead) {
+  auto o = options();
+  o.face.source = "builtin";
+  try {
+    fa::scanned_action_units(o);
+    FAIL() << "expected an InputError";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "face.source") << e.what();
+  } catch (const std::exception& e) {
+    FAIL() << "expected an InputError on face.source, got: " << e.what();
+  }
+}
+
 // ---------------------------------------------------------------------------------------
 // The shipped table against the scans
 
