@@ -26,7 +26,10 @@ class ActionUnitActivations {
     double fraction = 1;
   };
   Column column(int au, int side) const;
-  // Activation of every column in `pose`: >= 0, 1 = the column's AU at E.
+  // Activation of every column in `pose`: >= 0, 1 = the column's AU at E. Lawson-Hanson's
+  // loops are capped at 3 n + 3 iterations each (n columns): at the cap, silently, the last
+  // non-negative iterate is returned, which may not be the least-squares optimum (not
+  // reported; how often a pose reaches it is not measured).
   std::vector<double> solve(const BonePose& pose) const;
   // AU `au`'s activation on `side` from solve()'s columns: 1 = the AU at E (an
   // in-between's column divided by its fraction); 0 when the table has no such AU.
