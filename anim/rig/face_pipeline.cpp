@@ -62,6 +62,7 @@ struct FacePipeline::Impl {
   std::vector<float> skin_reference;     // per output vertex of the skin: rest-pose position (pores stick)
   SkinningOptions skinning;
   FoldSet folds;                         // AU-driven folds of the skin cage (empty: none)
+  FoldSet fold_lines;                    // their narrow lines on the refined skin's output vertices (empty: none)
   std::shared_ptr<const WrinkleField> wrinkles;  // finer AU-driven wrinkles, shading detail (null: none)
   LidSlide lid_slide;                    // lids kept on the globe (issue 8, defect 3)
   LipContact lip_contact;                // lips stop at contact (issue 8, defect 4)
@@ -172,9 +173,23 @@ FacePipeline::FacePipeline(const FaceSpec& face, const AnimationSpec& animation)
                                                                    : ActionUnitTable::load(animation.action_units_table);
   // AU-driven folds, painted on the rest skin, scaled by face.folds.
   if (face.folds > 0 && I.model.meshes[0].motion == CageMesh::Motion::Skinned) {
-    I.folds = paint_folds(I.model, aus);
+    I.folds = paint_folds(I.model, aus, face.fold_lines_refined ? FoldParts::Broad : FoldParts::All);
     for (Fold& f : I.folds.folds)
       for (float& d : f.depth_m) d = static_cast<float>(d * face.folds);
+    if (face.fold_lines_refined) {
+      // The lines on the refined rest skin (face frame), where the cage's spacing cannot blur them.
+      FrameMesh rest = I.subdividers[0].topology();
+      I.subdividers[0].evaluate(I.model.meshes[0].positions, rest);
+      std::vector<Vec3> points(rest.vertex_count()), normals(rest.vertex_count());
+      for (std::size_t v = 0; v < points.size(); ++v) {
+        points[v] = {rest.positions[3 * v], rest.positions[3 * v + 1], rest.positions[3 * v + 2]};
+        normals[v] = {rest.normals[3 * v], rest.normals[3 * v + 1], rest.normals[3 * v + 2]};
+      }
+      I.fold_lines = paint_folds_on(I.model, aus, points, normals, FoldParts::Lines);
+      I.fold_lines.rest_normals.clear();  // displaced along each frame's normals
+      for (Fold& f : I.fold_lines.folds)
+        for (float& d : f.depth_m) d = static_cast<float>(d * face.folds);
+    }
     I.wrinkles = std::make_shared<const WrinkleField>(paint_wrinkles(I.model, aus, face.folds));
   }
   // Scan correctives against the rig's pose-only chain (skinning, shape_skin, folds: the
@@ -291,6 +306,7 @@ FrameGeometry FacePipeline::geometry_for_pose(const BonePose& pose) {
     g.meshes[m] = I.subdividers[m].topology();
     I.subdividers[m].evaluate(I.scratch, g.meshes[m]);
     if (m == 0) {
+      apply_fold_lines(I.fold_lines, pose, I.subdividers[0].surface_vertex(), g.meshes[m]);
       apply_globe_clearance(I.lid_slide, I.globe_clearance, g.meshes[m].positions);
       if (!I.teeth_contact.empty())
         apply_teeth_contact(I.teeth_contact, jaw_transform(I.model, pose, I.skinning), g.meshes[m].positions);

@@ -86,6 +86,10 @@ struct FaceSpec {
   // than the bones carry it (docs/expressions/brows14.md). 0 = the paint does not follow AU4.
   double brow_head_drop_au4_mm = 0.0;
   double folds = 1.0;               // 0..2 scale of the AU-driven folds and wrinkles (anim/rig/folds.h, wrinkles.h); 0 = none
+  // The folds' narrow lines (grooves) displace the refined skin at real skin's depth, the cage
+  // keeping the broad bulges (anim/rig/folds.h FoldParts). Scene key face.fold_lines_refined;
+  // false: every part on the cage at its depths before (docs/expressions/folds_alpha06.md).
+  bool fold_lines_refined = true;
   bool cache = true;                // keep rig weights and subdivision tables on disk (rig_cache)
   double skin_variation = 1.0;      // regional skin colour variation (skin_colour.h), [0, 2]
   double beard_shadow = 0.0;        // beard shadow darkness, [0, 1]

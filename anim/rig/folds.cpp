@@ -33,14 +33,14 @@ std::vector<Vec3> cage_normals(const CageMesh& cage) {
 // segment's own (y within `reach`): profile(s, t) with s = signed distance across
 // (positive to `outside`), t = 0..1 along the segment.
 template <class Profile>
-std::vector<float> paint_segment(const CageMesh& skin, Vec3 a, Vec3 b, double outside_sign, double reach,
+std::vector<float> paint_segment(const std::vector<Vec3>& points, Vec3 a, Vec3 b, double outside_sign, double reach,
                                  const Profile& profile) {
-  std::vector<float> d(skin.positions.size(), 0.0f);
+  std::vector<float> d(points.size(), 0.0f);
   const double ax = b.x - a.x, az = b.z - a.z, len = std::hypot(ax, az);
   if (!(len > 1e-4)) return d;
   const double ux = ax / len, uz = az / len;
-  for (std::size_t v = 0; v < skin.positions.size(); ++v) {
-    const Vec3& p = skin.positions[v];
+  for (std::size_t v = 0; v < points.size(); ++v) {
+    const Vec3& p = points[v];
     const double t = ((p.x - a.x) * ux + (p.z - a.z) * uz) / len;
     if (t < -0.3 || t > 1.3) continue;
     const double yc = a.y + std::clamp(t, 0.0, 1.0) * (b.y - a.y);
@@ -57,15 +57,16 @@ std::vector<float> paint_segment(const CageMesh& skin, Vec3 a, Vec3 b, double ou
 // part > 0.3) and within 4 mm of the most forward skin at their (x, z) (within 1.5 mm),
 // so a fold on the nose or brow never reaches the socket or mouth bag behind it.
 template <class Inside>
-std::vector<std::size_t> front_skin(const CageMesh& skin, const std::vector<Vec3>& normals, const Inside& inside) {
+std::vector<std::size_t> front_skin(const std::vector<Vec3>& points, const std::vector<Vec3>& normals,
+                                    const Inside& inside) {
   std::vector<std::size_t> window, front;
-  for (std::size_t v = 0; v < skin.positions.size(); ++v)
-    if (inside(skin.positions[v]) && -normals[v].y > 0.3) window.push_back(v);
+  for (std::size_t v = 0; v < points.size(); ++v)
+    if (inside(points[v]) && -normals[v].y > 0.3) window.push_back(v);
   for (std::size_t v : window) {
-    const Vec3& p = skin.positions[v];
+    const Vec3& p = points[v];
     double y_front = p.y;
     for (std::size_t u : window) {
-      const Vec3& q = skin.positions[u];
+      const Vec3& q = points[u];
       if (std::hypot(q.x - p.x, q.z - p.z) < 0.0015) y_front = std::min(y_front, q.y);
     }
     if (p.y - y_front < 0.004) front.push_back(v);
@@ -82,19 +83,33 @@ std::pair<double, double> across_along(double x, double z, double ax, double az,
 
 }  // namespace
 
-FoldSet paint_folds(const FaceModel& model, const ActionUnitTable& table) {
-  FoldSet set;
+FoldSet paint_folds(const FaceModel& model, const ActionUnitTable& table, FoldParts parts) {
   const CageMesh& skin = model.meshes.at(0);
-  set.rest_normals = cage_normals(skin);
+  const std::vector<Vec3> normals = cage_normals(skin);
+  return paint_folds_on(model, table, skin.positions, normals, parts);
+}
+
+FoldSet paint_folds_on(const FaceModel& model, const ActionUnitTable& table, const std::vector<Vec3>& points,
+                       const std::vector<Vec3>& normals, FoldParts parts) {
+  FoldSet set;
+  set.rest_normals = normals;
+  // The depths (metres) of this layer: the broad bulges unless only the lines are asked
+  // for; the narrow lines at the cage's depths (All), at real skin's (Lines) or none (Broad).
+  const bool bulges = parts != FoldParts::Lines, lines = parts != FoldParts::Broad, real = parts == FoldParts::Lines;
+  const double bulge_scale = bulges ? 1.0 : 0.0, line_scale = lines ? 1.0 : 0.0;
+  const double glabella_groove_m = real ? kGlabellaFurrowDepthM : 0.0007;
+  const double nose_root_m = real ? kNoseRootLineDepthM : 0.0005, bunny_m = real ? kBunnyLineDepthM : 0.0006;
   const double ipd = model.reference_length_m;
   const auto L = [&](const char* name) { return model.landmarks[*bone_index(name)]; };
   const auto key = [&](int au, const char* bone) { return fold_key(table, au, bone); };
-  // Keeps the drivers whose keys all have an AU displacement; the fold if any is left.
+  // Keeps the drivers whose keys all have an AU displacement; the fold if any is left and
+  // it displaces some point.
   const auto add = [&](Fold f) {
     std::erase_if(f.drivers, [](const std::vector<FoldKey>& d) {
       return std::any_of(d.begin(), d.end(), [](const FoldKey& k) { return !(length(k.au_offset) > 0); });
     });
-    if (!f.drivers.empty()) set.folds.push_back(std::move(f));
+    const bool painted = std::any_of(f.depth_m.begin(), f.depth_m.end(), [](float d) { return d != 0.0f; });
+    if (!f.drivers.empty() && painted) set.folds.push_back(std::move(f));
   };
 
   // Nasolabial folds: from beside the nose wing (0.27 IPD out, 0.17 IPD above the
@@ -109,18 +124,20 @@ FoldSet paint_folds(const FaceModel& model, const ActionUnitTable& table) {
     const Vec3 end{corner.x + side * 0.10 * ipd, corner.y + 0.02 * ipd, corner.z - 0.06 * ipd};
     const auto profile = [&](double s, double t) {
       const double ends = smoothstep(-0.3, 0.05, t) * (1.0 - smoothstep(0.9, 1.3, t));
-      const double groove = -0.0012 * std::exp(-(s * s) / (0.0022 * 0.0022));
-      const double bulge = 0.0010 * std::exp(-((s - 0.0055) * (s - 0.0055)) / (0.0040 * 0.0040));
+      // On the cage with its cheek (Broad): refined, its end over the lip corner put the
+      // built-in lips through each other (8 pairs, 0.52 mm in anger).
+      const double groove = -bulge_scale * 0.0012 * std::exp(-(s * s) / (0.0022 * 0.0022));
+      const double bulge = bulge_scale * 0.0010 * std::exp(-((s - 0.0055) * (s - 0.0055)) / (0.0040 * 0.0040));
       return ends * (groove + bulge);
     };
     const char* cheek = side > 0 ? "cheek2.l" : "cheek2.r";
     const char* brow = side > 0 ? "brow.inner.l" : "brow.inner.r";
-    add({side > 0 ? "nasolabial.l" : "nasolabial.r", paint_segment(skin, ala, end, side, 0.012, profile),
+    add({side > 0 ? "nasolabial.l" : "nasolabial.r", paint_segment(points, ala, end, side, 0.012, profile),
          {{key(12, corner_name)}, {key(10, "lip.upper")}, {key(9, cheek), key(9, brow)}}});
   }
 
   // Glabella: two vertical furrows 0.3 x the inner brows' half-distance off the
-  // midline, from 4 mm below to 10 mm above the inner brow landmarks, 0.7 mm deep, the
+  // midline, from 4 mm below to 10 mm above the inner brow landmarks, 0.7 mm deep on the cage (1.2 refined), the
   // procerus bunching 0.5 mm between them; and the corrugator bulge: the lowered brow
   // head bunches 0.8 mm forward over 5 mm round a point 2 mm above and 2 mm inside its
   // landmark, the shelf that shades the inner upper lid in a frown. Driven by AU4 at the
@@ -133,26 +150,26 @@ FoldSet paint_folds(const FaceModel& model, const ActionUnitTable& table) {
     const double head_s = 0.7 * std::fabs(brow.x) - 0.002, head_t = 0.006 / 0.014;
     const auto profile = [&](double s, double t) {
       const double ends = smoothstep(-0.3, 0.1, t) * (1.0 - smoothstep(0.8, 1.3, t));
-      const double groove = -0.0007 * std::exp(-(s * s) / (0.0012 * 0.0012));
-      const double bunch = 0.0005 * std::exp(-((s + std::fabs(x)) * (s + std::fabs(x))) / (0.0025 * 0.0025));
+      const double groove = -line_scale * glabella_groove_m * std::exp(-(s * s) / (0.0012 * 0.0012));
+      const double bunch = bulge_scale * 0.0005 * std::exp(-((s + std::fabs(x)) * (s + std::fabs(x))) / (0.0025 * 0.0025));
       const double ds = s - head_s, dt = (t - head_t) * 0.014;
-      const double head = 0.0008 * std::exp(-(ds * ds + dt * dt) / (0.005 * 0.005));
+      const double head = bulge_scale * 0.0008 * std::exp(-(ds * ds + dt * dt) / (0.005 * 0.005));
       return ends * (groove + 0.5 * bunch) + head;  // each side paints half of the shared bunch
     };
-    add({side > 0 ? "glabella.l" : "glabella.r", paint_segment(skin, a, b, side, 0.010, profile),
+    add({side > 0 ? "glabella.l" : "glabella.r", paint_segment(points, a, b, side, 0.010, profile),
          {{key(4, brow_name)}}});
   }
 
   // Nose wrinkle (AU9): two transverse lines across the nasal root, 0 and 3.5 mm below
-  // the eye centres' height, 0.5 mm deep over |x| < 7 mm; two oblique "bunny lines" on
-  // each side of the bridge from (5 mm out, 2 mm down) to (11 mm out, 12 mm down), 0.6 mm
-  // deep; the skin bunches up to 0.4 mm between the lines. 1.2 mm wide (the cage's spacing on
+  // the eye centres' height, 0.5 mm deep (0.9 refined) over |x| < 7 mm; two oblique "bunny lines" on
+  // each side of the bridge from (5 mm out, 2 mm down) to (11 mm out, 12 mm down), 0.6 mm (0.9
+  // refined) deep; the skin bunches up to 0.4 mm between the lines. 1.2 mm wide (the cage's spacing on
   // the built-in head is ~2.5 mm). Each side is its own fold (AU9 may be one-sided); the
   // midline is shared smoothly. Driven by AU9: cheek raised AND inner brow lowered.
   {
     const double zc = 0.5 * (model.eye_centre_l.z + model.eye_centre_r.z);
     const auto inside = [&](const Vec3& p) { return std::fabs(p.x) < 0.016 && p.z < zc + 0.004 && p.z > zc - 0.017; };
-    const std::vector<std::size_t> front = front_skin(skin, set.rest_normals, inside);
+    const std::vector<std::size_t> front = front_skin(points, normals, inside);
     const double w = 0.0012;
     const auto line = [&](double s) { return std::exp(-(s * s) / (w * w)); };
     const auto depth = [&](const Vec3& p) {
@@ -160,19 +177,19 @@ FoldSet paint_folds(const FaceModel& model, const ActionUnitTable& table) {
       double d = 0;
       // Transverse lines, and the bunching between them.
       const double span = 1.0 - smoothstep(0.005, 0.008, ax);
-      d += span * (-0.0005 * (line(dz) + line(dz + 0.0035)) + 0.0004 * line(dz + 0.00175));
+      d += span * (-nose_root_m * (line(dz) + line(dz + 0.0035)) + 0.0004 * line(dz + 0.00175));
       // Bunny lines, 3 mm apart across, with the bunching between.
       for (double off : {0.0, 0.003}) {
         const auto [s, t] = across_along(ax, dz, 0.005 + off, -0.002, 0.011 + off, -0.012);
         const double ends = smoothstep(-0.15, 0.1, t) * (1.0 - smoothstep(0.85, 1.15, t));
-        d += ends * (-0.0006 * line(s) + (off > 0 ? 0.0004 * line(s - 0.0015) : 0.0));
+        d += ends * (-bunny_m * line(s) + (off > 0 ? 0.0004 * line(s - 0.0015) : 0.0));
       }
-      return d;
+      return line_scale * d;  // the bunching between the lines is as narrow as they are
     };
     for (int side : {+1, -1}) {
-      Fold f{side > 0 ? "nose.l" : "nose.r", std::vector<float>(skin.positions.size(), 0.0f), {}};
+      Fold f{side > 0 ? "nose.l" : "nose.r", std::vector<float>(points.size(), 0.0f), {}};
       for (std::size_t v : front) {
-        const Vec3& p = skin.positions[v];
+        const Vec3& p = points[v];
         const double share = smoothstep(-0.002, 0.002, side * p.x);
         f.depth_m[v] = static_cast<float>(share * depth(p));
       }
@@ -211,6 +228,60 @@ void apply_folds(const FoldSet& folds, const BonePose& pose, std::vector<Vec3>& 
     if (a <= 0) continue;
     for (std::size_t v = 0; v < skin.size() && v < f.depth_m.size(); ++v)
       if (f.depth_m[v] != 0.0f) skin[v] += folds.rest_normals[v] * (a * f.depth_m[v]);
+  }
+}
+
+}  // namespace facefarm::anim
+
+namespace facefarm::anim {
+
+void apply_fold_lines(const FoldSet& lines, const BonePose& pose, const std::vector<int>& surface_vertex,
+                      FrameMesh& mesh) {
+  const std::size_t n = mesh.vertex_count();
+  std::vector<float> depth(n, 0.0f);
+  bool any = false;
+  for (const Fold& f : lines.folds) {
+    const double a = fold_activation(f, pose);
+    if (a <= 0) continue;
+    for (std::size_t v = 0; v < n && v < f.depth_m.size(); ++v)
+      if (f.depth_m[v] != 0.0f) depth[v] += static_cast<float>(a * f.depth_m[v]), any = true;
+  }
+  if (!any) return;
+  // Along this frame's limit normal; the surface before is kept for the normals' change.
+  const std::vector<float> before = mesh.positions;
+  std::size_t surface_count = 0;
+  for (int s : surface_vertex) surface_count = std::max<std::size_t>(surface_count, s + 1);
+  std::vector<char> moved(surface_count, 0), near(surface_count, 0);
+  for (std::size_t v = 0; v < n; ++v) {
+    if (depth[v] == 0.0f) continue;
+    for (int c = 0; c < 3; ++c) mesh.positions[3 * v + c] += depth[v] * mesh.normals[3 * v + c];
+    moved[surface_vertex[v]] = 1;
+  }
+  // The normals turn as the displaced triangles do: each vertex near a displaced one gets the
+  // change of its area-weighted normal (displaced minus limit surface's triangles) added to its
+  // limit normal, so away from the lines (no change) the limit normal is kept bit for bit.
+  const auto& tri = mesh.triangles;
+  const auto touches = [&](std::size_t t, const std::vector<char>& set) {
+    return set[surface_vertex[tri[t]]] || set[surface_vertex[tri[t + 1]]] || set[surface_vertex[tri[t + 2]]];
+  };
+  for (std::size_t t = 0; t < tri.size(); t += 3)
+    if (touches(t, moved))
+      for (int k = 0; k < 3; ++k) near[surface_vertex[tri[t + k]]] = 1;
+  std::vector<Vec3> sum_before(surface_count), sum_after(surface_count);
+  const auto at = [](const std::vector<float>& p, std::uint32_t i) { return Vec3{p[3 * i], p[3 * i + 1], p[3 * i + 2]}; };
+  for (std::size_t t = 0; t < tri.size(); t += 3) {
+    if (!touches(t, near)) continue;
+    const Vec3 b = cross(at(before, tri[t + 1]) - at(before, tri[t]), at(before, tri[t + 2]) - at(before, tri[t]));
+    const Vec3 a = cross(at(mesh.positions, tri[t + 1]) - at(mesh.positions, tri[t]),
+                         at(mesh.positions, tri[t + 2]) - at(mesh.positions, tri[t]));
+    for (int k = 0; k < 3; ++k) sum_before[surface_vertex[tri[t + k]]] += b, sum_after[surface_vertex[tri[t + k]]] += a;
+  }
+  for (std::size_t v = 0; v < n; ++v) {
+    const int s = surface_vertex[v];
+    if (!near[s] || !(length(sum_before[s]) > 0) || !(length(sum_after[s]) > 0)) continue;
+    const Vec3 turn = normalize(sum_after[s]) - normalize(sum_before[s]);
+    const Vec3 nv = normalize(at(mesh.normals, static_cast<std::uint32_t>(v)) + turn);
+    mesh.normals[3 * v] = float(nv.x), mesh.normals[3 * v + 1] = float(nv.y), mesh.normals[3 * v + 2] = float(nv.z);
   }
 }
 

@@ -11,6 +11,10 @@
 //   heads (the shelf whose shadow falls on the upper lids in anger);
 // - the nose wrinkle (AU9 nose wrinkler): transverse lines across the nasal root and the
 //   oblique "bunny lines" on the sides of the nasal bridge.
+// The narrow lines (the glabella and nose grooves, 1.2 mm wide: finer than the cage's
+// 2.5 mm spacing, which blurs them to a third of their depth) may instead displace the refined surface's
+// vertices at real skin's depth (FoldParts::Lines, apply_fold_lines; face.fold_lines_refined),
+// the cage keeping the broad bulges (FoldParts::Broad).
 // Finer folds than the cage can carry (wrinkles.h: forehead lines, crow's feet, the
 // dimpled chin) are a height field the renderer turns into shading-normal detail.
 // Each fold's activation is its AU's activation recovered from the pose: a key bone's
@@ -22,6 +26,7 @@
 #include "anim/model/facs.h"
 #include "anim/model/timeline.h"
 #include "anim/rig/face_model.h"
+#include "anim/rig/frame_mesh.h"
 
 namespace facefarm::anim {
 
@@ -45,10 +50,29 @@ struct FoldSet {
   std::vector<Vec3> rest_normals;  // unit, per skin-cage vertex
 };
 
+// Which parts of the folds a surface carries.
+enum class FoldParts {
+  All,    // every part, the lines at the depths the cage carried (0.7 mm glabella, 0.5 / 0.6 mm nose)
+  Broad,  // all but the lines: the nasolabial fold and its cheek, the procerus bunching, the brow heads (the cage's)
+  Lines,  // the narrow grooves only (glabella, nose root and bunny lines, with the nose's
+          // bunching between them) at real skin's depth: the refined surface's
+};
+
+// Real skin's depths of the narrow lines (metres, at full activation): glabellar frown
+// lines 1-2 mm, the nasal root's and the bunny lines about 1 mm.
+inline constexpr double kGlabellaFurrowDepthM = 0.0012;
+inline constexpr double kNoseRootLineDepthM = 0.0009;
+inline constexpr double kBunnyLineDepthM = 0.0009;
+
 // Paints the folds on model.meshes[0] from its landmarks; `table` gives the AUs' own
 // displacements (AU12, AU10, AU9 and AU4). Drivers whose AU is missing are left out,
-// and folds without any driver.
-FoldSet paint_folds(const FaceModel& model, const ActionUnitTable& table);
+// and folds without any driver or without any displaced vertex.
+FoldSet paint_folds(const FaceModel& model, const ActionUnitTable& table, FoldParts parts = FoldParts::All);
+
+// The same on any rest surface of that skin: `points` (face frame, metres) with their
+// outward unit `normals` (e.g. the refined rest skin's output vertices).
+FoldSet paint_folds_on(const FaceModel& model, const ActionUnitTable& table, const std::vector<Vec3>& points,
+                       const std::vector<Vec3>& normals, FoldParts parts);
 
 // The key of `bone` for AU `au`: its displacement of the bone in `table` (zero when the
 // table has no such AU: a driver with such a key is dropped).
@@ -64,5 +88,12 @@ double fold_activation(const Fold& fold, const BonePose& pose);
 // Adds every fold's displacement at its activation to the skinned skin positions
 // (metres; `skin` holds model.meshes[0] deformed).
 void apply_folds(const FoldSet& folds, const BonePose& pose, std::vector<Vec3>& skin);
+
+// Displaces the refined skin `mesh` (face frame, metres; its limit normals) by `lines`
+// (painted per output vertex) at their activations along this frame's normals, and turns
+// the normals near them by the displaced triangles' change. `surface_vertex` is the
+// subdivider's (output vertex -> surface point: copies split at UV seams move together).
+void apply_fold_lines(const FoldSet& lines, const BonePose& pose, const std::vector<int>& surface_vertex,
+                      FrameMesh& mesh);
 
 }  // namespace facefarm::anim

@@ -40,6 +40,7 @@ void parse_face_section(TomlReader& r, anim::FaceSpec& f) {
   f.brow_head_drop_mm = r.number("brow_head_drop", f.brow_head_drop_mm, 0.0, 6.0, "mm");
   f.brow_head_drop_au4_mm = r.number("brow_head_drop_au4", f.brow_head_drop_au4_mm, 0.0, 6.0, "mm");
   f.folds = r.number("folds", f.folds, 0.0, 2.0);
+  f.fold_lines_refined = r.boolean("fold_lines_refined", f.fold_lines_refined);
   f.scan_correctives = r.boolean("scan_correctives", f.scan_correctives);
   if (r.has("expression_shapes")) {
     f.expression_shapes = r.path("expression_shapes", {}, false);

@@ -15,6 +15,7 @@
 #include "anim/rig/face_pipeline.h"
 #include "anim/rig/folds.h"
 #include "anim/rig/skin_tint.h"
+#include "anim/rig/subdivision.h"
 #include "rig_test_util.h"
 
 namespace fa = facefarm::anim;
@@ -353,6 +354,7 @@ TEST(Folds, NoseWrinkleAndNasolabialFollowAu9AndAu10) {
 // at AU4 E the brow heads bulge forward up to 0.8 mm above the inner brow landmarks.
 void expect_nose_wrinkle_and_brow_bulge(const fa::FaceSpec& base) {
   fa::FaceSpec spec = base;
+  spec.fold_lines_refined = false;  // every part on the cage, as this test paints it
   fa::FacePipeline with(spec, {});
   spec.folds = 0;
   fa::FacePipeline without(spec, {});
@@ -415,6 +417,7 @@ TEST(Folds, NoseWrinkleAndBrowBulgeOnTheIctHead) {
 // vertex nearest the fold line), with the cheek bulging outside it; folds off = none.
 void expect_folds_at_full_activation(const fa::FaceSpec& base) {
   fa::FaceSpec spec = base;
+  spec.fold_lines_refined = false;  // the groove on the cage (on the refined skin: ReliefOnTheRenderedSkin*)
   fa::FacePipeline with(spec, {});
   spec.folds = 0;
   fa::FacePipeline without(spec, {});
@@ -472,26 +475,106 @@ Relief refined_relief(const fa::FaceSpec& base, const fa::BonePose& pose, Vec3 l
   return r;
 }
 
-// How deep the folds are on the rendered skin (level 2) at their AU's E. Measured: the
-// glabella -0.33 / -0.32 mm (built-in / ICT) at AU4E, the nose -0.30 / -0.43 mm at AU9E,
-// the nasolabial -0.66 / -0.87 mm at AU10E, against the cage's 0.7, 0.5-0.6 and 1.2 mm:
-// the cage spacing blurs the 1.2 mm-wide lines, to a third or less of real skin's
-// (glabella furrows 1-2 mm, nose-root wrinkles ~1 mm; docs/expressions/folds_alpha06.md).
+// The designed relief at `pose`, sampled exactly on the refined rest skin's vertices in the
+// window: the broad parts and the lines at their real depth, no cage in between.
+Relief designed_relief(const fa::FaceSpec& spec, const fa::BonePose& pose, Vec3 lo, Vec3 hi) {
+  fa::FacePipeline p(spec, {});
+  fa::Subdivider sub(p.model().meshes[0], spec.subdivision_level);
+  fa::FrameMesh rest = sub.topology();
+  sub.evaluate(p.model().meshes[0].positions, rest);
+  std::vector<Vec3> points(rest.vertex_count()), normals(rest.vertex_count());
+  for (std::size_t v = 0; v < points.size(); ++v) {
+    points[v] = {rest.positions[3 * v], rest.positions[3 * v + 1], rest.positions[3 * v + 2]};
+    normals[v] = {rest.normals[3 * v], rest.normals[3 * v + 1], rest.normals[3 * v + 2]};
+  }
+  std::vector<double> h(points.size(), 0.0);
+  for (fa::FoldParts parts : {fa::FoldParts::Broad, fa::FoldParts::Lines})
+    for (const fa::Fold& f : fa::paint_folds_on(p.model(), fa::ActionUnitTable::builtin(), points, normals, parts).folds) {
+      const double a = fa::fold_activation(f, pose);
+      for (std::size_t v = 0; v < h.size(); ++v) h[v] += a * f.depth_m[v];
+    }
+  Relief r;
+  for (std::size_t v = 0; v < points.size(); ++v) {
+    const Vec3& q = points[v];
+    if (q.x < lo.x || q.x > hi.x || q.y < lo.y || q.y > hi.y || q.z < lo.z || q.z > hi.z) continue;
+    r.deepest = std::min(r.deepest, h[v]), r.highest = std::max(r.highest, h[v]);
+  }
+  return r;
+}
+
+// The largest turn of the rendered normal (radians) the folds make in the window at `pose`.
+double largest_normal_turn(const fa::FaceSpec& base, const fa::BonePose& pose, Vec3 lo, Vec3 hi) {
+  fa::FaceSpec spec = base;
+  const fa::FrameMesh with = fa::FacePipeline(spec, {}).geometry_for_pose(pose).meshes[0];
+  spec.folds = 0;
+  const fa::FrameMesh without = fa::FacePipeline(spec, {}).geometry_for_pose(pose).meshes[0];
+  double turn = 0;
+  for (std::size_t v = 0; v < without.vertex_count(); ++v) {
+    const Vec3 ref{without.reference_positions[3 * v], without.reference_positions[3 * v + 1],
+                   without.reference_positions[3 * v + 2]};
+    if (ref.x < lo.x || ref.x > hi.x || ref.y < lo.y || ref.y > hi.y || ref.z < lo.z || ref.z > hi.z) continue;
+    const Vec3 a{with.normals[3 * v], with.normals[3 * v + 1], with.normals[3 * v + 2]};
+    const Vec3 b{without.normals[3 * v], without.normals[3 * v + 1], without.normals[3 * v + 2]};
+    turn = std::max(turn, std::acos(std::clamp(dot(a, b), -1.0, 1.0)));
+  }
+  return turn;
+}
+
+// How deep the folds are on the rendered skin (level 2) at their AU's E, against the
+// designed relief sampled on the same vertices (>= 0.8 of it). Measured with the lines on
+// the cage (face.fold_lines_refined = false): the glabella -0.33 / -0.32 mm (built-in / ICT)
+// at AU4E, the nose -0.30 / -0.43 mm at AU9E, the nasolabial -0.66 / -0.87 mm at AU10E,
+// against the cage's 0.7, 0.5-0.6 and 1.2 mm: the cage spacing blurs the 1.2 mm-wide lines
+// to a third or less of real skin's (glabella furrows 1-2 mm, nose-root wrinkles ~1 mm;
+// docs/expressions/folds_alpha06.md). The glabella and nose lines on the refined skin (the
+// default): 0.97 / 0.97 and 1.00 / 1.00 of the designed -1.17 and -1.42 mm (the nasolabial
+// groove on the refined skin was 0.96 / 1.07 but crossed the built-in lips). And the normals
+// turn with the glabella furrow: at least 0.8 of the steepest slope of its designed
+// profile (measured 43 deg on both heads, the profile's 40.6).
 void expect_fold_relief(const char* head, const fa::FaceSpec& spec) {
   fa::FacePipeline p(spec, {});
   const fa::FaceModel& m = p.model();
   const Vec3 bl = m.landmarks[*fa::bone_index("brow.inner.l")], br = m.landmarks[*fa::bone_index("brow.inner.r")];
   const double zc = 0.5 * (m.eye_centre_l.z + m.eye_centre_r.z), far = 1.0;
-  const Relief glabella = refined_relief(spec, au_pose("4"), {br.x, -far, bl.z - 0.006}, {bl.x, m.eye_centre_l.y, bl.z + 0.012});
-  const Relief nose = refined_relief(spec, au_pose("9"), {-0.016, -far, zc - 0.017}, {0.016, m.eye_centre_l.y, zc + 0.004});
   const Vec3 corner = m.landmarks[*fa::bone_index("lip.corner.l")];
-  const Relief nasolabial = refined_relief(spec, au_pose("10"), {0.0, -far, corner.z - 0.01}, {corner.x + 0.03, far, corner.z + 0.04});
-  std::printf("%s refined relief, mm: glabella AU4E %.2f / +%.2f, nose AU9E %.2f / +%.2f, nasolabial AU10E %.2f / +%.2f\n",
-              head, 1e3 * glabella.deepest, 1e3 * glabella.highest, 1e3 * nose.deepest, 1e3 * nose.highest,
-              1e3 * nasolabial.deepest, 1e3 * nasolabial.highest);
-  EXPECT_NEAR(glabella.deepest, -0.00033, 0.0001) << head;
-  EXPECT_NEAR(nose.deepest, -0.00036, 0.0001) << head;
-  EXPECT_NEAR(nasolabial.deepest, -0.00076, 0.00015) << head;
+  struct Window {
+    const char* name;
+    const char* au;
+    Vec3 lo, hi;
+  };
+  const Window windows[] = {
+      {"glabella AU4E", "4", {br.x, -far, bl.z - 0.006}, {bl.x, m.eye_centre_l.y, bl.z + 0.012}},
+      {"nose AU9E", "9", {-0.016, -far, zc - 0.017}, {0.016, m.eye_centre_l.y, zc + 0.004}},
+      {"nasolabial AU10E", "10", {0.0, -far, corner.z - 0.01}, {corner.x + 0.03, far, corner.z + 0.04}}};
+  fa::FaceSpec on_cage = spec;
+  on_cage.fold_lines_refined = false;
+  for (const Window& w : windows) {
+    const Relief want = designed_relief(spec, au_pose(w.au), w.lo, w.hi);
+    const Relief got = refined_relief(spec, au_pose(w.au), w.lo, w.hi);
+    const Relief cage = refined_relief(on_cage, au_pose(w.au), w.lo, w.hi);
+    std::printf("%s refined relief, mm: %s %.2f / +%.2f (designed %.2f / +%.2f): %.2f of the depth; lines on the "
+                "cage %.2f / +%.2f: %.2f\n",
+                head, w.name, 1e3 * got.deepest, 1e3 * got.highest, 1e3 * want.deepest, 1e3 * want.highest,
+                got.deepest / want.deepest, 1e3 * cage.deepest, 1e3 * cage.highest, cage.deepest / want.deepest);
+    if (w.au == std::string("10")) {
+      // The nasolabial groove stays on the cage (refined, it put the built-in lips through
+      // each other at the corners): as blurred as before.
+      EXPECT_NEAR(got.deepest, cage.deepest, 1e-9) << head;
+      continue;
+    }
+    EXPECT_GE(got.deepest / want.deepest, 0.8) << head << " " << w.name;
+    EXPECT_LE(got.deepest / want.deepest, 1.2) << head << " " << w.name;
+    // What the option fixes: the cage's spacing blurs the 1.2 mm-wide lines to under a third
+    // of their depth (0.27-0.28 glabella, 0.21-0.28 nose); the nasolabial groove, 2.2 mm wide,
+    // keeps 0.63 on the built-in head and 0.82 on the finer ICT cage.
+    if (w.au != std::string("10")) EXPECT_LT(cage.deepest / want.deepest, 0.35) << head << " " << w.name;
+  }
+  // The furrow's steepest slope: depth * sqrt(2/e) / width for a Gaussian groove 1.2 mm wide.
+  const double slope = fa::kGlabellaFurrowDepthM * std::sqrt(2.0 / std::exp(1.0)) / 0.0012;
+  const double turn = largest_normal_turn(spec, au_pose("4"), windows[0].lo, windows[0].hi);
+  std::printf("%s glabella AU4E: normals turn up to %.1f deg (designed furrow's slope %.1f deg)\n", head,
+              turn * 180 / M_PI, std::atan(slope) * 180 / M_PI);
+  EXPECT_GE(turn, 0.8 * std::atan(slope)) << head;
 }
 
 }  // namespace
