@@ -90,8 +90,12 @@ ApexIntersections measure(fa::FacePipeline& p, const fa::BonePose& pose) {
 // of the joined skin within 2 mm of the mouth corners). The lower teeth against the lips
 // and skin: none deeper than 0.1 mm on either head (ICT joy alpha 1 2 pairs 0.15 mm before
 // the teeth contact, anim/rig/teeth_contact.h; 0, deepest < 0.01 mm, with it). The upper
-// teeth are checked only where the scanned AUs do not pull the lips back onto them (ICT
-// joy: 524 pairs 0.41 mm; the contact is not applied to the upper rows, see there).
+// teeth are checked only where the scanned AUs do not pull the lips back onto them (main
+// 89616f0, ICT: joy alpha 1 674 pairs 0.36 mm, alpha 0.6 12 / 0.29 mm, fear alpha 1
+// 58 / 0.20 mm, alpha 0.6 2 / 0.12 mm; the contact is not applied to the upper rows, see
+// there; what was tried: docs/expressions/ict_joy.md). The ICT lips' 0.15 mm: sadness
+// alpha 1 8 pairs 0.14 mm, alpha 0.6 4 / 0.14 mm, 3.7-4.5 mm medial of the corners, where the
+// contact's outermost bin has no lower-lip edge (lip_contact.cpp).
 struct Bounds {
   double lips_mm = 0.1;
   bool upper_teeth_flesh = true;
