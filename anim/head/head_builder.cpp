@@ -140,6 +140,14 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     fixed[g.vertex(i, j)] = p_left;
     fixed[g.vertex(i, -j)] = mirror(p_left);
   };
+  // Where the relaxation of step 2 pins a fixed vertex's direction when that is not where the
+  // vertex is fixed (the lid edge at the canthi): moving a pin moves every free vertex's ray,
+  // and one ray at the nose ala then met the cheek behind it, 14 mm away.
+  std::map<int, Vec3> relaxed_from;
+  auto relax_from_pair = [&](int i, int j, const Vec3& p_left) {
+    relaxed_from[g.vertex(i, j)] = p_left;
+    relaxed_from[g.vertex(i, -j)] = mirror(p_left);
+  };
   auto aim_pair = [&](int i, int j, const Vec3& p_left) {
     aimed[g.vertex(i, j)] = p_left;
     aimed[g.vertex(i, -j)] = mirror(p_left);
@@ -151,9 +159,19 @@ FaceModel build_default_head(const IdentitySpec& identity) {
     const Vec3 n_up = normalize(up0 - eye_l), n_lo = normalize(lo0 - eye_l);
     fix_pair(g.row_lid_up0, j, up0);
     fix_pair(g.row_lid_lo0, j, lo0);
-    // Lid edges: the margin's thickness, then the tarsal plate of the upper lid.
-    fix_pair(g.row_lid_up1, j, up0 + n_up * 0.0016 + Vec3{0, 0, 0.0006 + 0.0004 * mid});
-    fix_pair(g.row_lid_lo1, j, lo0 + n_lo * 0.0013 + Vec3{0, 0, -0.0005 - 0.0003 * mid});
+    // Lid edges: the margin's thickness, then the tarsal plate of the upper lid. The edge
+    // steps out along the eye's radius, less its share across the face (x, z) towards the
+    // corners (by (1 - mid)^2): at a canthus that radius runs along the fissure, so the
+    // edge row stepped 1.5 mm past the corner (and the lower one up, at the outer corner)
+    // and the rows round it folded (docs/expressions/eye_corners.md). There it steps out of
+    // the face, and its lift (up for the upper lid, down for the lower) keeps it off the fissure.
+    const double corner = (1 - mid) * (1 - mid);
+    const Vec3 along_up{n_up.x * corner, 0, n_up.z * corner}, along_lo{n_lo.x * corner, 0, n_lo.z * corner};
+    const Vec3 lift_up{0, 0, 0.0006 + 0.0004 * mid}, lift_lo{0, 0, -0.0005 - 0.0003 * mid};
+    fix_pair(g.row_lid_up1, j, up0 + normalize(n_up - along_up) * 0.0016 + lift_up);
+    fix_pair(g.row_lid_lo1, j, lo0 + normalize(n_lo - along_lo) * 0.0013 + lift_lo);
+    relax_from_pair(g.row_lid_up1, j, up0 + n_up * 0.0016 + lift_up);
+    relax_from_pair(g.row_lid_lo1, j, lo0 + n_lo * 0.0013 + lift_lo);
     const Vec3 tarsal_dir = normalize(up0 - eye_l + Vec3{0, -0.0008, 0.0018 + 0.0030 * mid});
     // The tarsal row and the supratarsal crease (~8 mm above the margin) stand forward of
     // the globe by the lid's fullness over the pupil: on the globe's skin (1.6 mm off it)
@@ -191,6 +209,7 @@ FaceModel build_default_head(const IdentitySpec& identity) {
   std::vector<char> pinned(nv * nu, 0);
   std::map<int, Vec3> pins = aimed;
   pins.insert(fixed.begin(), fixed.end());
+  for (const auto& [v, p] : relaxed_from) pins[v] = p;
   for (const auto& [v, p] : pins) {
     const Vec3 d = normalize(p - C);
     const int i = v / nu, j = v % nu;

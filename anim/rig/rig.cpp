@@ -12,6 +12,7 @@
 #include "anim/model/embedded_data.h"
 #include "anim/rig/mouth_opening.h"
 #include "anim/core/input_error.h"
+#include "anim/core/geometry.h"
 #include "anim/rig/jaw_follow.h"
 
 namespace facefarm::anim {
@@ -387,6 +388,32 @@ double falloff(double d, double r) {
   return s * s;
 }
 
+// The lateral canthal tendon ties the outer eye corner to the orbital rim: the brows' bones
+// fade to nothing at it, over kLateralCanthusAnchorM. Without it a brow raise (surprise,
+// fear) carried the corner 4.4 mm up (brow.outer weight 0.61 there) while the lower lid
+// 3.6 mm medial rose 2.7 mm, and the lower lid's skin folded onto its lining (0.38 mm).
+// Heads that name their lid margins (vertex sets eye.l/r.margin.upper: the built-in head).
+constexpr double kLateralCanthusAnchorM = 0.010;
+
+void anchor_lateral_canthi(const CageMesh& skin, std::vector<float>& w) {
+  std::vector<Vec3> canthi;  // the margin's end farther from the midline
+  for (const char* name : {"eye.l.margin.upper", "eye.r.margin.upper"})
+    if (const auto it = skin.vertex_sets.find(name); it != skin.vertex_sets.end() && !it->second.empty()) {
+      const Vec3& a = skin.positions[it->second.front()];
+      const Vec3& b = skin.positions[it->second.back()];
+      canthi.push_back(std::abs(a.x) > std::abs(b.x) ? a : b);
+    }
+  if (canthi.empty()) return;
+  const int brows[4] = {*bone_index("brow.inner.l"), *bone_index("brow.inner.r"), *bone_index("brow.outer.l"),
+                        *bone_index("brow.outer.r")};
+  for (std::size_t v = 0; v < skin.positions.size(); ++v) {
+    double d = kLateralCanthusAnchorM;
+    for (const Vec3& c : canthi) d = std::min(d, length(skin.positions[v] - c));
+    const float keep = static_cast<float>(smoothstep(0.0, kLateralCanthusAnchorM, d));
+    for (int b : brows) w[v * kBoneCount + b] *= keep;
+  }
+}
+
 // Scales a vertex's weights so they sum to at most 1 (the rest is the static skull).
 void normalise(float* w) {
   double sum = 0;
@@ -521,6 +548,7 @@ Rig::Rig(const FaceModel& model, const BoneRadii& radii) {
     }
   relax_mouth_interior_weights(skin, graph, sides_, forbidden, jaw, on_skull, w);
   for (int v = 0; v < nv; ++v) normalise(&w[static_cast<std::size_t>(v) * kBoneCount]);
+  anchor_lateral_canthi(skin, w);
 
   for (int b = 0; b < kBoneCount; ++b) {
     double best = std::numeric_limits<double>::infinity();

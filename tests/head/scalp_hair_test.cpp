@@ -257,7 +257,9 @@ std::uint64_t curve_hash(const fa::CurveSet& c) {
 // merged: the same values; on f49ab7b's head they were 3d88f31a7ac6ff22 / b0e7ad18d6b672a6);
 // the scalp as grown with the hairline ramp, wobble, clumps, the fringe kept off the
 // temples and the wobble faded out at the back midline (its f49ab7b values
-// 66547d257a3797fe / 59ba11c2047c6b11 held through the locator's change).
+// 66547d257a3797fe / 59ba11c2047c6b11 held through the locator's change). The built-in
+// lashes moved with the lid-edge rows at the eye corners (docs/expressions/eye_corners.md;
+// before: bb6b1db6e8ee89b4); its brows and scalp did not.
 void expect_groom_hashes(const fa::FaceSpec& spec, const char* head, const char* brows, const char* lashes,
                          const char* scalp) {
   fa::FacePipeline face(scalped(spec), {});
@@ -271,7 +273,7 @@ void expect_groom_hashes(const fa::FaceSpec& spec, const char* head, const char*
   }
 }
 TEST(ScalpHair, GroomBitsArePinnedBuiltinHead) {
-  expect_groom_hashes(facefarm::test::builtin_face_spec(1), "built-in", "f5b970b9e8cb98f5", "bb6b1db6e8ee89b4",
+  expect_groom_hashes(facefarm::test::builtin_face_spec(1), "built-in", "f5b970b9e8cb98f5", "0303c33406c0541f",
                       "e8c02a78559195ee");
 }
 TEST(ScalpHair, GroomBitsArePinnedIctHead) {

@@ -37,8 +37,8 @@ struct ApexIntersections {
 };
 
 // The skin against itself, split into the mouth (a box around the lip landmarks, where a
-// crossing is lip through lip) and elsewhere (the inner eye corners), and each teeth row
-// against the other row and against the skin.
+// crossing is lip through lip) and elsewhere (the eye corners, the nose base), and each
+// teeth row against the other row and against the skin.
 ApexIntersections measure(fa::FacePipeline& p, const fa::BonePose& pose) {
   const fa::FaceModel& model = p.model();
   const fa::FrameGeometry g = p.geometry_for_pose(pose);
@@ -98,9 +98,25 @@ struct Bounds {
   double lower_teeth_flesh_mm = 0.1;
 };
 
+// The skin outside the mouth (the eye corners, the nose base) may not cross itself deeper than
+// the issue's 0.1 mm, at rest or at any apex; where the deepest pair lies is printed with it.
+// Built-in head before the eye-corner fix (docs/expressions/eye_corners.md): rest 6 pairs
+// 0.15 mm at the inner canthus (17.4, -6.8, 2.4) mm, joy 0.11, anger 0.19 / 0.18, disgust
+// 0.11 / 0.18, fear alpha 0.6 0.16 mm there; surprise alpha 1 18 pairs 0.38 mm, alpha 0.6
+// 16 / 0.39 mm, fear alpha 1 10 / 0.34 mm at the outer canthus (42, -6, 0) mm; after: none.
+// The ICT head: none either way.
+void expect_skin_elsewhere_clear(const ApexIntersections& x, const std::string& at) {
+  EXPECT_LE(x.skin_elsewhere.deepest_m * 1000.0, kAllowedDepthM * 1000.0)
+      << at << ": the skin outside the mouth crosses itself, " << x.skin_elsewhere.pairs << " pairs, at (" << 1e3 * x.where[0]
+      << ", " << 1e3 * x.where[1] << ", " << 1e3 * x.where[2] << ") mm";
+}
+
 void expect_no_intersections(const fa::FaceSpec& spec, const char* head, const Bounds& bounds) {
   fa::FacePipeline p(spec, {});
   const ApexIntersections rest = measure(p, fa::BonePose{});
+  std::printf("%s rest: skin %d pairs %.2f mm at (%.1f, %.1f, %.1f) mm\n", head, rest.skin_elsewhere.pairs,
+              rest.skin_elsewhere.deepest_m * 1e3, 1e3 * rest.where[0], 1e3 * rest.where[1], 1e3 * rest.where[2]);
+  expect_skin_elsewhere_clear(rest, std::string(head) + " rest");
   for (const char* e : {"neutral", "joy", "sadness", "surprise", "fear", "anger", "disgust"})
     for (double alpha : {1.0, 0.6}) {
       if (std::string(e) == "neutral" && alpha != 1.0) continue;
@@ -114,6 +130,7 @@ void expect_no_intersections(const fa::FaceSpec& spec, const char* head, const B
       const std::string at = std::string(head) + " " + e + " alpha " + std::to_string(alpha);
       EXPECT_LE(mm(x.lips), bounds.lips_mm) << at << ": lip through lip, " << x.lips.pairs << " pairs, at ("
                                            << x.lip_where[0] << ", " << x.lip_where[1] << ", " << x.lip_where[2] << ") m";
+      expect_skin_elsewhere_clear(x, at);
       // The mandible never closes past the rest bite.
       EXPECT_LE(x.teeth_teeth.pairs, rest.teeth_teeth.pairs) << at << ": lower teeth through upper, " << mm(x.teeth_teeth) << " mm";
       EXPECT_LE(mm(x.teeth_teeth), mm(rest.teeth_teeth) + 0.01) << at;
@@ -212,9 +229,10 @@ TEST(ApexIntersections, IctGumsRideOnTheLowerTeeth) {
 // 107 pairs 0.31 mm -> 0, disgust 156 / 0.30 -> 0 (asserted both ways); the built-in head
 // 0 -> 0 (when the carry came, built-in anger was 78 pairs 0.72 mm without it; its lip no
 // longer reaches the nose base). The rest of the skin outside the mouth is held too: on
-// the ICT head no crossing; on the built-in head the inner canthus crosses itself 0.15 mm
-// at rest (6 pairs, a rest defect of issue 8) and an apex may not deepen it by more than
-// 0.05 mm (anger 0.12 mm, disgust 0.11 mm).
+// the ICT head no crossing; on the built-in head an apex may not cross it more than
+// 0.05 mm deeper than the rest (before the eye-corner fix the rest crossed 0.15 mm at the
+// inner canthus, anger 0.19 mm, disgust 0.11 mm; now 0 at rest and at both; the 0.1 mm
+// bound itself: expect_skin_elsewhere_clear).
 TEST(ApexIntersections, NoseCarryKeepsTheUpperLipOutOfTheNoseBase) {
   for (const bool ict : {false, true}) {
     if (ict && !ft::have_ict()) continue;

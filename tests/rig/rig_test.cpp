@@ -185,6 +185,26 @@ TEST(Rig, BuiltinHeadLipVerticesGetNothingFromTheOtherLip) {
   EXPECT_GT(lower, 10);
 }
 
+// The lateral canthal tendon holds the outer eye corners (anim/rig/rig.cpp,
+// anchor_lateral_canthi): on the built-in head the brows' bones keep under 0.01 at the
+// outer corner vertices of both lid margins (the lower one lies 0.5 mm off the anchor;
+// before: brow.outer 0.61-0.63 there, so a brow raise lifted the corner 4.4 mm and the
+// lower lid folded onto its lining); the brow's own vertex keeps its bone.
+TEST(Rig, BuiltinHeadBrowsDoNotMoveTheLateralCanthi) {
+  const fa::FaceModel head = fa::build_default_head({});
+  const fa::Rig rig(head, fa::default_bone_radii());
+  const auto& skin = head.meshes[0];
+  for (const char* side : {"l", "r"})
+    for (const char* lid : {"upper", "lower"}) {
+      const auto& margin = skin.vertex_sets.at(std::string("eye.") + side + ".margin." + lid);
+      const int outer = std::abs(skin.positions[margin.front()].x) > std::abs(skin.positions[margin.back()].x) ? margin.front() : margin.back();
+      for (const char* b : {"brow.inner.l", "brow.inner.r", "brow.outer.l", "brow.outer.r"})
+        EXPECT_LT(rig.weight(0, outer, *fa::bone_index(b)), 0.01f) << b << " at the " << lid << " outer corner, eye " << side;
+    }
+  const int brow = *fa::bone_index("brow.outer.l");
+  EXPECT_GT(rig.weight(0, rig.landmark_vertices()[brow], brow), 0.5f);
+}
+
 TEST(Rig, IctLipsAndLidsAreSeparatedByTheirSeams) {
   FACEFARM_REQUIRE_ICT();
   const fa::FaceModel head = fa::import_face(facefarm::test::ict_face_spec());
