@@ -37,9 +37,11 @@ with tempfile.TemporaryDirectory() as tmp:
     if run.returncode != 2 or "--class" not in run.stderr:
         failures.append(f"unknown class: exit {run.returncode}, stderr {run.stderr.strip()[:200]}")
 
-    # The built-in joy apex, front view, small and noisy: enough for the net (P(happy) ~1).
+    # The built-in joy apex, front view, small: enough for the net (P(happy) ~1). 16 spp, not 4:
+    # at 4 spp the face detector's own grain decides (seed 1 read sad .72 after the eye-corner
+    # change, happy .85 before; seeds 2/3 happy .94-.98 either way; at 16 spp happy .99-1.00).
     render = subprocess.run([facefarm, "render", os.path.join(scenes_dir, "emotions", "joy.toml"), "--frames", "24",
-                             "--res", "160x200", "--spp", "4", "--no-trajectories", "--overwrite", "--out", tmp,
+                             "--res", "160x200", "--spp", "16", "--no-trajectories", "--overwrite", "--out", tmp,
                              "--set", "output.shot=joy", "--set", "camera.position=[0,-0.72,-0.015]"],
                             capture_output=True, text=True)
     if render.returncode != 0:
