@@ -89,7 +89,9 @@ struct FaceSpec {
   // The folds' narrow lines (grooves) displace the refined skin at real skin's depth, the cage
   // keeping the broad bulges (anim/rig/folds.h FoldParts). Scene key face.fold_lines_refined;
   // false: every part on the cage at its depths before (docs/expressions/folds_alpha06.md).
-  bool fold_lines_refined = true;
+  // Off by default: the lines follow the folds' key-bone activations, which read 0.10 of AU9's
+  // nose lines in a smile, and with those ICT joy at alpha 1 lost seeds 2 and 4 of 5.
+  bool fold_lines_refined = false;
   bool cache = true;                // keep rig weights and subdivision tables on disk (rig_cache)
   double skin_variation = 1.0;      // regional skin colour variation (skin_colour.h), [0, 2]
   double beard_shadow = 0.0;        // beard shadow darkness, [0, 1]

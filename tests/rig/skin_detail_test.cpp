@@ -663,9 +663,10 @@ double largest_normal_turn(const fa::FaceSpec& base, const fa::BonePose& pose, V
 // at AU4E, the nose -0.30 / -0.43 mm at AU9E, the nasolabial -0.66 / -0.87 mm at AU10E,
 // against the cage's 0.7, 0.5-0.6 and 1.2 mm: the cage spacing blurs the 1.2 mm-wide lines
 // to a third or less of real skin's (glabella furrows 1-2 mm, nose-root wrinkles ~1 mm;
-// docs/expressions/folds_alpha06.md). The glabella and nose lines on the refined skin (the
-// default): 0.97 / 0.97 and 1.00 / 1.00 of the designed -1.17 and -1.42 mm (the nasolabial
-// groove on the refined skin was 0.96 / 1.07 but crossed the built-in lips). And the normals
+// docs/expressions/folds_alpha06.md). The glabella and nose lines on the refined skin
+// (face.fold_lines_refined, off by default): 0.97 / 0.97 and 1.00 / 1.00 of the designed
+// -1.17 and -1.42 mm (the nasolabial groove on the refined skin was 0.96 / 1.07 but crossed
+// the built-in lips). And the normals
 // turn with the glabella furrow: at least 0.8 of the steepest slope of its designed
 // profile (measured 43 deg on both heads, the profile's 40.6).
 void expect_fold_relief(const char* head, const fa::FaceSpec& spec) {
@@ -714,12 +715,19 @@ void expect_fold_relief(const char* head, const fa::FaceSpec& spec) {
   EXPECT_GE(turn, 0.8 * std::atan(slope)) << head;
 }
 
+fa::FaceSpec with_fold_lines_refined(fa::FaceSpec spec) {
+  spec.fold_lines_refined = true;  // off by default (face_spec.h); this test is about it
+  return spec;
+}
+
 }  // namespace
 
-TEST(Folds, ReliefOnTheRenderedSkinBuiltinHead) { expect_fold_relief("builtin", facefarm::test::builtin_face_spec(2)); }
+TEST(Folds, ReliefOnTheRenderedSkinBuiltinHead) {
+  expect_fold_relief("builtin", with_fold_lines_refined(facefarm::test::builtin_face_spec(2)));
+}
 
 TEST(Folds, ReliefOnTheRenderedSkinIctHead) {
   FACEFARM_REQUIRE_ICT();
-  expect_fold_relief("ict", facefarm::test::ict_face_spec(2));
+  expect_fold_relief("ict", with_fold_lines_refined(facefarm::test::ict_face_spec(2)));
 }
 

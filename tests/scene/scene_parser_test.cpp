@@ -331,7 +331,7 @@ TEST(SceneParser, CorrectiveSwitchesAreBooleans) {
   for (const Key& k : {Key{"nose_carry", &anim::FaceSpec::nose_carry, true},
                        Key{"lip_roll", &anim::FaceSpec::lip_roll, true},
                        Key{"tissue_slide", &anim::FaceSpec::tissue_slide, true},
-                       Key{"fold_lines_refined", &anim::FaceSpec::fold_lines_refined, true}}) {
+                       Key{"fold_lines_refined", &anim::FaceSpec::fold_lines_refined, false}}) {
     EXPECT_EQ(parse_scene("", "e.toml", ".").face.*k.field, k.on_by_default) << k.name;
     const std::string flipped = "[face]\n" + k.name + (k.on_by_default ? " = false\n" : " = true\n");
     EXPECT_EQ(parse_scene(flipped, "n.toml", ".").face.*k.field, !k.on_by_default) << k.name;
