@@ -231,10 +231,6 @@ void apply_folds(const FoldSet& folds, const BonePose& pose, std::vector<Vec3>& 
   }
 }
 
-}  // namespace facefarm::anim
-
-namespace facefarm::anim {
-
 void apply_fold_lines(const FoldSet& lines, const BonePose& pose, const std::vector<int>& surface_vertex,
                       FrameMesh& mesh) {
   const std::size_t n = mesh.vertex_count();
